@@ -1,0 +1,169 @@
+"""Input checks, in one place.
+
+Every public entry point validates through these helpers so that bad input
+always gets the same kind of error, naming the argument and the problem.
+"""
+
+from __future__ import annotations
+
+import numbers
+from collections.abc import Iterable
+
+import numpy as np
+import pandas as pd
+
+from .errors import (
+    ArkitTypeError,
+    ArkitValueError,
+    ConstantSeriesError,
+    InsufficientDataError,
+    NonFiniteError,
+    OrderError,
+    ShapeError,
+    UnknownOptionError,
+)
+
+
+def _numeric_array(values, name: str) -> np.ndarray:
+    """Convert to a float64 array, refusing complex, string, object and boolean-free junk."""
+    if isinstance(values, (str, bytes)):
+        raise ArkitTypeError(f"{name} must be numeric array-like, got a string")
+    try:
+        arr = np.asarray(values)
+    except Exception as exc:  # ragged lists and the like
+        raise ArkitTypeError(f"{name} could not be converted to an array: {exc}") from None
+    if arr.dtype.kind == "c":
+        raise ArkitTypeError(f"{name} must be real-valued, got complex data")
+    if arr.dtype.kind == "O":
+        try:
+            arr = arr.astype(float)
+        except (TypeError, ValueError):
+            raise ArkitTypeError(f"{name} must be numeric, got non-numeric objects") from None
+        return arr
+    if arr.dtype.kind not in "biuf":
+        raise ArkitTypeError(f"{name} must be numeric, got dtype {arr.dtype}")
+    return arr.astype(float, copy=False)
+
+
+def check_finite(arr: np.ndarray, name: str) -> None:
+    """Raise :class:`NonFiniteError` naming the position of the first NaN or inf."""
+    bad = ~np.isfinite(arr)
+    if bad.any():
+        pos = tuple(int(i) for i in np.argwhere(bad)[0])
+        where = pos[0] if len(pos) == 1 else pos
+        kind = "NaN" if np.isnan(arr[bad].flat[0]) else "inf"
+        raise NonFiniteError(f"{name} contains {kind} at position {where}; "
+                             f"{int(bad.sum())} non-finite value(s) in all")
+
+
+def check_index(index: pd.Index, name: str) -> None:
+    """A time index must be sorted, unique and uniformly spaced."""
+    if len(index) < 2 or not isinstance(index, (pd.DatetimeIndex, pd.TimedeltaIndex)) and not (
+        pd.api.types.is_numeric_dtype(index.dtype)
+    ):
+        return
+    if index.has_duplicates:
+        raise ShapeError(f"{name} has a duplicated time index entry ({index[index.duplicated()][0]!r})")
+    if not index.is_monotonic_increasing:
+        raise ShapeError(f"{name} has an unsorted time index; sort it first (e.g. .sort_index())")
+    values = np.asarray(index.asi8 if hasattr(index, "asi8") else index, dtype=float)
+    step = np.diff(values)
+    if step.size and not np.allclose(step, step[0], rtol=1e-6, atol=0):
+        raise ShapeError(f"{name} has a non-uniform time index; resample it to a fixed rate "
+                         "(arkit.resample) before fitting")
+
+
+def as_series_1d(y, name: str = "y", allow_nan: bool = False) -> tuple[np.ndarray, pd.Series | None]:
+    """Validate a 1-D series. Returns the float array and the pandas Series, if one was given."""
+    series = None
+    if isinstance(y, pd.DataFrame):
+        if y.shape[1] != 1:
+            raise ShapeError(f"{name} must be 1-D; got a DataFrame with {y.shape[1]} columns "
+                             "(use select_order or fit_var for several channels)")
+        y = y.iloc[:, 0]
+    if isinstance(y, pd.Series):
+        series = y
+        check_index(y.index, name)
+    arr = _numeric_array(y, name)
+    if arr.ndim == 2 and 1 in arr.shape and arr.size > 0:
+        if arr.shape[1] != 1:
+            raise ShapeError(f"{name} must be 1-D; got shape {arr.shape}")
+        arr = arr[:, 0]
+    if arr.ndim != 1:
+        raise ShapeError(f"{name} must be 1-D; got an array of shape {arr.shape}")
+    if arr.size == 0:
+        raise InsufficientDataError(f"{name} is empty")
+    if not allow_nan:
+        check_finite(arr, name)
+    else:
+        if np.isinf(arr).any():
+            check_finite(np.where(np.isnan(arr), 0.0, arr), name)
+    return arr, series
+
+
+def as_frame_2d(y, name: str = "y", allow_nan: bool = False) -> tuple[np.ndarray, pd.DataFrame | None]:
+    """Validate a (n, k) panel. A 1-D input is the k = 1 case."""
+    frame = None
+    if isinstance(y, pd.Series):
+        y = y.to_frame()
+    if isinstance(y, pd.DataFrame):
+        frame = y
+        check_index(y.index, name)
+    arr = _numeric_array(y, name)
+    if arr.ndim == 1:
+        arr = arr[:, None]
+    if arr.ndim != 2:
+        raise ShapeError(f"{name} must be 1-D or 2-D (time, channel); got shape {arr.shape}")
+    if arr.shape[0] == 0 or arr.shape[1] == 0:
+        raise InsufficientDataError(f"{name} is empty (shape {arr.shape})")
+    if not allow_nan:
+        check_finite(arr, name)
+    elif np.isinf(arr).any():
+        check_finite(np.where(np.isnan(arr), 0.0, arr), name)
+    return arr, frame
+
+
+def check_not_constant(arr: np.ndarray, name: str = "y") -> None:
+    """Zero variance, or variance at rounding level, cannot identify an AR model."""
+    x = arr[np.isfinite(arr)] if arr.ndim == 1 else arr
+    scale = np.max(np.abs(x)) if x.size else 0.0
+    if x.size == 0 or np.ptp(x) <= 1e-13 * max(scale, 1e-300):
+        raise ConstantSeriesError(f"{name} is constant (every value equals {x.flat[0]:g}); "
+                                  "an AR model needs a varying series")
+
+
+def check_order(value, name: str, *, allow_none: bool = False, minimum: int = 0) -> int | None:
+    """An order is an integer >= minimum. Floats, even 2.0, and bools are refused."""
+    if value is None:
+        if allow_none:
+            return None
+        raise OrderError(f"{name} must be an integer, got None")
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Integral):
+        raise OrderError(f"{name} must be an integer, got {value!r} ({type(value).__name__})")
+    value = int(value)
+    if value < minimum:
+        raise OrderError(f"{name} must be >= {minimum}, got {value}")
+    return value
+
+
+def check_option(value, name: str, choices: dict[str, str] | Iterable[str]) -> str:
+    """Map a string option (with aliases) to its canonical name, or raise naming the choices."""
+    mapping = choices if isinstance(choices, dict) else {c: c for c in choices}
+    if not isinstance(value, str):
+        raise UnknownOptionError(f"{name} must be a string, one of {sorted(set(mapping))}; got {value!r}")
+    key = value.strip().lower()
+    if key not in mapping:
+        raise UnknownOptionError(f"unknown {name} {value!r}; choose one of {sorted(set(mapping))}")
+    return mapping[key]
+
+
+def check_positive(value, name: str, *, strict: bool = False) -> float:
+    """A finite real scalar >= 0 (or > 0 with strict)."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
+        raise ArkitTypeError(f"{name} must be a real number, got {value!r}")
+    value = float(value)
+    if not np.isfinite(value):
+        raise NonFiniteError(f"{name} must be finite, got {value}")
+    if value < 0 or (strict and value == 0):
+        raise ArkitValueError(f"{name} must be {'positive' if strict else 'non-negative'}, got {value}")
+    return value

@@ -1,0 +1,61 @@
+"""Order-selection criteria, as functions of the innovation variances ``v_k``.
+
+With ``n`` the number of observations the estimator used and ``k`` the order:
+
+========  ==========================================  ==============================
+name      formula                                     reference
+========  ==========================================  ==============================
+``aic``   ``n log v_k + 2 k``                         Akaike (1974); R ``ar()``
+``bic``   ``n log v_k + k log n``                     Schwarz (1978)
+``fpe``   ``v_k (n + k) / (n - k)``                   Akaike (1969); MATLAB ``fpe``
+``aicc``  ``aic + 2 k (k + 1) / (n - k - 1)``         Hurvich and Tsai (1989)
+========  ==========================================  ==============================
+
+These drop the constants of the Gaussian log-likelihood, so they differ from
+statsmodels' llf-based ``aic`` (``-2 llf + 2 (k + 1)``, with
+``-2 llf = n (log 2 pi + log v_k + 1)``) by a constant for a given sample:
+the selected order is the same. R's ``ar()$aic`` reports the same AIC less its
+minimum. ``aicc`` is ``inf`` when ``n - k - 1 <= 0``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+__all__ = ["CRITERIA", "criteria_table", "information_criteria", "select"]
+
+CRITERIA = ("aic", "bic", "fpe", "aicc")
+
+
+def information_criteria(sigma2: np.ndarray, nobs: int) -> dict[str, np.ndarray]:
+    """Every criterion for orders ``0..len(sigma2)-1``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> c = information_criteria(np.array([2.0, 1.0, 0.99]), nobs=100)
+    >>> int(np.argmin(c["aic"]))
+    1
+    """
+    v = np.asarray(sigma2, dtype=float)
+    k = np.arange(v.shape[-1], dtype=float)
+    n = float(nobs)
+    logv = np.log(v)
+    aic = n * logv + 2.0 * k
+    with np.errstate(divide="ignore"):
+        fpe = np.where(n - k > 0, v * (n + k) / np.maximum(n - k, 1e-300), np.inf)
+        aicc = np.where(n - k - 1 > 0, aic + 2.0 * k * (k + 1) / np.maximum(n - k - 1, 1e-300), np.inf)
+    return {"aic": aic, "bic": n * logv + k * np.log(n), "fpe": fpe, "aicc": aicc}
+
+
+def criteria_table(sigma2: np.ndarray, nobs: int) -> pd.DataFrame:
+    """The per-order table of ``ARFit.criteria``: ``sigma2, aic, bic, fpe, aicc``."""
+    table = pd.DataFrame({"sigma2": np.asarray(sigma2, dtype=float), **information_criteria(sigma2, nobs)})
+    table.index.name = "order"
+    return table
+
+
+def select(values: np.ndarray) -> int:
+    """The order at the global minimum of a criterion (the smallest such order on ties)."""
+    return int(np.argmin(values))

@@ -1,0 +1,149 @@
+"""``ARModel``: an autoregression ``y_n - mu = sum_i a_i (y_{n-i} - mu) + v_n``."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .._validate import _numeric_array, check_finite, check_order, check_positive
+from ..errors import ShapeError, UnstableModelError
+
+__all__ = ["ARModel"]
+
+
+@dataclass(frozen=True)
+class ARModel:
+    """An AR(p) model in the paper's sign convention.
+
+    ``y_n = sum_{i=1}^p a_i y_{n-i} + v_n`` for the zero-mean process
+    ``y - mean``, with ``v_n ~ N(0, sigma2)``.
+
+    Parameters
+    ----------
+    coef : array-like, shape (p,)
+        ``a_1..a_p``. An empty sequence is white noise, AR(0).
+    sigma2 : float
+        The innovation variance (a variance, not a standard deviation).
+    mean : float
+        The process mean.
+
+    Examples
+    --------
+    >>> m = ARModel([1.5, -0.75], sigma2=1.0)
+    >>> m.is_stable
+    True
+    >>> round(float(abs(m.roots[0])), 6)
+    0.866025
+    """
+
+    coef: np.ndarray
+    sigma2: float
+    mean: float = 0.0
+    _roots: np.ndarray = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        coef = _numeric_array(self.coef, "coef").reshape(-1) if np.ndim(self.coef) else None
+        if coef is None:
+            raise ShapeError("coef must be a 1-D sequence of AR coefficients, got a scalar")
+        check_finite(coef, "coef")
+        sigma2 = check_positive(self.sigma2, "sigma2")
+        mean = float(self.mean)
+        check_finite(np.array([mean]), "mean")
+        coef = coef.copy()
+        coef.flags.writeable = False
+        object.__setattr__(self, "coef", coef)
+        object.__setattr__(self, "sigma2", sigma2)
+        object.__setattr__(self, "mean", mean)
+        roots = np.roots(np.r_[1.0, -coef]) if coef.size and np.any(coef != 0) else np.zeros(coef.size, complex)
+        object.__setattr__(self, "_roots", roots)
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, ARModel):
+            return NotImplemented
+        return (np.array_equal(self.coef, other.coef) and self.sigma2 == other.sigma2
+                and self.mean == other.mean)
+
+    __hash__ = None  # type: ignore[assignment]
+
+    @property
+    def order(self) -> int:
+        """The order p."""
+        return int(self.coef.size)
+
+    @property
+    def roots(self) -> np.ndarray:
+        """The poles: roots of ``z^p - a_1 z^{p-1} - ... - a_p``, the eigenvalues of
+        the companion matrix F. Stable when all lie inside the unit circle.
+
+        statsmodels' ``AutoRegResults.roots`` are their reciprocals (roots of the
+        lag polynomial, stable outside the unit circle).
+        """
+        return self._roots.copy()
+
+    @property
+    def is_stable(self) -> bool:
+        """True when every root has modulus below 1 (the process is stationary)."""
+        return bool(np.all(np.abs(self._roots) < 1.0))
+
+    def acov(self, nlags: int) -> np.ndarray:
+        """The theoretical autocovariance ``gamma_0..gamma_nlags`` of the stationary process.
+
+        Solves the Yule-Walker equations for ``gamma_0..gamma_p`` as a linear
+        system, then extends by the recursion ``gamma_k = sum a_i gamma_{k-i}``.
+
+        Raises
+        ------
+        UnstableModelError
+            If the model is not stable.
+
+        Examples
+        --------
+        >>> ARModel([0.5], 1.0).acov(2)
+        array([1.33333333, 0.66666667, 0.33333333])
+        """
+        nlags = check_order(nlags, "nlags")
+        if not self.is_stable:
+            raise UnstableModelError("acov needs a stable model; this one has a root of modulus "
+                                     f"{np.abs(self._roots).max():.6g} >= 1")
+        a, p = self.coef, self.order
+        g = np.zeros(max(nlags, p) + 1)
+        if p == 0:
+            g[0] = self.sigma2
+            return g[: nlags + 1]
+        # gamma_k - sum_i a_i gamma_{|k-i|} = sigma2 * [k == 0], k = 0..p
+        A = np.eye(p + 1)
+        for k in range(p + 1):
+            for i in range(1, p + 1):
+                A[k, abs(k - i)] -= a[i - 1]
+        rhs = np.zeros(p + 1)
+        rhs[0] = self.sigma2
+        g[: p + 1] = np.linalg.solve(A, rhs)
+        for k in range(p + 1, nlags + 1):
+            g[k] = a @ g[k - 1 : k - p - 1 : -1] if k > p + 1 else a @ g[p:0:-1]
+        return g[: nlags + 1]
+
+    def simulate(self, n: int, *, seed=None, burn: int = 500) -> np.ndarray:
+        """A sample path of length n (after a burn-in), for teaching and tests.
+
+        Examples
+        --------
+        >>> y = ARModel([0.9], 1.0, mean=5.0).simulate(1000, seed=0)
+        >>> y.shape
+        (1000,)
+        """
+        n = check_order(n, "n", minimum=1)
+        burn = check_order(burn, "burn")
+        rng = np.random.default_rng(seed)
+        e = rng.standard_normal(n + burn) * np.sqrt(self.sigma2)
+        if self.order == 0:
+            return e[burn:] + self.mean
+        from scipy.signal import lfilter
+
+        return lfilter([1.0], np.r_[1.0, -self.coef], e)[burn:] + self.mean
+
+    def to_statespace(self, obs_var: float = 0.0):
+        """The companion state-space form (eqs. 5-9); see :class:`arkit.StateSpace`."""
+        from ..statespace import StateSpace
+
+        return StateSpace.from_ar(self, obs_var=obs_var)

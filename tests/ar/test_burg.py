@@ -1,0 +1,60 @@
+import numpy as np
+import pytest
+from statsmodels.regression.linear_model import burg as sm_burg
+from statsmodels.tsa.stattools import pacf_burg
+
+from arkit import ARModel
+from arkit.ar.burg import burg_path
+
+
+@pytest.fixture(params=["hip", "sunspots", "synthetic"])
+def series(request, hip, sunspots, ar4):
+    if request.param == "hip":
+        x = hip.to_numpy()
+    elif request.param == "sunspots":
+        x = sunspots
+    else:
+        x = ar4[1]
+    return x - x.mean()
+
+
+def test_coefficients_match_statsmodels_burg(series):
+    path = burg_path(series, 10, var_method=2)
+    for p in (1, 3, 10):
+        rho, sigma2 = sm_burg(series, order=p, demean=False)
+        np.testing.assert_allclose(path.coef[p, :p], rho, rtol=1e-9, atol=1e-12)
+        np.testing.assert_allclose(path.sigma2[p], sigma2, rtol=1e-9)  # statsmodels reports var.method 2
+
+
+def test_reflection_matches_pacf_burg(series):
+    pacf, _ = pacf_burg(series, nlags=10, demean=False)
+    np.testing.assert_allclose(burg_path(series, 10).reflection, pacf[1:], rtol=1e-9, atol=1e-12)
+
+
+def test_var_method_1_is_the_recursion(series):
+    path = burg_path(series, 6, var_method=1)
+    expected = np.mean(series**2) * np.cumprod(np.r_[1.0, 1 - path.reflection**2])
+    np.testing.assert_allclose(path.sigma2, expected, rtol=1e-12)
+
+
+def test_reflections_inside_unit_interval_and_models_stable(hip):
+    path = burg_path(hip.to_numpy() - hip.mean(), 40)
+    assert np.all(np.abs(path.reflection) < 1)
+    assert ARModel(path.coef[40], 1.0).is_stable
+
+
+def test_recovers_known_ar_model(ar4):
+    model, y = ar4
+    path = burg_path(y - y.mean(), 4)
+    np.testing.assert_allclose(path.coef[4], model.coef, atol=0.05)
+
+
+def test_batch_equals_single_channel():
+    X = np.random.default_rng(4).standard_normal((4, 300)).cumsum(axis=1)
+    X -= X.mean(axis=1, keepdims=True)
+    for vm in (1, 2):
+        batch = burg_path(X, 7, var_method=vm)
+        for j in range(4):
+            one = burg_path(X[j], 7, var_method=vm)
+            np.testing.assert_allclose(batch.coef[j], one.coef, rtol=1e-10, atol=1e-13)
+            np.testing.assert_allclose(batch.sigma2[j], one.sigma2, rtol=1e-10)
