@@ -7,6 +7,7 @@ where a limb is hidden, after Ota, Hayami, Kawada and Yamamoto.
 
 from . import errors
 from .ar import ARFit, ARModel, fit_ar, select_order
+from .statespace import StateSpace
 from .errors import (
     ArkitError,
     BVHFormatError,
@@ -20,6 +21,7 @@ __all__ = [
     "ARFit",
     "ARModel",
     "ArkitError",
+    "StateSpace",
     "BVHFormatError",
     "IllConditionedWarning",
     "UnstableModelWarning",

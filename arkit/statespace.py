@@ -1,0 +1,196 @@
+"""The state-space form of AR and vector AR models (the paper's eqs. 5-9).
+
+    x_n = F x_{n-1} + G v_n,    v_n ~ N(0, Q)      (5)
+    y_n = H x_n + w_n,          w_n ~ N(0, R)      (6)
+
+For an AR(m) model the state is ``x_n = (y_n, ..., y_{n-m+1})'`` of the
+zero-mean process, ``F`` is the companion matrix with ``a_1..a_m`` in its
+first row and ones on the subdiagonal (7), ``G = e_1`` (8) and ``H = e_1'``
+(9); ``Q = sigma2`` and ``R = obs_var`` (0: an exact observation, the paper's
+``w_n = 0``). A vector AR(p) in k channels has the block-companion form with
+``A_1..A_p`` in the first block row, ``G = [I_k; 0]`` and ``H = [I_k, 0]``.
+The matrices describe the zero-mean process; the process mean travels with
+them as ``mean``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ._validate import _numeric_array, check_finite
+from .errors import ArkitValueError, ShapeError
+
+__all__ = ["StateSpace", "companion"]
+
+
+def companion(blocks: np.ndarray) -> np.ndarray:
+    """The (block-)companion matrix of AR coefficients.
+
+    ``blocks`` is (p,) for a univariate AR(p) or (p, k, k) for a VAR(p); the
+    result is (p k, p k) with ``A_1..A_p`` in the first block row and identity
+    blocks on the block subdiagonal (eq. 7).
+
+    Examples
+    --------
+    >>> companion(np.array([0.5, 0.2]))
+    array([[0.5, 0.2],
+           [1. , 0. ]])
+    """
+    A = np.asarray(blocks, dtype=float)
+    if A.ndim == 1:
+        A = A[:, None, None]
+    p, k = A.shape[0], A.shape[1]
+    F = np.zeros((p * k, p * k))
+    if p:
+        F[:k, :] = np.concatenate(list(A), axis=1)
+        F[k:, :-k] = np.eye((p - 1) * k)
+    return F
+
+
+def _matrix(value, name: str, shape: tuple[int, int]) -> np.ndarray:
+    arr = _numeric_array(value, name)
+    if arr.ndim == 0 and shape == (1, 1):
+        arr = arr.reshape(1, 1)
+    if arr.shape != shape:
+        raise ShapeError(f"{name} must have shape {shape}, got {arr.shape}")
+    check_finite(arr, name)
+    return arr.copy()
+
+
+def _covariance(value, name: str, size: int) -> np.ndarray:
+    C = _matrix(value, name, (size, size))
+    if not np.allclose(C, C.T, rtol=1e-10, atol=1e-12 * max(1.0, np.abs(C).max())):
+        raise ArkitValueError(f"{name} must be symmetric")
+    C = 0.5 * (C + C.T)
+    if size and np.linalg.eigvalsh(C).min() < -1e-10 * max(1.0, np.abs(C).max()):
+        raise ArkitValueError(f"{name} must be a covariance (positive semi-definite); it has a "
+                              "negative variance or eigenvalue")
+    return C
+
+
+@dataclass(frozen=True)
+class StateSpace:
+    """A linear Gaussian state-space model ``x_n = F x_{n-1} + G v_n``, ``y_n = H x_n + w_n``.
+
+    Parameters
+    ----------
+    F : (m, m) transition matrix.
+    G : (m, r) noise loading.
+    H : (k, m) observation matrix.
+    Q : (r, r) state-noise covariance.
+    R : (k, k) observation-noise covariance (zeros: exact observations).
+    mean : (k,) the observation mean, added back to every observation-space result.
+    dt : float, optional, the sample period in seconds (for python-control).
+
+    Examples
+    --------
+    >>> from arkit import ARModel
+    >>> ss = ARModel([0.5, 0.2], sigma2=1.0, mean=10.0).to_statespace()
+    >>> ss.F
+    array([[0.5, 0.2],
+           [1. , 0. ]])
+    >>> ss.k_states, ss.k_obs, ss.mean
+    (2, 1, array([10.]))
+    """
+
+    F: np.ndarray
+    G: np.ndarray
+    H: np.ndarray
+    Q: np.ndarray
+    R: np.ndarray
+    mean: np.ndarray
+    dt: float | None = None
+
+    def __post_init__(self) -> None:
+        F = _numeric_array(self.F, "F")
+        if F.ndim != 2 or F.shape[0] != F.shape[1]:
+            raise ShapeError(f"F must be a square matrix, got shape {F.shape}")
+        m = F.shape[0]
+        F = _matrix(F, "F", (m, m))
+        G = _numeric_array(self.G, "G")
+        G = G[:, None] if G.ndim == 1 else G
+        r = G.shape[1] if G.ndim == 2 else -1
+        G = _matrix(G, "G", (m, r))
+        H = _numeric_array(self.H, "H")
+        H = H[None, :] if H.ndim == 1 else H
+        k = H.shape[0] if H.ndim == 2 else -1
+        H = _matrix(H, "H", (k, m))
+        Q = _covariance(np.atleast_2d(self.Q), "Q", r)
+        R = _covariance(np.atleast_2d(self.R), "R", k)
+        mean = _numeric_array(np.broadcast_to(self.mean, (k,)) if np.ndim(self.mean) == 0 else self.mean, "mean")
+        if mean.shape != (k,):
+            raise ShapeError(f"mean must have shape ({k},), got {mean.shape}")
+        check_finite(mean, "mean")
+        dt = None if self.dt is None else float(self.dt)
+        if dt is not None and not (np.isfinite(dt) and dt > 0):
+            raise ArkitValueError(f"dt must be a positive sample period, got {self.dt}")
+        for name, val in (("F", F), ("G", G), ("H", H), ("Q", Q), ("R", R), ("mean", mean.copy())):
+            val.flags.writeable = False
+            object.__setattr__(self, name, val)
+        object.__setattr__(self, "dt", dt)
+
+    @property
+    def k_states(self) -> int:
+        """m, the state dimension."""
+        return self.F.shape[0]
+
+    @property
+    def k_obs(self) -> int:
+        """k, the number of observed channels."""
+        return self.H.shape[0]
+
+    @property
+    def k_noise(self) -> int:
+        """r, the state-noise dimension."""
+        return self.G.shape[1]
+
+    @property
+    def poles(self) -> np.ndarray:
+        """Eigenvalues of F (for an AR model, its roots)."""
+        return np.linalg.eigvals(self.F) if self.k_states else np.zeros(0, complex)
+
+    @property
+    def is_stable(self) -> bool:
+        """True when every eigenvalue of F lies strictly inside the unit circle."""
+        return bool(np.all(np.abs(self.poles) < 1.0))
+
+    @classmethod
+    def from_ar(cls, model, obs_var: float = 0.0, dt: float | None = None) -> "StateSpace":
+        """The companion form of an :class:`~arkit.ARModel` (eqs. 5-9).
+
+        An AR(0) model gets a one-dimensional state with ``F = 0``, so that the
+        filter still has a state to carry.
+        """
+        coef = np.asarray(model.coef, dtype=float)
+        a = coef if coef.size else np.zeros(1)
+        m = a.size
+        G = np.zeros((m, 1))
+        G[0, 0] = 1.0
+        H = np.zeros((1, m))
+        H[0, 0] = 1.0
+        return cls(companion(a), G, H, np.array([[model.sigma2]]), np.array([[obs_var]]),
+                   np.array([model.mean]), dt)
+
+    def to_control(self, dt: float | None = None):
+        """A discrete-time ``control.StateSpace`` (python-control) of the zero-mean model.
+
+        With python-control's state ``s[n] = x_{n-1}``, input ``u[n] = v_n`` and
+        ``s[n+1] = A s[n] + B u[n]``, ``y[n] = C s[n] + D u[n]``, the matrices are
+        ``A = F``, ``B = G``, ``C = H F`` and ``D = H G``: the transfer function
+        from the innovation to the observation, ``1 / (1 - sum a_i z^-i)`` for an
+        AR model. Its poles are the AR model's roots. The sample time is ``dt``,
+        else the model's ``dt``, else 1.
+
+        Examples
+        --------
+        >>> from arkit import ARModel
+        >>> sys = ARModel([0.5], 1.0).to_statespace().to_control(dt=1 / 30)
+        >>> float(sys.dt) == 1 / 30
+        True
+        """
+        import control
+
+        step = dt if dt is not None else (self.dt if self.dt is not None else 1)
+        return control.ss(self.F, self.G, self.H @ self.F, self.H @ self.G, step)
