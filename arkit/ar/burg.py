@@ -95,15 +95,22 @@ def _lattice_single(x2: np.ndarray, M: int, want_power: bool) -> tuple[np.ndarra
     W2 = np.empty_like(W)
     ks, power = np.empty((1, M)), np.zeros((1, M))
     step = W.strides[0] - W.itemsize
+    den = 0.0
     for m in range(1, M + 1):
         L = n - m
         view = as_strided(W[0, 1:], shape=(2, L), strides=(step, W.itemsize))
         f, b = view[0], view[1]
-        k = float(_reflection(2.0 * np.dot(f, b), np.dot(f, f) + np.dot(b, b)))
+        if m % 8 == 1:  # refresh the recursive denominator exactly, against drift
+            den = np.dot(f, f) + np.dot(b, b)
+        k = float(_reflection(2.0 * np.dot(f, b), den))
         ks[0, m - 1] = k
         out = np.matmul(np.array([[1.0, -k], [-k, 1.0]]), view, out=W2[:, :L])
+        # after the update sum f^2 + b^2 = (1 - k^2) den exactly at Burg's k; the
+        # next order drops the first forward and the last backward error
+        after = (1.0 - k * k) * den
         if want_power:
-            power[0, m - 1] = np.dot(out[0], out[0]) + np.dot(out[1], out[1])
+            power[0, m - 1] = after
+        den = after - out[0, 0] ** 2 - out[1, L - 1] ** 2
         W, W2 = W2, W
     return ks, power
 

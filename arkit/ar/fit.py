@@ -29,11 +29,13 @@ METHODS = {
 }
 _CRITERIA = {c: c for c in CRITERIA}
 
-#: Yule-Walker is flagged when ``cond_lb * order / n`` exceeds this, where
-#: ``cond_lb = r_0 / v_p`` is a lower bound on the Toeplitz matrix's condition
-#: number and ``order / n`` the relative size of the biased autocovariance's
-#: taper (see docs/conventions.md).
-YW_BIAS_THRESHOLD = 0.1
+#: Yule-Walker is flagged when ``cond(T_p) * p / n`` exceeds this, where
+#: ``T_p`` is the p x p Toeplitz matrix of sample autocovariances and ``p / n``
+#: the relative size of the biased autocovariance's taper, the perturbation that
+#: the condition number amplifies. Measured on synthetic AR(4) and AR(8) models
+#: (docs/conventions.md): above 3 the Yule-Walker coefficients were off by 7% to
+#: over 100% while Burg's were within 3%.
+YW_BIAS_THRESHOLD = 3.0
 
 
 def default_max_order(n: int) -> int:
@@ -149,13 +151,10 @@ def _check_orders(n: int, method: str, order: int | None, max_order: int | None)
 
 
 def _residuals(x: np.ndarray, coef: np.ndarray) -> np.ndarray:
-    p = coef.size
-    if p == 0:
-        return x.copy()
-    from .lsq import lagged_design
+    """One-step prediction errors ``x_t - sum a_i x_{t-i}`` for ``t >= p`` (an FIR filter)."""
+    from scipy.signal import lfilter
 
-    Z = lagged_design(x, p)
-    return Z[:, p] - Z[:, :p] @ coef
+    return lfilter(np.r_[1.0, -coef], [1.0], x)[coef.size:]
 
 
 def fit_ar(y, order: int | None = None, *, method: str = "burg", max_order: int | None = None,
@@ -214,7 +213,7 @@ def fit_ar(y, order: int | None = None, *, method: str = "burg", max_order: int 
         coef, sigma2 = path.coef[p, :p].copy(), float(path.sigma2[p])
         resid = _residuals(xc, coef)
     model = ARModel(coef, sigma2, mu)
-    _warn_about(method, path, p, n, model)
+    _warn_about(method, xc, p, n, model)
     if series is not None:
         resid = pd.Series(resid, index=series.index[p:], name=series.name)
     log.debug("fit_ar: method=%s order=%d sigma2=%g", method, p, sigma2)
@@ -224,15 +223,20 @@ def fit_ar(y, order: int | None = None, *, method: str = "burg", max_order: int 
                  model=model, resid=resid)
 
 
-def _warn_about(method: str, path: OrderPath, p: int, n: int, model: ARModel) -> None:
+def _warn_about(method: str, xc: np.ndarray, p: int, n: int, model: ARModel) -> None:
     if method == "levinson" and p > 0:
-        cond_lb = path.sigma2[0] / path.sigma2[p]
-        if cond_lb * p / n > YW_BIAS_THRESHOLD:
+        from scipy.linalg import toeplitz
+
+        from .levinson import acovf
+
+        eig = np.linalg.eigvalsh(toeplitz(acovf(xc, p - 1)))
+        cond = eig[-1] / max(eig[0], eig[-1] * 1e-300)
+        if cond * p / n > YW_BIAS_THRESHOLD:
             warnings.warn(
-                f"Yule-Walker is unreliable on this series: the autocovariance matrix has a condition "
-                f"number of at least {cond_lb:.3g}, so the biased autocovariance's taper (about p/n = "
-                f"{p / n:.2g}) distorts the coefficients. Use method='burg' (or 'lsq') instead.",
-                IllConditionedWarning, stacklevel=3)
+                f"Yule-Walker is unreliable on this series: the autocovariance matrix of order {p} has "
+                f"condition number {cond:.3g}, which amplifies the biased autocovariance's taper "
+                f"(about p/n = {p / n:.2g}) into errors of the size of the coefficients themselves. "
+                "Use method='burg' (or 'lsq') instead.", IllConditionedWarning, stacklevel=3)
     if not model.is_stable:
         warnings.warn(f"the fitted {method} AR({p}) model is not stable: a root has modulus "
                       f"{np.abs(model.roots).max():.6g} >= 1; it is kept, but stationary quantities "

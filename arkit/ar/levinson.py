@@ -29,7 +29,7 @@ def acovf(x: np.ndarray, max_lag: int) -> np.ndarray:
     one_d = np.ndim(x) == 1
     x = np.atleast_2d(x)
     n = x.shape[-1]
-    if n * max_lag < 200_000:
+    if max_lag <= 64 or n * max_lag < 200_000:  # direct sums beat two FFTs of length 2n
         r = np.stack([np.einsum("ct,ct->c", x[:, : n - k], x[:, k:]) for k in range(max_lag + 1)], axis=-1)
     else:
         nfft = 1 << int(np.ceil(np.log2(2 * n - 1)))

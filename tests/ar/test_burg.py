@@ -58,3 +58,15 @@ def test_batch_equals_single_channel():
             one = burg_path(X[j], 7, var_method=vm)
             np.testing.assert_allclose(batch.coef[j], one.coef, rtol=1e-10, atol=1e-13)
             np.testing.assert_allclose(batch.sigma2[j], one.sigma2, rtol=1e-10)
+
+
+def test_burg_variance_choice_changes_selected_order_on_persistent_joint_angle(walk):
+    # documented in docs/conventions.md: R's var.method 1 (the recursion) and 2
+    # (mean squared lattice errors) select different orders on this arm channel
+    from arkit import fit_ar
+
+    y = walk["RightArm_Zrotation"]
+    one = fit_ar(y, method="burg", var_method=1)
+    two = fit_ar(y, method="burg", var_method=2)
+    assert one.order != two.order
+    assert (one.order, two.order) == (6, 25)
