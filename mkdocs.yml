@@ -1,0 +1,44 @@
+site_name: arkit
+site_description: Predict human joint angles through occlusion with AR models and Kalman filters
+
+strict: true
+theme:
+  name: material
+  features:
+    - content.code.copy
+    - navigation.sections
+nav:
+  - Getting started: index.md
+  - The method: method.md
+  - Conventions: conventions.md
+  - API reference:
+      - AR models: api/ar.md
+      - State space: api/statespace.md
+      - Plots: api/plot.md
+      - Data: api/datasets.md
+      - Errors: api/errors.md
+  - Benchmarks: benchmarks.md
+markdown_extensions:
+  - admonition
+  - tables
+  - toc:
+      permalink: true
+  - pymdownx.highlight
+  - pymdownx.superfences
+  - pymdownx.arithmatex:
+      generic: true
+plugins:
+  - search
+  - mkdocstrings:
+      handlers:
+        python:
+          paths: [.]
+          options:
+            docstring_style: numpy
+            show_source: false
+            show_root_heading: true
+            heading_level: 2
+            members_order: source
+            merge_init_into_class: true
+            show_signature_annotations: true
+            separate_signature: true
