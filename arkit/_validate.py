@@ -132,6 +132,24 @@ def check_not_constant(arr: np.ndarray, name: str = "y") -> None:
                                   "an AR model needs a varying series")
 
 
+def unit_scale(xc: np.ndarray, name: str = "y") -> tuple[np.ndarray, float]:
+    """Divide a demeaned series (or a (c, n) batch, per row) by its largest magnitude.
+
+    The estimators then work on values of order one, so that squares neither
+    underflow (a series of size 1e-200) nor overflow (1e200); variances are
+    scaled back by ``scale**2``. Raises when even that cannot be represented.
+    """
+    scale = np.max(np.abs(xc), axis=-1, keepdims=xc.ndim > 1)
+    if np.any(scale == 0):
+        raise ConstantSeriesError(f"{name} is constant after removing its mean")
+    with np.errstate(over="ignore"):
+        ok = np.isfinite(scale**2) & (scale**2 > np.finfo(float).tiny)
+    if not np.all(ok):
+        raise ArkitValueError(f"{name} has magnitude {float(np.max(scale)):.3g}, whose square cannot be "
+                              "represented in float64; rescale the data (e.g. to degrees or radians)")
+    return xc / scale, (float(scale) if xc.ndim == 1 else scale)
+
+
 def check_order(value, name: str, *, allow_none: bool = False, minimum: int = 0) -> int | None:
     """An order is an integer >= minimum. Floats, even 2.0, and bools are refused."""
     if value is None:

@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from .._validate import as_frame_2d, check_not_constant
+from .._validate import as_frame_2d, check_not_constant, unit_scale
 from .burg import burg_path
 from .criteria import information_criteria, select
 from .levinson import levinson_path
@@ -32,21 +32,22 @@ def select_order_frame(frame: pd.DataFrame, max_order: int | None, methods: tupl
         max_order = default_max_order(n)
         if "lsq" in methods:
             max_order = min(max_order, (n - 1) // 2)
-    Xc = (X - X.mean(axis=0)).T.copy()  # (c, n)
+    Xc, scale = unit_scale((X - X.mean(axis=0)).T.copy(), "y")  # (c, n), (c, 1)
+    s2 = scale**2
     values: dict[str, np.ndarray] = {}
     for method in methods:
         M = _check_orders(n, method, None, max_order)
         if method == "levinson":
             path = levinson_path(Xc, M)
-            values[method] = information_criteria(path.sigma2, path.nobs)[criterion]
+            values[method] = information_criteria(path.sigma2 * s2, path.nobs)[criterion]
         elif method == "burg":
             path = burg_path(Xc, M)
-            values[method] = information_criteria(path.sigma2, path.nobs)[criterion]
+            values[method] = information_criteria(path.sigma2 * s2, path.nobs)[criterion]
         else:
             rows = []
             for j in range(c):
                 path = lsq_path(Xc[j], M)
-                rows.append(information_criteria(path.sigma2, path.nobs)[criterion])
+                rows.append(information_criteria(path.sigma2 * s2[j, 0], path.nobs)[criterion])
             values[method] = np.vstack(rows)
     keys = [(ch, m) for ch in frame.columns for m in methods]
     data = np.column_stack([values[m][j] for j in range(c) for m in methods])

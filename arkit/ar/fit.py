@@ -9,7 +9,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from .._validate import as_series_1d, check_not_constant, check_option, check_order
+from .._validate import as_series_1d, check_not_constant, check_option, check_order, unit_scale
 from ..errors import InsufficientDataError, IllConditionedWarning, OrderError, UnstableModelWarning
 from ._path import OrderPath
 from .burg import burg_path
@@ -203,17 +203,18 @@ def fit_ar(y, order: int | None = None, *, method: str = "burg", max_order: int 
     n = x.size
     M = _check_orders(n, method, order, max_order)
     mu = float(x.mean()) if demean else 0.0
-    xc = x - mu
-    path = _path(xc, method, M, var_method)
-    table = criteria_table(path.sigma2, path.nobs)
+    xs, scale = unit_scale(x - mu, "y")
+    path = _path(xs, method, M, var_method)
+    table = criteria_table(path.sigma2 * scale**2, path.nobs)
     p = order if order is not None else select(table[criterion].to_numpy())
     if method == "lsq":
-        coef, sigma2, resid = lsq_fit(xc, p)
+        coef, sigma2, resid = lsq_fit(xs, p)
     else:
         coef, sigma2 = path.coef[p, :p].copy(), float(path.sigma2[p])
-        resid = _residuals(xc, coef)
+        resid = _residuals(xs, coef)
+    sigma2, resid = sigma2 * scale**2, resid * scale
     model = ARModel(coef, sigma2, mu)
-    _warn_about(method, xc, p, n, model)
+    _warn_about(method, xs, p, n, model)
     if series is not None:
         resid = pd.Series(resid, index=series.index[p:], name=series.name)
     log.debug("fit_ar: method=%s order=%d sigma2=%g", method, p, sigma2)
@@ -247,7 +248,7 @@ def _select_one(x: np.ndarray, methods: tuple[str, ...], max_order: int | None, 
                 name: str) -> tuple[dict[str, np.ndarray], int]:
     check_not_constant(x, name)
     n = x.size
-    xc = x - x.mean()
+    xs, scale = unit_scale(x - x.mean(), name)
     if max_order is None:
         max_order = default_max_order(n)
         if "lsq" in methods:
@@ -255,8 +256,8 @@ def _select_one(x: np.ndarray, methods: tuple[str, ...], max_order: int | None, 
     out = {}
     for method in methods:
         M = _check_orders(n, method, None, max_order)
-        path = _path(xc, method, M, 1)
-        out[method] = criteria_table(path.sigma2, path.nobs)[criterion].to_numpy()
+        path = _path(xs, method, M, 1)
+        out[method] = criteria_table(path.sigma2 * scale**2, path.nobs)[criterion].to_numpy()
     return out, max_order
 
 
