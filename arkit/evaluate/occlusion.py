@@ -1,0 +1,216 @@
+"""The occlusion benchmark: slide windows over real motion, hide a channel group, predict it.
+
+Each window has a *seed* (the frames the predictor may fit on) and a *gap* in
+which one group of channels (say the right arm's) is hidden while the rest of
+the body stays visible. Errors are in the data's units (degrees).
+"""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+
+from .._validate import as_frame_2d, check_option, check_order
+from ..errors import ArkitTypeError, ArkitValueError, InsufficientDataError, ShapeError
+
+__all__ = ["Window", "OcclusionResult", "occlusion_benchmark", "pooled_summary"]
+
+log = logging.getLogger(__name__)
+
+
+@dataclass(frozen=True)
+class Window:
+    """What a predictor sees: the history before the gap and the visible channels during it.
+
+    Attributes
+    ----------
+    history : DataFrame
+        Every channel, frames before the gap (the seed, or all frames before it).
+    hidden : list
+        The columns hidden during the gap.
+    visible : DataFrame
+        The other channels during the gap (observed: a live tracker still sees them).
+    steps : int
+        The gap length in frames.
+    """
+
+    history: pd.DataFrame
+    hidden: list
+    visible: pd.DataFrame
+    steps: int
+
+
+Predictor = Callable[[Window], "tuple[np.ndarray, np.ndarray | None]"]
+
+
+@dataclass(frozen=True)
+class OcclusionResult:
+    """Errors per window (``errors``) and their pooled summary (``summary``)."""
+
+    errors: pd.DataFrame
+    summary: pd.DataFrame
+
+
+def _normalise_groups(groups, columns) -> dict[str, list]:
+    if isinstance(groups, Mapping):
+        named = {str(k): list(v) for k, v in groups.items()}
+    elif isinstance(groups, Sequence) and not isinstance(groups, str):
+        named = {}
+        for g in groups:
+            cols = [g] if not isinstance(g, (list, tuple)) or (isinstance(g, tuple) and g in columns) else list(g)
+            named[" + ".join(map(str, cols))] = cols
+    else:
+        raise ArkitTypeError("groups must be a mapping name -> channels or a sequence of channel lists")
+    for name, cols in named.items():
+        missing = [c for c in cols if c not in columns]
+        if not cols or missing:
+            raise ShapeError(f"group {name!r} names channels that are not in every frame: {missing or cols}")
+    return named
+
+
+def _window_starts(n: int, seed: int, gap: int, step: int) -> range:
+    return range(seed, n - gap + 1, step)
+
+
+def occlusion_benchmark(frames, groups, gaps=(6, 15, 30), seed_frames: int = 60, history: str = "seed",
+                        step: int = 15, predictors: Mapping[str, Predictor] | None = None,
+                        names: Sequence[str] | None = None, alpha: float = 0.05,
+                        n_boot: int = 1000, seed: int = 0) -> OcclusionResult:
+    """Measure prediction through occlusion over sliding windows of real motion.
+
+    Parameters
+    ----------
+    frames : DataFrame or list of DataFrames
+        Joint-angle sequences (unwrapped, resampled to the rate the gaps are counted in).
+    groups : mapping or sequence
+        Channel groups that disappear together, e.g. ``{"right arm": [...]}``.
+    gaps : sequence of int
+        Gap lengths in frames.
+    seed_frames : int
+        Frames before the gap in the seed; windows start at ``seed_frames``.
+    history : {"seed", "all"}
+        Whether predictors see only the seed or every frame before the gap.
+    step : int
+        Frames between consecutive window starts.
+    predictors : mapping name -> predictor, optional
+        Default: :func:`arkit.evaluate.default_predictors`.
+    names : sequence of str, optional
+        A name per sequence (default ``seq0``, ``seq1``...).
+    alpha : float
+        Interval level for the coverage of predictors that give a variance.
+    n_boot, seed : int
+        Bootstrap resamples of windows for the summary's intervals, and its seed.
+
+    Returns
+    -------
+    OcclusionResult
+        ``errors``: one row per (predictor, gap, sequence, group, window) with
+        ``rmse`` (degrees over the gap and the group's channels), ``end_error``
+        (RMSE over the group at the last gap frame) and ``coverage``.
+        ``summary``: :func:`pooled_summary` of it.
+
+    Examples
+    --------
+    >>> import numpy as np, pandas as pd
+    >>> from arkit.evaluate import baselines
+    >>> t = np.arange(200) / 30
+    >>> walk = pd.DataFrame({"arm": 20 * np.sin(2 * np.pi * t), "leg": 30 * np.cos(2 * np.pi * t)})
+    >>> preds = {"zero velocity": lambda w: (baselines.zero_velocity(w.history[w.hidden].to_numpy(), w.steps), None)}
+    >>> res = occlusion_benchmark([walk], {"arm": ["arm"]}, gaps=(10,), predictors=preds, n_boot=100)
+    >>> sorted(res.summary.columns)[:3]
+    ['coverage', 'end_error', 'gap']
+    """
+    if isinstance(frames, pd.DataFrame):
+        frames = [frames]
+    if not isinstance(frames, Sequence) or not frames:
+        raise ArkitTypeError("frames must be a DataFrame or a non-empty list of DataFrames")
+    for i, f in enumerate(frames):
+        if not isinstance(f, pd.DataFrame):
+            raise ArkitTypeError(f"frames[{i}] must be a DataFrame, got {type(f).__name__}")
+        as_frame_2d(f, f"frames[{i}]")
+    history = check_option(history, "history", ("seed", "all"))
+    seed_frames = check_order(seed_frames, "seed_frames", minimum=3)
+    step = check_order(step, "step", minimum=1)
+    gaps = [check_order(g, "gap", minimum=1) for g in gaps]
+    if predictors is None:
+        from .predictors import default_predictors
+
+        predictors = default_predictors()
+    if not predictors:
+        raise ArkitValueError("predictors is empty")
+    names = list(names) if names is not None else [f"seq{i}" for i in range(len(frames))]
+    if len(names) != len(frames):
+        raise ShapeError(f"names has {len(names)} entries for {len(frames)} frames")
+    common = frames[0].columns
+    named = _normalise_groups(groups, common)
+    rows = []
+    z = _z(alpha)
+    for seq, frame in zip(names, frames):
+        values = frame.to_numpy(dtype=float)
+        for gap in gaps:
+            starts = _window_starts(len(frame), seed_frames, gap, step)
+            if len(starts) == 0:
+                log.info("sequence %s is too short for seed %d + gap %d", seq, seed_frames, gap)
+            for gname, cols in named.items():
+                idx = [frame.columns.get_loc(c) for c in cols]
+                others = [c for c in frame.columns if c not in cols]
+                for w, s in enumerate(starts):
+                    lo = s - seed_frames if history == "seed" else 0
+                    window = Window(frame.iloc[lo:s], list(cols), frame[others].iloc[s:s + gap], gap)
+                    truth = values[s:s + gap, idx]
+                    for pname, predict in predictors.items():
+                        mean, var = predict(window)
+                        rows.append(_score(pname, gap, seq, gname, w, s, truth, mean, var, z))
+    if not rows:
+        raise InsufficientDataError(f"no window fits: every sequence is shorter than seed_frames + gap "
+                                    f"({seed_frames} + {min(gaps)})")
+    errors = pd.DataFrame(rows)
+    return OcclusionResult(errors, pooled_summary(errors, n_boot=n_boot, seed=seed))
+
+
+def _z(alpha: float) -> float:
+    from scipy.stats import norm
+
+    return float(norm.ppf(1 - alpha / 2))
+
+
+def _score(pname, gap, seq, gname, w, start, truth, mean, var, z) -> dict:
+    mean = np.asarray(mean, dtype=float).reshape(truth.shape)
+    if not np.all(np.isfinite(mean)):
+        raise ArkitValueError(f"predictor {pname!r} returned non-finite values")
+    err = mean - truth
+    cover = np.nan
+    if var is not None:
+        sd = np.sqrt(np.maximum(np.asarray(var, dtype=float).reshape(truth.shape), 0.0))
+        cover = float(np.mean(np.abs(err) <= z * sd))
+    return {"predictor": pname, "gap": gap, "sequence": seq, "group": gname, "window": w, "start": start,
+            "mse": float(np.mean(err**2)), "rmse": float(np.sqrt(np.mean(err**2))),
+            "end_error": float(np.sqrt(np.mean(err[-1] ** 2))), "coverage": cover}
+
+
+def pooled_summary(errors: pd.DataFrame, n_boot: int = 1000, seed: int = 0) -> pd.DataFrame:
+    """Pool the windows per (predictor, gap): RMSE = sqrt(mean MSE), with a bootstrap 95% interval.
+
+    The bootstrap resamples whole windows (the same resample for every
+    predictor, so that the intervals of two predictors are comparable), with a
+    fixed ``seed``.
+    """
+    rng = np.random.default_rng(seed)
+    out = []
+    for gap, block in errors.groupby("gap", sort=True):
+        keys = block[["sequence", "group", "window"]].drop_duplicates().reset_index(drop=True)
+        draws = rng.integers(0, len(keys), size=(n_boot, len(keys)))
+        for pname, part in block.groupby("predictor", sort=False):
+            part = keys.merge(part, on=["sequence", "group", "window"], how="left")
+            mse = part["mse"].to_numpy()
+            boot = np.sqrt(mse[draws].mean(axis=1))
+            out.append({"predictor": pname, "gap": gap, "windows": len(part),
+                        "rmse": float(np.sqrt(mse.mean())),
+                        "rmse_lo": float(np.percentile(boot, 2.5)), "rmse_hi": float(np.percentile(boot, 97.5)),
+                        "end_error": float(np.sqrt(np.mean(part["end_error"].to_numpy() ** 2))),
+                        "coverage": float(part["coverage"].mean()) if part["coverage"].notna().any() else np.nan})
+    return pd.DataFrame(out)
