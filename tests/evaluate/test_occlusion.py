@@ -65,3 +65,8 @@ def test_bad_input():
         occlusion_benchmark([np.zeros((10, 2))], {"a": ["a"]}, predictors=PREDICTORS)
     with pytest.raises(InsufficientDataError, match="no window"):
         occlusion_benchmark(_ramp(30), {"a": ["a"]}, gaps=(15,), seed_frames=20, predictors=PREDICTORS)
+
+
+def test_default_predictors_run():
+    res = occlusion_benchmark(_ramp(), {"a": ["a"]}, gaps=(5,), seed_frames=20, step=40, n_boot=10)
+    assert {"zero velocity", "constant velocity", "damped velocity"} <= set(res.summary["predictor"])
