@@ -33,9 +33,9 @@ _CRITERIA = {c: c for c in CRITERIA}
 #: ``T_p`` is the p x p Toeplitz matrix of sample autocovariances and ``p / n``
 #: the relative size of the biased autocovariance's taper, the perturbation that
 #: the condition number amplifies. Measured on synthetic AR(4) and AR(8) models
-#: (docs/conventions.md): above 3 the Yule-Walker coefficients were off by 7% to
-#: over 100% while Burg's were within 3%.
-YW_BIAS_THRESHOLD = 3.0
+#: (docs/conventions.md): above 8 the Yule-Walker coefficients were off by 25% to
+#: over 100% of their size, below it by at most 8%, while Burg's stayed within 3%.
+YW_BIAS_THRESHOLD = 8.0
 
 
 def default_max_order(n: int) -> int:
@@ -236,7 +236,7 @@ def _warn_about(method: str, xc: np.ndarray, p: int, n: int, model: ARModel) -> 
             warnings.warn(
                 f"Yule-Walker is unreliable on this series: the autocovariance matrix of order {p} has "
                 f"condition number {cond:.3g}, which amplifies the biased autocovariance's taper "
-                f"(about p/n = {p / n:.2g}) into errors of the size of the coefficients themselves. "
+                f"(about p/n = {p / n:.2g}) into coefficient errors that can be as large as the coefficients. "
                 "Use method='burg' (or 'lsq') instead.", IllConditionedWarning, stacklevel=3)
     if not model.is_stable:
         warnings.warn(f"the fitted {method} AR({p}) model is not stable: a root has modulus "
