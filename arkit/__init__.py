@@ -8,6 +8,10 @@ where a limb is hidden, after Ota, Hayami, Kawada and Yamamoto.
 from . import errors
 from .ar import ARFit, ARModel, fit_ar, select_order
 from .statespace import StateSpace
+from . import kalman
+from .forecast import Forecast
+from .kalman import KalmanFilter, KalmanResult
+from .smoother import SmootherResult
 from .errors import (
     ArkitError,
     BVHFormatError,
@@ -22,6 +26,11 @@ __all__ = [
     "ARModel",
     "ArkitError",
     "StateSpace",
+    "Forecast",
+    "KalmanFilter",
+    "KalmanResult",
+    "SmootherResult",
+    "kalman",
     "BVHFormatError",
     "IllConditionedWarning",
     "UnstableModelWarning",

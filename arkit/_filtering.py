@@ -1,0 +1,318 @@
+"""The Kalman recursions (the paper's eqs. 10-15), batched over independent filters.
+
+:func:`forward` runs ``b`` independent filters with the same state dimension in
+lock step: instance ``i`` has its own transition ``F[i]``, noise ``GQG'[i]``,
+observation noise ``R[i]``, start ``(x0[i], P0[i])``, data ``Y[i]`` and length.
+The observation matrix ``H`` is shared. Per step and instance, with the entries
+of ``y_n`` that are observed (NaN marks a missing entry):
+
+    x_{n|n-1} = F x_{n-1|n-1}                                   (10)
+    V_{n|n-1} = F V_{n-1|n-1} F' + G Q G'                       (11)
+    K_n       = V_{n|n-1} H' (H V_{n|n-1} H' + R)^{-1}          (12)
+    x_{n|n}   = x_{n|n-1} + K_n (y_n - H x_{n|n-1})             (13)
+    V_{n|n}   = (I - K_n H) V_{n|n-1} (I - K_n H)' + K_n R K_n' (14, Joseph form)
+    e_n = y_n - H x_{n|n-1},  S_n = H V_{n|n-1} H' + R           (15)
+
+A fully missing row is a predict-only step (K_n = 0); a partly missing row uses
+the rows of ``H`` and the block of ``R`` of its observed entries. The Joseph
+form (14) keeps ``V`` positive semi-definite for any gain, and every covariance
+is symmetrised after each step. The log-likelihood adds
+``-0.5 (k_n log 2 pi + log det S_n + e_n' S_n^{-1} e_n)`` over the observed
+entries.
+
+An observed entry whose predicted variance is zero (``S_ii = 0``, possible only
+with ``R_ii = 0`` and a start covariance that declares that entry known) carries
+no information and is left out of the update and the likelihood; if its
+innovation is not zero the data contradict the known state and an error is
+raised.
+
+This module is numerics only: numpy in, numpy out.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg
+
+from .errors import ArkitValueError, UnstableModelError
+
+__all__ = ["Forward", "forward", "stationary_cov", "forecast_moments"]
+
+LOG2PI = float(np.log(2.0 * np.pi))
+
+
+def _sym(P: np.ndarray) -> np.ndarray:
+    return 0.5 * (P + np.swapaxes(P, -1, -2))
+
+
+def stationary_cov(F: np.ndarray, GQG: np.ndarray) -> np.ndarray:
+    """The stationary state covariance: the solution of ``P = F P F' + G Q G'``.
+
+    Raises
+    ------
+    UnstableModelError
+        If ``F`` has an eigenvalue on or outside the unit circle.
+    """
+    m = F.shape[0]
+    if m == 0:
+        return np.zeros((0, 0))
+    rho = float(np.max(np.abs(np.linalg.eigvals(F))))
+    if not rho < 1.0:
+        raise UnstableModelError(
+            f"init='stationary' needs a stable model, but the transition matrix has an eigenvalue "
+            f"of modulus {rho:.6g} >= 1 (a unit or explosive root); use init='diffuse' or "
+            "init='known'")
+    P = scipy.linalg.solve_discrete_lyapunov(F, GQG, method="direct" if m <= 24 else "bilinear")
+    return _sym(P)
+
+
+@dataclass
+class Forward:
+    """What :func:`forward` computed, instance first, then time (``(b, T, ...)``)."""
+
+    x_pred: np.ndarray  # (b, T, M)  x_{n|n-1}
+    x_filt: np.ndarray  # (b, T, M)  x_{n|n}
+    innov: np.ndarray  # (b, T, k)  e_n, NaN where missing
+    S: np.ndarray  # (b, T, k, k)  H V_{n|n-1} H' + R (every entry, observed or not)
+    loglike: np.ndarray  # (b,)
+    x_last: np.ndarray  # (b, M)  x_{n|n} at each instance's last step
+    P_last: np.ndarray  # (b, M, M)
+    P_pred: np.ndarray | None = None  # (b, T, M, M) with keep_cov
+    P_filt: np.ndarray | None = None
+    K: np.ndarray | None = None  # (b, T, M, k) the gain of the entries used (0 elsewhere)
+    Sinv: np.ndarray | None = None  # (b, T, k, k) inverse of S on the used entries (0 elsewhere)
+
+
+def forward(F: np.ndarray, GQG: np.ndarray, H: np.ndarray, R: np.ndarray, x0: np.ndarray,
+            P0: np.ndarray, Y: np.ndarray, lengths: np.ndarray | None = None, *,
+            keep_cov: bool = False, r_zero: bool = False, tol: float = 0.0,
+            companion: bool = False) -> Forward:
+    """Run ``b`` filters in lock step (eqs. 10-15).
+
+    Parameters
+    ----------
+    F, GQG : (b, M, M)
+    H : (k, M), shared.
+    R : (b, k, k)
+    x0, P0 : (b, M), (b, M, M)  the predicted state and covariance of each first step.
+    Y : (b, T, k), zero-mean data, NaN where missing.
+    lengths : (b,) steps of each instance (default T); steps beyond are ignored.
+    keep_cov : keep every covariance and gain (for the lazy covariances and the smoother).
+    r_zero : R is zero (skips the ``K R K'`` term).
+    tol : an observed entry with ``S_ii <= tol`` is degenerate (see the module docstring).
+    companion : F is a (block-)companion matrix (coefficients in its first k rows, the
+        block shift below), so that eqs. (10)-(11) are computed as a shift in O(M^2 k).
+
+    The Joseph form (14) is computed as two rank-k updates,
+    ``P1 = P - K (H P)``, ``V = P1 - (P1 H') K' + K R K'``, which is
+    ``(I - K H) P (I - K H)' + K R K'`` in O(M^2 k) rather than O(M^3).
+    """
+    b, T, k = Y.shape
+    M = F.shape[-1]
+    lengths = np.full(b, T) if lengths is None else np.asarray(lengths)
+    order = np.argsort(-lengths, kind="stable")
+    srt = lengths[order]
+    F, GQG, R, Y = F[order], GQG[order], R[order], Y[order]
+    x, P = x0[order].copy(), P0[order].copy()
+    FT = np.swapaxes(F, 1, 2)
+    HT = H.T
+    kc = k
+    x_pred = np.zeros((b, T, M))
+    x_filt = np.zeros((b, T, M))
+    innov = np.full((b, T, k), np.nan)
+    S_all = np.zeros((b, T, k, k))
+    ll = np.zeros(b)
+    x_last = np.zeros((b, M))
+    P_last = np.zeros((b, M, M))
+    if keep_cov:
+        P_pred = np.zeros((b, T, M, M))
+        P_filt = np.zeros((b, T, M, M))
+        K_all = np.zeros((b, T, M, k))
+        Sinv_all = np.zeros((b, T, k, k))
+    # active instances at step t: the first nb (sorted by decreasing length)
+    n_active = np.searchsorted(-srt, -np.arange(T + 1), side="left")  # #(srt > t)
+    with np.errstate(over="ignore", invalid="ignore"):
+        for t in range(int(srt[0]) if b else 0):
+            nb = int(n_active[t])
+            X, Pt = x[:nb], P[:nb]
+            x_pred[:nb, t] = X
+            PHt = Pt @ HT  # (nb, M, k)
+            S = H @ PHt + R[:nb]
+            S_all[:nb, t] = S
+            y = Y[:nb, t]
+            w = np.isfinite(y)
+            v = y - X @ HT
+            innov[:nb, t] = v
+            if keep_cov:
+                P_pred[:nb, t] = Pt
+            if w.any():
+                dS = np.diagonal(S, axis1=1, axis2=2)
+                degen = w & (dS <= tol)
+                if degen.any():
+                    scale = np.maximum(1.0, np.abs(y[degen]))
+                    if np.any(np.abs(v[degen]) > 1e-8 * scale):
+                        raise ArkitValueError(
+                            "an observation contradicts a state declared known: its predicted "
+                            "variance is zero but it differs from the prediction (check x0/P0 of "
+                            "init='known', or give the model an observation variance)")
+                    w = w & ~degen
+                vw = np.where(w, v, 0.0)
+                if k == 1:
+                    w0 = w[:, 0]
+                    s = np.where(w0, S[:, 0, 0], 1.0)
+                    sinv = w0 / s
+                    K = PHt * sinv[:, None, None]  # (nb, M, 1)
+                    Xf = X + K[:, :, 0] * vw
+                    ll[:nb] += np.where(w0, -0.5 * (LOG2PI + np.log(s) + vw[:, 0] ** 2 / s), 0.0)
+                    Sinv = sinv[:, None, None]
+                    KT = np.swapaxes(K, 1, 2)  # (nb, 1, M)
+                    P1 = Pt - K * np.swapaxes(PHt, 1, 2)  # (I - K h') P;  h'P = (P h)'
+                    Pf = P1 - (P1 @ HT) * KT  # (I - K h') P (I - K h')'
+                    if not r_zero:
+                        Pf = Pf + (K * KT) * R[:nb, 0:1, 0:1]
+                else:
+                    Wm = w[:, :, None] & w[:, None, :]
+                    So = np.where(Wm, S, 0.0) + np.eye(k) * (~w)[:, :, None]
+                    try:
+                        L = np.linalg.cholesky(So)
+                    except np.linalg.LinAlgError:
+                        raise ArkitValueError(
+                            f"the innovation covariance at step {t} is not positive definite; the "
+                            "observed channels are linearly dependent given the state (give R a "
+                            "positive observation variance)") from None
+                    Sinv = np.where(Wm, np.linalg.inv(So), 0.0)
+                    K = (PHt * w[:, None, :]) @ Sinv  # (nb, M, k)
+                    Xf = X + (K @ vw[:, :, None])[:, :, 0]
+                    logdet = 2.0 * np.sum(np.log(np.diagonal(L, axis1=1, axis2=2)), axis=1)
+                    quad = np.einsum("bi,bij,bj->b", vw, Sinv, vw)
+                    ll[:nb] += np.where(w.any(1), -0.5 * (w.sum(1) * LOG2PI + logdet + quad), 0.0)
+                    KT = np.swapaxes(K, 1, 2)
+                    P1 = Pt - K @ np.swapaxes(PHt, 1, 2)  # K has zero columns for unused entries
+                    Pf = P1 - (P1 @ HT) @ KT
+                    if not r_zero:
+                        Pf = Pf + K @ np.where(Wm, R[:nb], 0.0) @ np.swapaxes(K, 1, 2)
+                Pf = _sym(Pf)
+                if keep_cov:
+                    K_all[:nb, t] = K
+                    Sinv_all[:nb, t] = Sinv
+            else:
+                Xf, Pf = X, Pt
+            x_filt[:nb, t] = Xf
+            if keep_cov:
+                P_filt[:nb, t] = Pf
+            nxt = int(n_active[t + 1])
+            if nxt < nb:  # instances whose last step was t
+                x_last[nxt:nb] = Xf[nxt:]
+                P_last[nxt:nb] = Pf[nxt:]
+            if nxt == 0:
+                break
+            Xf, Pf = Xf[:nxt], Pf[:nxt]
+            if companion:
+                Ftop = F[:nxt, :kc]  # (nxt, kc, M)
+                top = Ftop @ Pf  # first block row of F P
+                xn = np.empty_like(Xf)
+                xn[:, :kc] = (Ftop @ Xf[:, :, None])[:, :, 0]
+                xn[:, kc:] = Xf[:, : M - kc]
+                Pn = np.empty_like(Pf)
+                Pn[:, :kc, :kc] = top @ np.swapaxes(Ftop, 1, 2)
+                Pn[:, :kc, kc:] = top[:, :, : M - kc]
+                Pn[:, kc:, :kc] = np.swapaxes(top[:, :, : M - kc], 1, 2)
+                Pn[:, kc:, kc:] = Pf[:, : M - kc, : M - kc]
+                Pn[:, :kc, :kc] += GQG[:nxt, :kc, :kc]
+                x[:nxt] = xn
+                P[:nxt] = _sym(Pn)
+            else:
+                x[:nxt] = (F[:nxt] @ Xf[:, :, None])[:, :, 0]
+                P[:nxt] = _sym(F[:nxt] @ Pf @ FT[:nxt] + GQG[:nxt])
+    if not (np.isfinite(ll).all() and np.isfinite(P_last).all() and np.isfinite(x_last).all()):
+        raise ArkitValueError(
+            "the Kalman filter diverged (a covariance overflowed): the model is explosive over "
+            "the gaps in the data; use a stable model")
+    inv = np.empty_like(order)
+    inv[order] = np.arange(b)
+    out = Forward(x_pred[inv], x_filt[inv], innov[inv], S_all[inv], ll[inv], x_last[inv], P_last[inv])
+    if keep_cov:
+        out.P_pred, out.P_filt, out.K, out.Sinv = P_pred[inv], P_filt[inv], K_all[inv], Sinv_all[inv]
+    return out
+
+
+def forecast_moments(F: np.ndarray, GQG: np.ndarray, H: np.ndarray, R: np.ndarray, x: np.ndarray,
+                     P: np.ndarray, steps: int) -> tuple[np.ndarray, np.ndarray]:
+    """Long-range prediction from a filtered state, batched over ``b`` models (eqs. 16-17).
+
+        x_{n+j|n} = F x_{n+j-1|n}                        (16)
+        V_{n+j|n} = F V_{n+j-1|n} F' + G Q G'             (17)
+
+    and in observation space ``H x_{n+j|n}`` and ``H V_{n+j|n} H' + R``.
+
+    Parameters
+    ----------
+    F, GQG : (b, M, M); H : (k, M); R : (b, k, k); x : (b, M); P : (b, M, M).
+
+    Returns
+    -------
+    mean : (b, steps, k), zero-mean units.
+    cov : (b, steps, k, k).
+    """
+    b, M = x.shape
+    k = H.shape[0]
+    mean = np.zeros((b, steps, k))
+    cov = np.zeros((b, steps, k, k))
+    FT = np.swapaxes(F, 1, 2)
+    x, P = x.copy(), P.copy()
+    with np.errstate(over="ignore", invalid="ignore"):
+        for j in range(steps):
+            x = (F @ x[:, :, None])[:, :, 0]
+            P = _sym(F @ P @ FT + GQG)
+            mean[:, j] = x @ H.T
+            cov[:, j] = H @ P @ H.T + R
+    if not (np.isfinite(mean).all() and np.isfinite(cov).all()):
+        raise ArkitValueError(f"the {steps}-step forecast overflowed: the model is explosive; "
+                              "forecast fewer steps or use a stable model")
+    return mean, cov
+
+
+class DenseRun:
+    """The general filter of c series (any state-space models embedded in one dimension M).
+
+    Every step runs the full recursions (eqs. 10-15); the covariances, kept only
+    on request, are recomputed by a second forward pass when first needed.
+    """
+
+    def __init__(self, F, GQG, H, R, x0, P0, Y, m, tol, companion=False):
+        self.F, self.GQG, self.H, self.R = F, GQG, H, R
+        self.x0, self.P0, self.Y, self.m, self.tol = x0, P0, Y, np.asarray(m), tol
+        self.companion = companion
+        r_zero = not np.any(R)
+        fw = forward(F, GQG, H, R, x0, P0, Y, r_zero=r_zero, tol=tol, companion=companion)
+        self.fw = fw
+        self.predicted_obs = fw.x_pred @ H.T
+        self.innov, self.S, self.loglike = fw.innov, fw.S, fw.loglike
+        self.x_last, self.P_last = fw.x_last, fw.P_last
+        self._kept: tuple[int, Forward] | None = None
+
+    def _full(self, j: int) -> Forward:
+        if self._kept is None or self._kept[0] != j:
+            s = slice(j, j + 1)
+            self._kept = (j, forward(self.F[s], self.GQG[s], self.H, self.R[s], self.x0[s], self.P0[s],
+                                     self.Y[s], keep_cov=True, r_zero=not np.any(self.R[s]), tol=self.tol,
+                                     companion=self.companion))
+        return self._kept[1]
+
+    def means(self, j: int):
+        m = int(self.m[j])
+        return self.fw.x_pred[j, :, :m].copy(), self.fw.x_filt[j, :, :m].copy()
+
+    def covs(self, j: int):
+        m = int(self.m[j])
+        fw = self._full(j)
+        return fw.P_pred[0, :, :m, :m].copy(), fw.P_filt[0, :, :m, :m].copy()
+
+    def smooth(self, j: int):
+        from .smoother import backward
+
+        m = int(self.m[j])
+        xs, Vs = backward(self.F[j:j + 1], self.H, self._full(j))
+        return xs[0, :, :m], Vs[0, :, :m, :m]

@@ -1,0 +1,613 @@
+"""The Kalman filter, forecasts and smoother of a state-space model (the paper's eqs. 10-17).
+
+:class:`KalmanFilter` runs the recursions of eqs. (10)-(15) through a series
+with missing entries (NaN: for example frames in which a limb was hidden);
+:class:`KalmanResult` holds the filtered and predicted states, the innovations
+and the exact Gaussian log-likelihood, and gives :meth:`KalmanResult.forecast`
+(eqs. 16-17) and :meth:`KalmanResult.smooth` (the Rauch-Tung-Striebel
+smoother). :func:`filter_batch` filters many independent series, each with its
+own model, in one vectorised pass.
+
+The data enter in their own units; the model's mean is subtracted internally.
+Every observation-space result (predictions, forecasts, smoothed values) is
+reported back in the data's units, while the state results (``*_mean``,
+``*_cov``) describe the zero-mean process.
+
+What is exploited
+-----------------
+* **Exact observations in companion form** (``R = 0``, ``H = [I, 0]``,
+  ``G = [I; 0]``, the paper's AR models and the block-companion VAR): the state
+  is known exactly after p consecutive observed rows. From then on, each
+  observed row is a *trivial* step (``V_{n|n} = 0``; the prediction is the
+  companion shift ``sum_i a_i y_{n-i}``), computed for all such rows at once.
+  Only the segments from a gap to the p-th observed row after it run the full
+  recursions, and all segments of all series run together as one batch. See
+  :mod:`arkit._exact`.
+* **Lazy covariances**: the (n, m, m) covariance arrays are built only when
+  read (the trivial steps need none), and the smoother reuses the segments.
+* Any other model (an observation variance ``R > 0``, or a general ``F``) runs
+  the full recursions at every step, vectorised over series in
+  :func:`filter_batch` but sequential in time.
+"""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from functools import cached_property
+
+import numpy as np
+import pandas as pd
+
+from ._exact import companion_order, exact_order, run_exact
+from ._filtering import DenseRun, forecast_moments, stationary_cov
+from ._validate import _numeric_array, as_frame_2d, check_finite, check_option, check_order, check_positive
+from .ar.fit import ARFit
+from .ar.model import ARModel
+from .errors import (ArkitTypeError, ArkitValueError, InsufficientDataError, ShapeError,
+                     UnstableModelError)
+from .forecast import Forecast, continue_index
+from .smoother import SmootherResult
+from .statespace import StateSpace, _covariance
+
+__all__ = ["KalmanFilter", "KalmanResult", "BatchResult", "filter_batch", "INITS"]
+
+log = logging.getLogger(__name__)
+
+INITS = {"stationary": "stationary", "known": "known", "diffuse": "diffuse",
+         "approximate_diffuse": "diffuse"}
+
+#: The variance of each state component under ``init="diffuse"`` (statsmodels'
+#: ``approximate_diffuse`` default).
+DIFFUSE_VAR = 1e6
+
+
+def as_statespace(model, name: str = "model") -> StateSpace:
+    """A :class:`StateSpace` from a StateSpace, an :class:`ARModel` or an :class:`ARFit` (R = 0)."""
+    if isinstance(model, StateSpace):
+        return model
+    if isinstance(model, ARFit):
+        model = model.model
+    if isinstance(model, ARModel):
+        return model.to_statespace(0.0)
+    raise ArkitTypeError(f"{name} must be a StateSpace, ARModel or ARFit, got {type(model).__name__}")
+
+
+def _stationary_P0(ss: StateSpace) -> np.ndarray:
+    """The stationary covariance; for a univariate AR companion form, the Toeplitz matrix of its
+    autocovariances (exact and O(p^2)); otherwise the discrete Lyapunov equation."""
+    if not ss.is_stable:
+        rho = float(np.max(np.abs(ss.poles)))
+        raise UnstableModelError(
+            f"init='stationary' needs a stable model, but it has a root of modulus {rho:.6g} >= 1 "
+            "(a unit or explosive root); use init='diffuse' or init='known'")
+    p = companion_order(ss)
+    if p is not None and ss.k_obs == 1:
+        g = ARModel(ss.F[0], float(ss.Q[0, 0])).acov(p - 1)
+        idx = np.arange(p)
+        return g[np.abs(idx[:, None] - idx[None, :])]
+    return stationary_cov(ss.F, ss.G @ ss.Q @ ss.G.T)
+
+
+def _initial_state(ss: StateSpace, init: str, x0, P0, diffuse_var: float):
+    m = ss.k_states
+    if init == "stationary":
+        return np.zeros(m), _stationary_P0(ss)
+    if init == "diffuse":
+        return np.zeros(m), diffuse_var * np.eye(m)
+    if x0 is None or P0 is None:
+        raise ArkitValueError("init='known' needs both x0 (the state's mean at the first step) and P0 "
+                              "(its covariance)")
+    x = _numeric_array(x0, "x0").reshape(-1) if np.ndim(x0) <= 1 else None
+    if x is None or x.shape != (m,):
+        raise ShapeError(f"x0 must have shape ({m},), the state dimension, got {np.shape(x0)}")
+    check_finite(x, "x0")
+    P = _covariance(P0, "P0", m)
+    return x.copy(), P
+
+
+def _obs_scale(ss: StateSpace) -> float:
+    return float(max(np.max(np.diag(ss.G @ ss.Q @ ss.G.T), initial=0.0), np.max(np.diag(ss.R), initial=0.0)))
+
+
+@dataclass(frozen=True)
+class _Meta:
+    """How to report observation-space results: the input's type, index and names."""
+
+    n: int
+    k: int
+    ndim: int
+    index: pd.Index | None
+    columns: pd.Index | None
+    name: object = None
+
+    @classmethod
+    def of(cls, y, arr: np.ndarray) -> "_Meta":
+        ndim = 1 if (np.ndim(y) == 1 or isinstance(y, pd.Series)) else 2
+        if isinstance(y, pd.Series):
+            return cls(arr.shape[0], 1, 1, y.index, None, y.name)
+        if isinstance(y, pd.DataFrame):
+            return cls(arr.shape[0], arr.shape[1], 2, y.index, y.columns)
+        return cls(arr.shape[0], arr.shape[1], ndim, None, None)
+
+    def out(self, arr: np.ndarray, index: pd.Index | None = None):
+        """An (rows, k) array as the input's type: (rows,) / (rows, k), Series / DataFrame."""
+        pandas = self.index is not None
+        if self.ndim == 1:
+            arr = arr[:, 0]
+            return pd.Series(arr, index=self.index if index is None else index, name=self.name) if pandas else arr
+        if pandas:
+            return pd.DataFrame(arr, index=self.index if index is None else index, columns=self.columns)
+        return arr
+
+
+class KalmanFilter:
+    """The Kalman filter of a state-space model (eqs. 10-15).
+
+    Parameters
+    ----------
+    model : StateSpace, ARModel or ARFit
+        An AR model becomes its companion form with exact observations (R = 0).
+    init : {"stationary", "known", "diffuse"}
+        The state before the first observation: ``"stationary"`` (mean 0, the
+        stationary covariance from the discrete Lyapunov equation; needs a
+        stable model), ``"known"`` (``x0`` and ``P0`` as given: the predicted
+        state and covariance of the first step, ``x_{0|-1}`` and ``V_{0|-1}``),
+        ``"diffuse"`` (mean 0, covariance ``diffuse_var * I``, a large-variance
+        approximation; ``"approximate_diffuse"`` is an alias).
+    x0, P0 : array-like, optional
+        Only with ``init="known"``: shapes (m,) and (m, m).
+    diffuse_var : float
+        The variance of ``init="diffuse"``.
+
+    Raises
+    ------
+    UnstableModelError
+        ``init="stationary"`` for a model with a root on or outside the unit circle.
+
+    Examples
+    --------
+    >>> import numpy as np, arkit
+    >>> model = arkit.ARModel([1.6, -0.8], sigma2=1.0, mean=10.0)
+    >>> y = model.simulate(300, seed=1)
+    >>> y[100:130] = np.nan                       # an occlusion
+    >>> res = arkit.KalmanFilter(model.to_statespace()).filter(y)
+    >>> res.predicted_mean.shape, res.filtered_cov.shape
+    ((300, 2), (300, 2, 2))
+    >>> bool(np.all(res.predicted_obs_var[100:130] > 1.0))
+    True
+    """
+
+    def __init__(self, model, init: str = "stationary", x0=None, P0=None, *,
+                 diffuse_var: float = DIFFUSE_VAR) -> None:
+        self.model = as_statespace(model)
+        self.init = check_option(init, "init", INITS)
+        if self.init != "known" and (x0 is not None or P0 is not None):
+            raise ArkitValueError(f"x0 and P0 are used only with init='known' (got init={init!r})")
+        self.diffuse_var = check_positive(diffuse_var, "diffuse_var", strict=True)
+        self.x0, self.P0 = _initial_state(self.model, self.init, x0, P0, self.diffuse_var)
+
+    def __repr__(self) -> str:
+        ss = self.model
+        return f"KalmanFilter(m={ss.k_states}, k={ss.k_obs}, init={self.init!r})"
+
+    def filter(self, y) -> "KalmanResult":
+        """Filter a series: eqs. (10)-(15) at every step, NaN entries missing.
+
+        Parameters
+        ----------
+        y : array-like, Series or DataFrame
+            Shape (n,) for a univariate model, (n, k) for k observed channels, in
+            the data's units. NaN marks a missing entry: a fully missing row is a
+            predict-only step, a partly missing row updates with its observed
+            entries.
+
+        Returns
+        -------
+        KalmanResult
+        """
+        arr, meta = _check_data(y, self.model.k_obs)
+        ss = self.model
+        Y = arr - ss.mean
+        p = exact_order(ss)
+        if p is not None:
+            run = run_exact([ss], np.array([p]), Y[None], [self.x0], [self.P0])
+        else:
+            run = DenseRun(ss.F[None], (ss.G @ ss.Q @ ss.G.T)[None], ss.H, ss.R[None], self.x0[None],
+                           self.P0[None], Y[None], [ss.k_states], 1e-13 * _obs_scale(ss),
+                           companion=companion_order(ss) is not None)
+        log.debug("KalmanFilter.filter: n=%d k=%d m=%d engine=%s", arr.shape[0], ss.k_obs, ss.k_states,
+                  "exact" if p is not None else "dense")
+        return KalmanResult._from_run(ss, run, 0, meta, arr)
+
+
+def _check_data(y, k: int) -> tuple[np.ndarray, _Meta]:
+    arr, _ = as_frame_2d(y, "y", allow_nan=True)
+    if np.ndim(y) > 2 if not isinstance(y, (pd.Series, pd.DataFrame)) else False:
+        raise ShapeError(f"y must be 1-D or 2-D, got shape {np.shape(y)}")
+    if arr.shape[1] != k:
+        raise ShapeError(f"y has {arr.shape[1]} channel(s) (columns) but the model observes {k}; "
+                         f"pass data of shape (n, {k})")
+    if not np.isfinite(arr).any():
+        raise InsufficientDataError("y has no observed values: every entry is NaN")
+    return arr, _Meta.of(y, arr)
+
+
+@dataclass(frozen=True, eq=False)
+class KalmanResult:
+    """The output of :meth:`KalmanFilter.filter` (time first throughout).
+
+    Attributes
+    ----------
+    model : StateSpace
+    loglike : float
+        The exact Gaussian log-likelihood of the observed entries (missing
+        entries are skipped; with ``init="diffuse"`` it includes the diffuse
+        prior's large-variance terms).
+    nobs : int
+        The number of observed entries.
+    predicted_mean, filtered_mean : ndarray (n, m)
+        ``x_{t|t-1}`` and ``x_{t|t}`` (zero-mean state).
+    predicted_cov, filtered_cov : ndarray (n, m, m)
+        ``V_{t|t-1}`` and ``V_{t|t}``.
+    innovations : (n,) or (n, k)
+        ``y_t - H x_{t|t-1} - mean``; NaN where missing.
+    innovation_cov : ndarray (n, k, k)
+        ``S_t = H V_{t|t-1} H' + R`` (defined for missing entries too).
+    innovation_var : (n,) or (n, k)
+        The diagonal of ``S_t``: the variance of each one-step prediction.
+    predicted_obs, predicted_obs_var : (n,) or (n, k)
+        The one-step predictions ``H x_{t|t-1} + mean`` in the data's units, and
+        their variances (the innovation variances).
+    filtered_obs : (n,) or (n, k)
+        ``H x_{t|t} + mean``.
+
+    Observation-space results (``innovations``, ``innovation_var``,
+    ``predicted_obs``, ``predicted_obs_var``, ``filtered_obs``) are Series or
+    DataFrames on the input's index when the input was pandas, arrays otherwise.
+    """
+
+    model: StateSpace
+    loglike: float
+    nobs: int
+    _run: object = field(repr=False)
+    _j: int = field(repr=False)
+    _meta: _Meta = field(repr=False)
+    _data: np.ndarray = field(repr=False)
+
+    @classmethod
+    def _from_run(cls, ss, run, j, meta, data) -> "KalmanResult":
+        return cls(ss, float(run.loglike[j]), int(np.isfinite(data).sum()), run, j, meta, data)
+
+    def __repr__(self) -> str:
+        return (f"KalmanResult(n={self._meta.n}, k={self._meta.k}, m={self.model.k_states}, "
+                f"nobs={self.nobs}, loglike={self.loglike:.6g})")
+
+    # -- states (lazy) -----------------------------------------------------------------------
+    @cached_property
+    def _means(self):
+        return self._run.means(self._j)
+
+    @cached_property
+    def _covs(self):
+        return self._run.covs(self._j)
+
+    @property
+    def predicted_mean(self) -> np.ndarray:
+        return self._means[0]
+
+    @property
+    def filtered_mean(self) -> np.ndarray:
+        return self._means[1]
+
+    @property
+    def predicted_cov(self) -> np.ndarray:
+        return self._covs[0]
+
+    @property
+    def filtered_cov(self) -> np.ndarray:
+        return self._covs[1]
+
+    # -- observation space -------------------------------------------------------------------
+    @property
+    def innovations(self):
+        return self._meta.out(self._run.innov[self._j])
+
+    @property
+    def innovation_cov(self) -> np.ndarray:
+        return self._run.S[self._j].copy()
+
+    @property
+    def innovation_var(self):
+        return self._meta.out(np.diagonal(self._run.S[self._j], axis1=1, axis2=2).copy())
+
+    @property
+    def predicted_obs(self):
+        return self._meta.out(self._run.predicted_obs[self._j] + self.model.mean)
+
+    @property
+    def predicted_obs_var(self):
+        return self.innovation_var
+
+    @property
+    def filtered_obs(self):
+        return self._meta.out(self.filtered_mean @ self.model.H.T + self.model.mean)
+
+    @property
+    def index(self) -> pd.Index:
+        """The input's index (a RangeIndex for array input)."""
+        return self._meta.index if self._meta.index is not None else pd.RangeIndex(self._meta.n)
+
+    def to_frame(self) -> pd.DataFrame:
+        """Observed, one-step predicted (with variance), innovation and filtered values.
+
+        Columns ``observed, predicted, predicted_var, innovation, filtered``, or
+        ``(channel, ...)`` when k > 1, on the input's index.
+        """
+        stats = {"observed": self._data,
+                 "predicted": self._run.predicted_obs[self._j] + self.model.mean,
+                 "predicted_var": np.diagonal(self._run.S[self._j], axis1=1, axis2=2),
+                 "innovation": self._run.innov[self._j],
+                 "filtered": self.filtered_mean @ self.model.H.T + self.model.mean}
+        if self._meta.k == 1 and self._meta.ndim == 1:
+            return pd.DataFrame({key: v[:, 0] for key, v in stats.items()}, index=self.index)
+        names = self._meta.columns if self._meta.columns is not None else range(self._meta.k)
+        data = np.stack(list(stats.values()), axis=2).reshape(self._meta.n, -1)
+        cols = pd.MultiIndex.from_product([names, list(stats)])
+        return pd.DataFrame(data, index=self.index, columns=cols)
+
+    # -- forecast and smoother ---------------------------------------------------------------
+    def forecast(self, steps: int) -> Forecast:
+        """Predict the next ``steps`` observations from the last filtered state (eqs. 16-17).
+
+        Returns a :class:`Forecast` with the mean and variance in observation
+        space, in the data's units; its index continues the input's.
+
+        Examples
+        --------
+        >>> import arkit
+        >>> model = arkit.ARModel([0.9], sigma2=1.0, mean=5.0)
+        >>> fc = arkit.KalmanFilter(model).filter([5.0, 6.0, 7.0]).forecast(2)
+        >>> fc.mean.round(3), fc.var.round(3)
+        (array([6.8  , 6.62 ]), array([1.  , 1.81]))
+        """
+        steps = check_order(steps, "steps", minimum=1)
+        run, j = self._run, self._j
+        s = slice(j, j + 1)
+        mean, cov = forecast_moments(run.F[s], run.GQG[s], run.H, run.R[s], run.x_last[s], run.P_last[s],
+                                     steps)
+        mean, cov = mean[0] + self.model.mean, cov[0]
+        index = continue_index(self._meta.index, self._meta.n, steps)
+        var = np.diagonal(cov, axis1=1, axis2=2).copy()
+        return Forecast(self._meta.out(mean, index), self._meta.out(var, index), cov, index)
+
+    def smooth(self) -> SmootherResult:
+        """The Rauch-Tung-Striebel smoother: every state and observation given all the data.
+
+        Returns
+        -------
+        SmootherResult
+            ``smoothed_mean`` (n, m), ``smoothed_cov`` (n, m, m), and the
+            observation-space ``smoothed_obs`` and ``smoothed_obs_var`` in the
+            data's units.
+
+        Examples
+        --------
+        >>> import numpy as np, arkit
+        >>> model = arkit.ARModel([0.9], sigma2=1.0)
+        >>> sm = arkit.KalmanFilter(model).filter([1.0, np.nan, 1.0]).smooth()
+        >>> sm.smoothed_obs.round(4), sm.smoothed_obs_var.round(4)
+        (array([1.    , 0.9945, 1.    ]), array([0.    , 0.5525, 0.    ]))
+        """
+        xs, Vs = self._run.smooth(self._j)
+        H, R = self.model.H, self.model.R
+        obs = xs @ H.T + self.model.mean
+        var = np.diagonal(H @ Vs @ H.T + R, axis1=1, axis2=2).copy()
+        var = np.maximum(var, 0.0)
+        return SmootherResult(xs, Vs, self._meta.out(obs), self._meta.out(var))
+
+
+# ---------------------------------------------------------------------------------------------
+# many independent series
+
+
+@dataclass(frozen=True, eq=False)
+class BatchResult:
+    """The output of :func:`filter_batch`: one filter per column, computed together.
+
+    Attributes
+    ----------
+    loglike : ndarray or Series (c,)
+        Each column's log-likelihood (a Series on the columns for DataFrame input).
+    predicted_obs, predicted_obs_var, innovations : (n, c) array or DataFrame
+        One-step predictions (data units), their variances, and the innovations.
+
+    Index a ``BatchResult`` by position or column name for that column's full
+    :class:`KalmanResult` (states, covariances, smoother), built on demand.
+    """
+
+    models: tuple
+    _run: object = field(repr=False)
+    _meta: _Meta = field(repr=False)
+    _data: np.ndarray = field(repr=False)
+
+    def __len__(self) -> int:
+        return len(self.models)
+
+    def __repr__(self) -> str:
+        return f"BatchResult(series={len(self)}, n={self._meta.n})"
+
+    def _position(self, key) -> int:
+        if isinstance(key, (int, np.integer)) and not isinstance(key, bool):
+            if not -len(self) <= key < len(self):
+                raise ArkitValueError(f"series index {key} out of range for {len(self)} series")
+            return int(key) % len(self)
+        if self._meta.columns is not None and key in self._meta.columns:
+            return int(self._meta.columns.get_loc(key))
+        raise ArkitValueError(f"no series {key!r}; the columns are {list(self._columns)}")
+
+    @property
+    def _columns(self) -> pd.Index:
+        return self._meta.columns if self._meta.columns is not None else pd.RangeIndex(len(self))
+
+    def __getitem__(self, key) -> KalmanResult:
+        j = self._position(key)
+        name = self._columns[j]
+        meta = _Meta(self._meta.n, 1, 1, self._meta.index, None, name)
+        return KalmanResult._from_run(self.models[j], self._run, j, meta, self._data[:, j:j + 1])
+
+    def __iter__(self):
+        return (self[j] for j in range(len(self)))
+
+    def _frame(self, arr: np.ndarray, index=None):
+        if self._meta.index is None:
+            return arr
+        return pd.DataFrame(arr, index=self._meta.index if index is None else index, columns=self._columns)
+
+    @property
+    def loglike(self):
+        ll = np.asarray(self._run.loglike, dtype=float).copy()
+        return pd.Series(ll, index=self._columns, name="loglike") if self._meta.index is not None else ll
+
+    @property
+    def predicted_obs(self):
+        mean = np.array([ss.mean[0] for ss in self.models])
+        return self._frame(self._run.predicted_obs[:, :, 0].T + mean)
+
+    @property
+    def predicted_obs_var(self):
+        return self._frame(self._run.S[:, :, 0, 0].T.copy())
+
+    @property
+    def innovations(self):
+        return self._frame(self._run.innov[:, :, 0].T.copy())
+
+    def forecast(self, steps: int) -> Forecast:
+        """Every column's forecast (eqs. 16-17), as one :class:`Forecast` with c channels.
+
+        The columns are independent, so ``cov`` is diagonal in the channels.
+        """
+        steps = check_order(steps, "steps", minimum=1)
+        run = self._run
+        mean, cov = forecast_moments(run.F, run.GQG, run.H, run.R, run.x_last, run.P_last, steps)
+        mu = np.array([ss.mean[0] for ss in self.models])
+        mean = mean[:, :, 0].T + mu
+        var = cov[:, :, 0, 0].T.copy()
+        index = continue_index(self._meta.index, self._meta.n, steps)
+        c = len(self)
+        full = np.zeros((steps, c, c))
+        full[:, np.arange(c), np.arange(c)] = var
+        return Forecast(self._frame(mean, index), self._frame(var, index), full, index)
+
+
+def filter_batch(models, data, *, init: str = "stationary",
+                 diffuse_var: float = DIFFUSE_VAR) -> BatchResult:
+    """Filter many independent univariate series at once, each with its own model.
+
+    This is the normal case of a tracked body: a DataFrame of joint angles, one
+    AR model per column. The columns run through one vectorised filter (no
+    Python loop over columns): with exact observations of AR models (R = 0) the
+    segments around the gaps of all columns form one batch (see
+    :mod:`arkit._exact`); otherwise all columns step through time together.
+
+    Parameters
+    ----------
+    models : sequence or mapping
+        One StateSpace, ARModel or ARFit per column, univariate (k = 1), in
+        column order, or a mapping from column name to model.
+    data : (n, c) array-like or DataFrame
+        Column j is series j, in its own units, NaN where missing.
+    init : {"stationary", "diffuse"}
+        The same initialisation for every column (see :class:`KalmanFilter`).
+
+    Returns
+    -------
+    BatchResult
+
+    Examples
+    --------
+    >>> import numpy as np, pandas as pd, arkit
+    >>> models = [arkit.ARModel([0.5], 1.0), arkit.ARModel([0.9, -0.2], 2.0, mean=3.0)]
+    >>> frame = pd.DataFrame({"a": models[0].simulate(100, seed=0), "b": models[1].simulate(100, seed=1)})
+    >>> frame.iloc[40:50] = np.nan
+    >>> batch = arkit.kalman.filter_batch(models, frame)
+    >>> batch.forecast(5).mean.shape
+    (5, 2)
+    >>> bool(np.isclose(batch["b"].loglike, arkit.KalmanFilter(models[1]).filter(frame["b"]).loglike))
+    True
+    """
+    init = check_option(init, "init", INITS)
+    if init == "known":
+        raise ArkitValueError("filter_batch supports init='stationary' or 'diffuse'; for a known start "
+                              "state filter each series with KalmanFilter(init='known', ...)")
+    diffuse_var = check_positive(diffuse_var, "diffuse_var", strict=True)
+    if isinstance(data, pd.Series):
+        data = data.to_frame()
+    arr, frame = as_frame_2d(data, "data", allow_nan=True)
+    n, c = arr.shape
+    names = list(frame.columns) if frame is not None else list(range(c))
+    if isinstance(models, Mapping):
+        missing = [col for col in names if col not in models]
+        if missing:
+            raise ShapeError(f"models has no entry for column(s) {missing[:5]}")
+        models = [models[col] for col in names]
+    elif not isinstance(models, Sequence) or isinstance(models, (str, bytes)):
+        raise ArkitTypeError("models must be a sequence (one model per column) or a mapping "
+                             f"column -> model, got {type(models).__name__}")
+    if len(models) != c:
+        raise ShapeError(f"got {len(models)} models for {c} columns of data")
+    sss = []
+    for j, model in enumerate(models):
+        ss = as_statespace(model, f"models[{j}]")
+        if ss.k_obs != 1:
+            raise ShapeError(f"filter_batch filters univariate series; the model of column {names[j]!r} "
+                             f"observes {ss.k_obs} channels")
+        if not np.isfinite(arr[:, j]).any():
+            raise InsufficientDataError(f"column {names[j]!r} has no observed values: every entry is NaN")
+        sss.append(ss)
+    inits = []
+    for j, ss in enumerate(sss):
+        try:
+            inits.append(_initial_state(ss, init, None, None, diffuse_var))
+        except UnstableModelError as exc:
+            raise UnstableModelError(f"column {names[j]!r}: {exc}") from None
+    mean = np.array([ss.mean[0] for ss in sss])
+    Y = (arr - mean).T[:, :, None]
+    orders = [exact_order(ss) for ss in sss]
+    if all(p is not None for p in orders):
+        run = run_exact(sss, np.array(orders), Y, [x for x, _ in inits], [P for _, P in inits])
+    else:
+        run = _dense_batch(sss, inits, Y)
+    meta = _Meta(n, c, 2, frame.index if frame is not None else None,
+                 frame.columns if frame is not None else None)
+    return BatchResult(tuple(sss), run, meta, arr)
+
+
+def _dense_batch(sss, inits, Y) -> DenseRun:
+    """All series through the full recursions, embedded in the largest state dimension."""
+    c = len(sss)
+    M = max(ss.k_states for ss in sss)
+
+    def embed(A, shape):
+        out = np.zeros(shape)
+        out[tuple(slice(0, s) for s in A.shape)] = A
+        return out
+
+    Hs = [embed(ss.H, (1, M)) for ss in sss]
+    if any(not np.array_equal(H, Hs[0]) for H in Hs):
+        raise ArkitValueError("filter_batch needs models with the same observation matrix H "
+                              "(for example AR models); filter other models one by one")
+    companion = all(companion_order(ss) is not None for ss in sss)
+    if companion:  # pad the coefficients: the companion form of order M (see arkit._exact)
+        F = np.zeros((c, M, M))
+        F[:, 0] = np.stack([embed(ss.F[0], (M,)) for ss in sss])
+        F[:, 1:, :-1] = np.eye(M - 1)
+    else:
+        F = np.stack([embed(ss.F, (M, M)) for ss in sss])
+    GQG = np.stack([embed(ss.G @ ss.Q @ ss.G.T, (M, M)) for ss in sss])
+    R = np.stack([ss.R for ss in sss])
+    x0 = np.stack([embed(x, (M,)) for x, _ in inits])
+    P0 = np.stack([embed(P, (M, M)) for _, P in inits])
+    tol = 1e-13 * max(_obs_scale(ss) for ss in sss)
+    return DenseRun(F, GQG, Hs[0], R, x0, P0, Y, [ss.k_states for ss in sss], tol, companion)
