@@ -102,8 +102,9 @@ def forward(F: np.ndarray, GQG: np.ndarray, H: np.ndarray, R: np.ndarray, x0: np
     keep_cov : keep every covariance and gain (for the lazy covariances and the smoother).
     r_zero : R is zero (skips the ``K R K'`` term).
     tol : an observed entry with ``S_ii <= tol`` is degenerate (see the module docstring).
-    companion : F is a (block-)companion matrix (coefficients in its first k rows, the
-        block shift below), so that eqs. (10)-(11) are computed as a shift in O(M^2 k).
+    companion : the model has the companion form of eqs. 5-9: F has its coefficients in its
+        first k rows and the block shift below, and H = [I_k, 0]; eqs. (10)-(11) are then
+        computed as a shift in O(M^2 k).
 
     The Joseph form (14) is computed as two rank-k updates,
     ``P1 = P - K (H P)``, ``V = P1 - (P1 H') K' + K R K'``, which is
@@ -138,12 +139,17 @@ def forward(F: np.ndarray, GQG: np.ndarray, H: np.ndarray, R: np.ndarray, x0: np
             nb = int(n_active[t])
             X, Pt = x[:nb], P[:nb]
             x_pred[:nb, t] = X
-            PHt = Pt @ HT  # (nb, M, k)
-            S = H @ PHt + R[:nb]
+            if companion:  # H = [I_k, 0]
+                PHt = Pt[:, :, :kc]
+                S = Pt[:, :kc, :kc] + R[:nb]
+                v = Y[:nb, t] - X[:, :kc]
+            else:
+                PHt = Pt @ HT  # (nb, M, k)
+                S = H @ PHt + R[:nb]
+                v = Y[:nb, t] - X @ HT
             S_all[:nb, t] = S
             y = Y[:nb, t]
             w = np.isfinite(y)
-            v = y - X @ HT
             innov[:nb, t] = v
             if keep_cov:
                 P_pred[:nb, t] = Pt
@@ -169,7 +175,8 @@ def forward(F: np.ndarray, GQG: np.ndarray, H: np.ndarray, R: np.ndarray, x0: np
                     Sinv = sinv[:, None, None]
                     KT = np.swapaxes(K, 1, 2)  # (nb, 1, M)
                     P1 = Pt - K * np.swapaxes(PHt, 1, 2)  # (I - K h') P;  h'P = (P h)'
-                    Pf = P1 - (P1 @ HT) * KT  # (I - K h') P (I - K h')'
+                    P1h = P1[:, :, :1] if companion else P1 @ HT
+                    Pf = P1 - P1h * KT  # (I - K h') P (I - K h')'
                     if not r_zero:
                         Pf = Pf + (K * KT) * R[:nb, 0:1, 0:1]
                 else:
@@ -209,20 +216,28 @@ def forward(F: np.ndarray, GQG: np.ndarray, H: np.ndarray, R: np.ndarray, x0: np
             if nxt == 0:
                 break
             Xf, Pf = Xf[:nxt], Pf[:nxt]
-            if companion:
+            if companion:  # eqs. (10)-(11) as the companion shift, O(M^2 k)
                 Ftop = F[:nxt, :kc]  # (nxt, kc, M)
-                top = Ftop @ Pf  # first block row of F P
                 xn = np.empty_like(Xf)
-                xn[:, :kc] = (Ftop @ Xf[:, :, None])[:, :, 0]
-                xn[:, kc:] = Xf[:, : M - kc]
                 Pn = np.empty_like(Pf)
-                Pn[:, :kc, :kc] = top @ np.swapaxes(Ftop, 1, 2)
-                Pn[:, :kc, kc:] = top[:, :, : M - kc]
-                Pn[:, kc:, :kc] = np.swapaxes(top[:, :, : M - kc], 1, 2)
+                if kc == 1:
+                    a = Ftop[:, 0]
+                    top = np.einsum("bi,bij->bj", a, Pf)
+                    xn[:, 0] = np.einsum("bi,bi->b", a, Xf)
+                    Pn[:, 0, 0] = np.einsum("bi,bi->b", top, a) + GQG[:nxt, 0, 0]
+                    Pn[:, 0, 1:] = top[:, :-1]
+                    Pn[:, 1:, 0] = top[:, :-1]
+                else:
+                    top = Ftop @ Pf  # first block row of F P
+                    xn[:, :kc] = (Ftop @ Xf[:, :, None])[:, :, 0]
+                    tl = top @ np.swapaxes(Ftop, 1, 2) + GQG[:nxt, :kc, :kc]
+                    Pn[:, :kc, :kc] = 0.5 * (tl + np.swapaxes(tl, 1, 2))
+                    Pn[:, :kc, kc:] = top[:, :, : M - kc]
+                    Pn[:, kc:, :kc] = np.swapaxes(top[:, :, : M - kc], 1, 2)
+                xn[:, kc:] = Xf[:, : M - kc]
                 Pn[:, kc:, kc:] = Pf[:, : M - kc, : M - kc]
-                Pn[:, :kc, :kc] += GQG[:nxt, :kc, :kc]
                 x[:nxt] = xn
-                P[:nxt] = _sym(Pn)
+                P[:nxt] = Pn  # symmetric: a shift of the symmetric V_{n|n}
             else:
                 x[:nxt] = (F[:nxt] @ Xf[:, :, None])[:, :, 0]
                 P[:nxt] = _sym(F[:nxt] @ Pf @ FT[:nxt] + GQG[:nxt])

@@ -44,7 +44,7 @@ from ._exact import companion_order, exact_order, run_exact
 from ._filtering import DenseRun, forecast_moments, stationary_cov
 from ._validate import _numeric_array, as_frame_2d, check_finite, check_option, check_order, check_positive
 from .ar.fit import ARFit
-from .ar.model import ARModel
+from .ar.model import ARModel, yule_walker_acov
 from .errors import (ArkitTypeError, ArkitValueError, InsufficientDataError, ShapeError,
                      UnstableModelError)
 from .forecast import Forecast, continue_index
@@ -77,14 +77,14 @@ def as_statespace(model, name: str = "model") -> StateSpace:
 def _stationary_P0(ss: StateSpace) -> np.ndarray:
     """The stationary covariance; for a univariate AR companion form, the Toeplitz matrix of its
     autocovariances (exact and O(p^2)); otherwise the discrete Lyapunov equation."""
-    if not ss.is_stable:
-        rho = float(np.max(np.abs(ss.poles)))
+    rho = float(np.max(np.abs(ss.poles), initial=0.0))
+    if not rho < 1.0:
         raise UnstableModelError(
             f"init='stationary' needs a stable model, but it has a root of modulus {rho:.6g} >= 1 "
             "(a unit or explosive root); use init='diffuse' or init='known'")
     p = companion_order(ss)
     if p is not None and ss.k_obs == 1:
-        g = ARModel(ss.F[0], float(ss.Q[0, 0])).acov(p - 1)
+        g = yule_walker_acov(ss.F[0], float(ss.Q[0, 0]))
         idx = np.arange(p)
         return g[np.abs(idx[:, None] - idx[None, :])]
     return stationary_cov(ss.F, ss.G @ ss.Q @ ss.G.T)

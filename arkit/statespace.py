@@ -61,10 +61,16 @@ def _matrix(value, name: str, shape: tuple[int, int]) -> np.ndarray:
 
 def _covariance(value, name: str, size: int) -> np.ndarray:
     C = _matrix(value, name, (size, size))
-    if not np.allclose(C, C.T, rtol=1e-10, atol=1e-12 * max(1.0, np.abs(C).max())):
+    if size == 1:  # the common case (sigma2, obs_var): no eigenvalue problem needed
+        if C[0, 0] < 0:
+            raise ArkitValueError(f"{name} must be a covariance (positive semi-definite); it has a "
+                                  f"negative variance ({C[0, 0]:g})")
+        return C
+    scale = max(1.0, float(np.abs(C).max(initial=0.0)))
+    if np.abs(C - C.T).max(initial=0.0) > 1e-10 * scale:
         raise ArkitValueError(f"{name} must be symmetric")
     C = 0.5 * (C + C.T)
-    if size and np.linalg.eigvalsh(C).min() < -1e-10 * max(1.0, np.abs(C).max()):
+    if size and np.linalg.eigvalsh(C).min() < -1e-10 * scale:
         raise ArkitValueError(f"{name} must be a covariance (positive semi-definite); it has a "
                               "negative variance or eigenvalue")
     return C

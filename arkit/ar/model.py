@@ -12,6 +12,20 @@ from ..errors import ShapeError, UnstableModelError
 __all__ = ["ARModel"]
 
 
+def yule_walker_acov(a: np.ndarray, sigma2: float) -> np.ndarray:
+    """``gamma_0..gamma_p`` of a stable AR(p): the Yule-Walker equations solved as a linear system,
+    ``gamma_k - sum_i a_i gamma_{|k-i|} = sigma2 [k = 0]``, k = 0..p (no stability check)."""
+    a = np.asarray(a, dtype=float)
+    p = a.size
+    A = np.eye(p + 1)
+    if p:
+        k, i = np.meshgrid(np.arange(p + 1), np.arange(1, p + 1), indexing="ij")
+        np.subtract.at(A, (k.ravel(), np.abs(k - i).ravel()), a[i.ravel() - 1])
+    rhs = np.zeros(p + 1)
+    rhs[0] = sigma2
+    return np.linalg.solve(A, rhs) if p else rhs
+
+
 @dataclass(frozen=True)
 class ARModel:
     """An AR(p) model in the paper's sign convention.
@@ -108,17 +122,9 @@ class ARModel:
                                      f"{np.abs(self._roots).max():.6g} >= 1")
         a, p = self.coef, self.order
         g = np.zeros(max(nlags, p) + 1)
+        g[: p + 1] = yule_walker_acov(a, self.sigma2)
         if p == 0:
-            g[0] = self.sigma2
             return g[: nlags + 1]
-        # gamma_k - sum_i a_i gamma_{|k-i|} = sigma2 * [k == 0], k = 0..p
-        A = np.eye(p + 1)
-        for k in range(p + 1):
-            for i in range(1, p + 1):
-                A[k, abs(k - i)] -= a[i - 1]
-        rhs = np.zeros(p + 1)
-        rhs[0] = self.sigma2
-        g[: p + 1] = np.linalg.solve(A, rhs)
         for k in range(p + 1, nlags + 1):
             g[k] = a @ g[k - 1 : k - p - 1 : -1] if k > p + 1 else a @ g[p:0:-1]
         return g[: nlags + 1]
