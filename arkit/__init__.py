@@ -12,6 +12,7 @@ from . import kalman
 from .forecast import Forecast
 from .kalman import KalmanFilter, KalmanResult
 from .smoother import SmootherResult
+from .gaps import GapPrediction, predict_gaps
 from .errors import (
     ArkitError,
     BVHFormatError,
@@ -31,6 +32,8 @@ __all__ = [
     "KalmanResult",
     "SmootherResult",
     "kalman",
+    "GapPrediction",
+    "predict_gaps",
     "BVHFormatError",
     "IllConditionedWarning",
     "UnstableModelWarning",

@@ -659,8 +659,15 @@ def run_exact(models, p: np.ndarray, Y: np.ndarray, x0: list[np.ndarray], P0: li
     """
     p = np.asarray(p, dtype=int)
     bins = order_bins(p)
-    if len(bins) == 1:
-        return _run_bin(models, p, Y, x0, P0)
-    runs = [_run_bin([models[j] for j in idx], p[idx], Y[idx], [x0[j] for j in idx], [P0[j] for j in idx])
-            for idx in bins]
-    return ExactBatch(runs, bins, Y.shape[0])
+    with np.errstate(over="ignore", invalid="ignore"):
+        if len(bins) == 1:
+            run = _run_bin(models, p, Y, x0, P0)
+        else:
+            run = ExactBatch([_run_bin([models[j] for j in idx], p[idx], Y[idx], [x0[j] for j in idx],
+                                       [P0[j] for j in idx]) for idx in bins], bins, Y.shape[0])
+    if not (np.isfinite(run.loglike).all() and np.isfinite(run.S).all() and np.isfinite(run.P_last).all()
+            and np.isfinite(run.x_last).all()):
+        raise ArkitValueError(
+            "the Kalman filter diverged (a covariance overflowed): the model is explosive over "
+            "the gaps in the data; use a stable model")
+    return run

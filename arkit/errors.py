@@ -23,6 +23,7 @@ __all__ = [
     "ArkitWarning",
     "IllConditionedWarning",
     "UnstableModelWarning",
+    "GapWarning",
 ]
 
 
@@ -84,3 +85,7 @@ class IllConditionedWarning(ArkitWarning):
 
 class UnstableModelWarning(ArkitWarning):
     """A fitted model has a root on or outside the unit circle."""
+
+
+class GapWarning(ArkitWarning):
+    """A gap could not be predicted (for example, nothing was observed before it); it stays NaN."""

@@ -86,8 +86,15 @@ def _stationary_P0(ss: StateSpace) -> np.ndarray:
     if p is not None and ss.k_obs == 1:
         g = yule_walker_acov(ss.F[0], float(ss.Q[0, 0]))
         idx = np.arange(p)
-        return g[np.abs(idx[:, None] - idx[None, :])]
-    return stationary_cov(ss.F, ss.G @ ss.Q @ ss.G.T)
+        P0 = g[np.abs(idx[:, None] - idx[None, :])]
+    else:
+        P0 = stationary_cov(ss.F, ss.G @ ss.Q @ ss.G.T)
+    if not (np.isfinite(P0).all() and np.all(np.diag(P0) >= 0)
+            and np.linalg.eigvalsh(P0).min() >= -1e-8 * np.abs(P0).max()):
+        raise UnstableModelError(
+            f"init='stationary': the model is numerically nonstationary (a root of modulus {rho:.12g}, "
+            "so close to 1 that the stationary covariance cannot be computed); use init='diffuse'")
+    return P0
 
 
 def _initial_state(ss: StateSpace, init: str, x0, P0, diffuse_var: float):
@@ -220,6 +227,50 @@ class KalmanFilter:
         log.debug("KalmanFilter.filter: n=%d k=%d m=%d engine=%s", arr.shape[0], ss.k_obs, ss.k_states,
                   "exact" if p is not None else "dense")
         return KalmanResult._from_run(ss, run, 0, meta, arr)
+
+
+def _prior_forecast(self, steps: int, index: pd.Index | None = None) -> Forecast:
+    """Predict the first ``steps`` observations before any data: the prior predictive.
+
+    The first step is the initial state itself, ``H x0 + mean`` with variance
+    ``H P0 H' + R``; later steps apply eqs. (16)-(17). With ``init="known"`` this
+    is a forecast from a known state: give ``x0 = F x_n`` and ``P0 = F V_n F' + G Q G'``
+    for the step after a state ``x_n`` with covariance ``V_n``.
+
+    Parameters
+    ----------
+    steps : int
+    index : Index, optional
+        The forecast's index (default ``RangeIndex(steps)``).
+
+    Examples
+    --------
+    >>> import numpy as np, arkit
+    >>> model = arkit.ARModel([0.5], sigma2=1.0, mean=10.0)
+    >>> kf = arkit.KalmanFilter(model, init="known", x0=[2.0], P0=[[1.0]])
+    >>> kf.forecast(3).mean
+    array([12. , 11. , 10.5])
+    """
+    steps = check_order(steps, "steps", minimum=1)
+    ss = self.model
+    GQG = (ss.G @ ss.Q @ ss.G.T)[None]
+    mean = np.empty((steps, ss.k_obs))
+    cov = np.empty((steps, ss.k_obs, ss.k_obs))
+    mean[0] = ss.H @ self.x0
+    cov[0] = ss.H @ self.P0 @ ss.H.T + ss.R
+    if steps > 1:
+        m, c = forecast_moments(ss.F[None], GQG, ss.H, ss.R[None], self.x0[None], self.P0[None], steps - 1)
+        mean[1:], cov[1:] = m[0], c[0]
+    mean += ss.mean
+    index = pd.RangeIndex(steps) if index is None else pd.Index(index)
+    if len(index) != steps:
+        raise ShapeError(f"index has {len(index)} entries for {steps} steps")
+    var = np.diagonal(cov, axis1=1, axis2=2).copy()
+    meta = _Meta(steps, ss.k_obs, 1 if ss.k_obs == 1 else 2, None, None)
+    return Forecast(meta.out(mean), meta.out(var), cov, index)
+
+
+KalmanFilter.forecast = _prior_forecast
 
 
 def _check_data(y, k: int) -> tuple[np.ndarray, _Meta]:
