@@ -32,8 +32,8 @@ def continue_index(index: pd.Index | None, n: int, steps: int) -> pd.Index:
     --------
     >>> continue_index(pd.RangeIndex(10), 10, 3)
     Index([10, 11, 12], dtype='int64')
-    >>> continue_index(pd.to_timedelta([0, 1, 2], unit="s"), 3, 2)
-    TimedeltaIndex(['0 days 00:00:03', '0 days 00:00:04'], dtype='timedelta64[ns]', freq=None)
+    >>> list(continue_index(pd.to_timedelta([0, 1, 2], unit="s"), 3, 2).total_seconds())
+    [3.0, 4.0]
     """
     h = np.arange(1, steps + 1)
     if index is None or len(index) == 0:
@@ -42,12 +42,17 @@ def continue_index(index: pd.Index | None, n: int, steps: int) -> pd.Index:
     if isinstance(index, (pd.DatetimeIndex, pd.TimedeltaIndex)):
         if len(index) < 2:
             return pd.RangeIndex(n, n + steps, name=name)
-        step_ns = (index.asi8[-1] - index.asi8[0]) / (len(index) - 1)
-        values = index.asi8[-1] + np.round(step_ns * h).astype(np.int64)
-        out = pd.to_timedelta(values, unit="ns") if isinstance(index, pd.TimedeltaIndex) else \
-            pd.to_datetime(values, unit="ns").tz_localize(index.tz) if index.tz is None else \
-            pd.to_datetime(values, unit="ns", utc=True).tz_convert(index.tz)
-        return pd.Index(out, name=name)
+        if isinstance(index, pd.TimedeltaIndex):
+            ns = index.values.astype("timedelta64[ns]").astype(np.int64)
+        else:
+            ns = index.tz_localize(None).values.astype("datetime64[ns]").astype(np.int64) if index.tz \
+                else index.values.astype("datetime64[ns]").astype(np.int64)
+        step_ns = (ns[-1] - ns[0]) / (len(index) - 1)
+        values = ns[-1] + np.round(step_ns * h).astype(np.int64)
+        if isinstance(index, pd.TimedeltaIndex):
+            return pd.TimedeltaIndex(pd.to_timedelta(values, unit="ns"), name=name)
+        out = pd.DatetimeIndex(pd.to_datetime(values, unit="ns"), name=name)
+        return out.tz_localize(index.tz) if index.tz is not None else out
     if pd.api.types.is_numeric_dtype(index.dtype) and not pd.api.types.is_bool_dtype(index.dtype):
         vals = np.asarray(index)
         step = (vals[-1] - vals[0]) / (len(vals) - 1) if len(vals) > 1 else 1

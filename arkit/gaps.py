@@ -45,7 +45,7 @@ from ._validate import as_frame_2d, check_option, check_order
 from .ar.fit import METHODS, fit_ar
 from .ar.model import ARModel
 from .errors import (ArkitTypeError, ConstantSeriesError, GapWarning, InsufficientDataError,
-                     OrderError)
+                     OrderError, UnstableModelError)
 from .kalman import KalmanFilter
 
 __all__ = ["GapPrediction", "predict_gaps"]
@@ -136,8 +136,11 @@ def _filter_window(x: np.ndarray, start: int, stop: int, model: ARModel, on: str
     t = np.arange(start, stop, dtype=float)
     if drift is not None:
         y = y - drift * t
-    init = "stationary" if drift is None and ss.is_stable else "diffuse"
-    res = KalmanFilter(ss, init=init).filter(y)
+    try:  # the stationary start when the model has one, else a diffuse one
+        kf = KalmanFilter(ss, init="stationary" if drift is None else "diffuse")
+    except UnstableModelError:
+        kf = KalmanFilter(ss, init="diffuse")
+    res = kf.filter(y)
     return res, (drift * t if drift is not None else 0.0)
 
 
@@ -254,6 +257,10 @@ def predict_gaps(frame, *, method: str = "burg", order: int | None = None, max_o
     is_series = isinstance(frame, pd.Series)
     is_frame = isinstance(frame, pd.DataFrame)
     names = list(frame.columns) if is_frame else [frame.name] if is_series else list(range(arr.shape[1]))
+    empty = ~np.isfinite(arr).any(axis=0)
+    if empty.any():
+        raise InsufficientDataError(f"channel {names[int(np.argmax(empty))]!r} has no observed values: "
+                                    "every entry is NaN")
     values, var, mask = np.empty_like(arr), np.empty_like(arr), np.zeros(arr.shape, dtype=bool)
     models = {}
     for j, name in enumerate(names):

@@ -182,7 +182,7 @@ class KalmanFilter:
     >>> res = arkit.KalmanFilter(model.to_statespace()).filter(y)
     >>> res.predicted_mean.shape, res.filtered_cov.shape
     ((300, 2), (300, 2, 2))
-    >>> bool(np.all(res.predicted_obs_var[100:130] > 1.0))
+    >>> bool(np.all(np.diff(res.predicted_obs_var[100:130]) > 0))   # growing through the gap
     True
     """
 
@@ -421,7 +421,7 @@ class KalmanResult:
         >>> model = arkit.ARModel([0.9], sigma2=1.0, mean=5.0)
         >>> fc = arkit.KalmanFilter(model).filter([5.0, 6.0, 7.0]).forecast(2)
         >>> fc.mean.round(3), fc.var.round(3)
-        (array([6.8  , 6.62 ]), array([1.  , 1.81]))
+        (array([6.8 , 6.62]), array([1.  , 1.81]))
         """
         steps = check_order(steps, "steps", minimum=1)
         run, j = self._run, self._j
