@@ -83,12 +83,14 @@ class Forward:
     P_filt: np.ndarray | None = None
     K: np.ndarray | None = None  # (b, T, M, k) the gain of the entries used (0 elsewhere)
     Sinv: np.ndarray | None = None  # (b, T, k, k) inverse of S on the used entries (0 elsewhere)
+    logdet: np.ndarray | None = None  # (b, T) log det of S on the used entries
+    used: np.ndarray | None = None  # (b, T, k) the entries used in the update
 
 
 def forward(F: np.ndarray, GQG: np.ndarray, H: np.ndarray, R: np.ndarray, x0: np.ndarray,
             P0: np.ndarray, Y: np.ndarray, lengths: np.ndarray | None = None, *,
             keep_cov: bool = False, r_zero: bool = False, tol: float = 0.0,
-            companion: bool = False) -> Forward:
+            companion: bool = False, keep_gain: bool = False) -> Forward:
     """Run ``b`` filters in lock step (eqs. 10-15).
 
     Parameters
@@ -100,6 +102,8 @@ def forward(F: np.ndarray, GQG: np.ndarray, H: np.ndarray, R: np.ndarray, x0: np
     Y : (b, T, k), zero-mean data, NaN where missing.
     lengths : (b,) steps of each instance (default T); steps beyond are ignored.
     keep_cov : keep every covariance and gain (for the lazy covariances and the smoother).
+    keep_gain : keep the gains, inverse innovation covariances, their log-determinants and
+        the entries used (enough to rerun the means from another start).
     r_zero : R is zero (skips the ``K R K'`` term).
     tol : an observed entry with ``S_ii <= tol`` is degenerate (see the module docstring).
     companion : the model has the companion form of eqs. 5-9: F has its coefficients in its
@@ -127,11 +131,15 @@ def forward(F: np.ndarray, GQG: np.ndarray, H: np.ndarray, R: np.ndarray, x0: np
     ll = np.zeros(b)
     x_last = np.zeros((b, M))
     P_last = np.zeros((b, M, M))
+    keep_gain = keep_gain or keep_cov
     if keep_cov:
         P_pred = np.zeros((b, T, M, M))
         P_filt = np.zeros((b, T, M, M))
+    if keep_gain:
         K_all = np.zeros((b, T, M, k))
         Sinv_all = np.zeros((b, T, k, k))
+        logdet_all = np.zeros((b, T))
+        used_all = np.zeros((b, T, k), dtype=bool)
     # active instances at step t: the first nb (sorted by decreasing length)
     n_active = np.searchsorted(-srt, -np.arange(T + 1), side="left")  # #(srt > t)
     with np.errstate(over="ignore", invalid="ignore"):
@@ -173,6 +181,7 @@ def forward(F: np.ndarray, GQG: np.ndarray, H: np.ndarray, R: np.ndarray, x0: np
                     Xf = X + K[:, :, 0] * vw
                     ll[:nb] += np.where(w0, -0.5 * (LOG2PI + np.log(s) + vw[:, 0] ** 2 / s), 0.0)
                     Sinv = sinv[:, None, None]
+                    logdet = np.where(w0, np.log(s), 0.0)
                     KT = np.swapaxes(K, 1, 2)  # (nb, 1, M)
                     P1 = Pt - K * np.swapaxes(PHt, 1, 2)  # (I - K h') P;  h'P = (P h)'
                     P1h = P1[:, :, :1] if companion else P1 @ HT
@@ -201,9 +210,11 @@ def forward(F: np.ndarray, GQG: np.ndarray, H: np.ndarray, R: np.ndarray, x0: np
                     if not r_zero:
                         Pf = Pf + K @ np.where(Wm, R[:nb], 0.0) @ np.swapaxes(K, 1, 2)
                 Pf = _sym(Pf)
-                if keep_cov:
+                if keep_gain:
                     K_all[:nb, t] = K
                     Sinv_all[:nb, t] = Sinv
+                    logdet_all[:nb, t] = logdet
+                    used_all[:nb, t] = w
             else:
                 Xf, Pf = X, Pt
             x_filt[:nb, t] = Xf
@@ -249,7 +260,9 @@ def forward(F: np.ndarray, GQG: np.ndarray, H: np.ndarray, R: np.ndarray, x0: np
     inv[order] = np.arange(b)
     out = Forward(x_pred[inv], x_filt[inv], innov[inv], S_all[inv], ll[inv], x_last[inv], P_last[inv])
     if keep_cov:
-        out.P_pred, out.P_filt, out.K, out.Sinv = P_pred[inv], P_filt[inv], K_all[inv], Sinv_all[inv]
+        out.P_pred, out.P_filt = P_pred[inv], P_filt[inv]
+    if keep_gain:
+        out.K, out.Sinv, out.logdet, out.used = K_all[inv], Sinv_all[inv], logdet_all[inv], used_all[inv]
     return out
 
 

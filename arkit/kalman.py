@@ -42,6 +42,7 @@ import pandas as pd
 
 from ._exact import companion_order, exact_order, run_exact
 from ._filtering import DenseRun, forecast_moments, stationary_cov
+from ._steady import run_steady
 from ._validate import _numeric_array, as_frame_2d, check_finite, check_option, check_order, check_positive
 from .ar.fit import ARFit
 from .ar.model import ARModel, yule_walker_acov
@@ -221,9 +222,7 @@ class KalmanFilter:
         if p is not None:
             run = run_exact([ss], np.array([p]), Y[None], [self.x0], [self.P0])
         else:
-            run = DenseRun(ss.F[None], (ss.G @ ss.Q @ ss.G.T)[None], ss.H, ss.R[None], self.x0[None],
-                           self.P0[None], Y[None], [ss.k_states], 1e-13 * _obs_scale(ss),
-                           companion=companion_order(ss) is not None)
+            run = _general_run([ss], [(self.x0, self.P0)], Y[None])
         log.debug("KalmanFilter.filter: n=%d k=%d m=%d engine=%s", arr.shape[0], ss.k_obs, ss.k_states,
                   "exact" if p is not None else "dense")
         return KalmanResult._from_run(ss, run, 0, meta, arr)
@@ -271,6 +270,48 @@ def _prior_forecast(self, steps: int, index: pd.Index | None = None) -> Forecast
 
 
 KalmanFilter.forecast = _prior_forecast
+
+
+def _general_run(sss, inits, Y):
+    """Models with observation noise (or of general form), embedded in one state dimension:
+    the steady-state engine when every model is stable and its Riccati recursion settles
+    (:mod:`arkit._steady`), else the plain recursions at every step."""
+    c = len(sss)
+    M = max(ss.k_states for ss in sss)
+    k = sss[0].k_obs
+
+    def embed(A, shape):
+        out = np.zeros(shape)
+        out[tuple(slice(0, s) for s in A.shape)] = A
+        return out
+
+    Hs = [embed(ss.H, (k, M)) for ss in sss]
+    if any(not np.array_equal(H, Hs[0]) for H in Hs):
+        raise ArkitValueError("filter_batch needs models with the same observation matrix H "
+                              "(for example AR models); filter other models one by one")
+    H = Hs[0]
+    m = [ss.k_states for ss in sss]
+    tol = 1e-13 * max(_obs_scale(ss) for ss in sss)
+    F = np.stack([embed(ss.F, (M, M)) for ss in sss])
+    GQG = np.stack([embed(ss.G @ ss.Q @ ss.G.T, (M, M)) for ss in sss])
+    R = np.stack([ss.R for ss in sss])
+    x0 = np.stack([embed(x, (M,)) for x, _ in inits])
+    P0 = np.stack([embed(P, (M, M)) for _, P in inits])
+    if all(ss.is_stable for ss in sss) and np.all(np.diagonal(R, axis1=1, axis2=2) > 0):
+        try:
+            P_stat = np.stack([embed(_stationary_P0(ss), (M, M)) for ss in sss])
+        except UnstableModelError:
+            P_stat = None
+        if P_stat is not None:
+            run = run_steady(F, GQG, H, R, x0, P0, Y, m, tol, P_stat)
+            if run is not None:
+                return run
+    companion = all(companion_order(ss) is not None for ss in sss)
+    if companion and k == 1 and c > 1:  # pad the coefficients: the companion form of order M
+        F = np.zeros((c, M, M))
+        F[:, 0] = np.stack([embed(ss.F[0], (M,)) for ss in sss])
+        F[:, 1:, :-1] = np.eye(M - 1)
+    return DenseRun(F, GQG, H, R, x0, P0, Y, m, tol, companion)
 
 
 def _check_data(y, k: int) -> tuple[np.ndarray, _Meta]:
@@ -629,36 +670,7 @@ def filter_batch(models, data, *, init: str = "stationary",
     if all(p is not None for p in orders):
         run = run_exact(sss, np.array(orders), Y, [x for x, _ in inits], [P for _, P in inits])
     else:
-        run = _dense_batch(sss, inits, Y)
+        run = _general_run(sss, inits, Y)
     meta = _Meta(n, c, 2, frame.index if frame is not None else None,
                  frame.columns if frame is not None else None)
     return BatchResult(tuple(sss), run, meta, arr)
-
-
-def _dense_batch(sss, inits, Y) -> DenseRun:
-    """All series through the full recursions, embedded in the largest state dimension."""
-    c = len(sss)
-    M = max(ss.k_states for ss in sss)
-
-    def embed(A, shape):
-        out = np.zeros(shape)
-        out[tuple(slice(0, s) for s in A.shape)] = A
-        return out
-
-    Hs = [embed(ss.H, (1, M)) for ss in sss]
-    if any(not np.array_equal(H, Hs[0]) for H in Hs):
-        raise ArkitValueError("filter_batch needs models with the same observation matrix H "
-                              "(for example AR models); filter other models one by one")
-    companion = all(companion_order(ss) is not None for ss in sss)
-    if companion:  # pad the coefficients: the companion form of order M (see arkit._exact)
-        F = np.zeros((c, M, M))
-        F[:, 0] = np.stack([embed(ss.F[0], (M,)) for ss in sss])
-        F[:, 1:, :-1] = np.eye(M - 1)
-    else:
-        F = np.stack([embed(ss.F, (M, M)) for ss in sss])
-    GQG = np.stack([embed(ss.G @ ss.Q @ ss.G.T, (M, M)) for ss in sss])
-    R = np.stack([ss.R for ss in sss])
-    x0 = np.stack([embed(x, (M,)) for x, _ in inits])
-    P0 = np.stack([embed(P, (M, M)) for _, P in inits])
-    tol = 1e-13 * max(_obs_scale(ss) for ss in sss)
-    return DenseRun(F, GQG, Hs[0], R, x0, P0, Y, [ss.k_states for ss in sss], tol, companion)

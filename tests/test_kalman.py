@@ -466,3 +466,43 @@ def test_contradicting_known_state_is_an_error():
         -0.5 * (np.log(2 * np.pi) + 0.2 ** 2))  # the known entry carries no information
     with pytest.raises(ArkitValueError, match="contradicts"):
         kf.filter([2.0, 0.7])
+
+
+@pytest.mark.parametrize("init", ["stationary", "diffuse"])
+def test_observation_noise_long_series_matches_sarimax(init):
+    """With R > 0 arkit switches to the steady-state gain between gaps (arkit._steady); statsmodels
+    here runs the exact recursions at every step, so the two agree only if the switch is exact."""
+    model = ARModel([1.3, -0.6, 0.15], sigma2=1.0, mean=2.0)
+    rng = np.random.default_rng(8)
+    y = model.simulate(5000, seed=8) + rng.normal(0, 0.5, 5000)
+    for s in rng.choice(4900, 25, replace=False):
+        y[s:s + int(rng.integers(1, 40))] = np.nan
+    y[[0, 1, 4999]] = np.nan
+    ss = model.to_statespace(0.25)
+    res = KalmanFilter(ss, init=init).filter(y)
+    mod = sarimax(y, model, hamilton_representation=True, measurement_error=True)
+    if init == "diffuse":
+        mod.ssm.initialize_known(np.zeros(3), 1e6 * np.eye(3))
+    ref = mod.smooth(np.r_[model.coef, 0.25, model.sigma2])
+    assert res.loglike == pytest.approx(ref.llf, rel=RTOL)
+    close(res.predicted_obs - model.mean, ref.filter_results.forecasts[0])
+    close(res.innovation_var, ref.filter_results.forecasts_error_cov[0, 0])
+    close(res.filtered_mean, ref.filtered_state.T)
+    close(res.predicted_cov, np.moveaxis(ref.predicted_state_cov[:, :, :-1], 2, 0))
+    close(res.filtered_cov, np.moveaxis(ref.filtered_state_cov, 2, 0), rtol=1e-8 if init == "diffuse" else RTOL)
+    fc, ref_fc = res.forecast(30), ref.get_forecast(30)
+    close(fc.mean - model.mean, ref_fc.predicted_mean)
+    close(fc.var, ref_fc.var_pred_mean)
+    close(res.smooth().smoothed_mean, ref.smoothed_state.T, rtol=1e-8 if init == "diffuse" else RTOL)
+
+
+def test_integrated_model_with_noise_uses_the_plain_recursions():
+    model = ARModel([1.5, -0.5], sigma2=1.0)  # a unit root: no steady state from a stationary bound
+    y = np.cumsum(np.random.default_rng(0).normal(size=300))
+    y[100:120] = np.nan
+    res = KalmanFilter(model.to_statespace(0.5), init="diffuse").filter(y)
+    mod = sarimax(y, model, hamilton_representation=True, measurement_error=True)
+    mod.ssm.initialize_known(np.zeros(2), 1e6 * np.eye(2))
+    ref = mod.filter(np.r_[model.coef, 0.5, model.sigma2])
+    assert res.loglike == pytest.approx(ref.llf, rel=1e-8)
+    close(res.predicted_obs, ref.forecasts[0], rtol=1e-8)
