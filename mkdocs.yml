@@ -14,6 +14,8 @@ nav:
   - API reference:
       - AR models: api/ar.md
       - State space: api/statespace.md
+      - Kalman filter: api/kalman.md
+      - Prediction through gaps: api/gaps.md
       - Plots: api/plot.md
       - Data: api/datasets.md
       - Errors: api/errors.md

@@ -197,7 +197,6 @@ class SteadyRun:
 
         # 5. every state from its piece's start
         x_pred = np.zeros((c, n, M))
-        x_filt = np.zeros((c, n, M))
         innov = np.where(W, 0.0, np.nan)
         S = np.empty((c, n, k, k))
         S[:] = S_star[:, None]
@@ -214,7 +213,8 @@ class SteadyRun:
             v = np.where(ok, v_raw, 0.0)
             Kq = Kseg[ii, tau]
             x_pred[sj[ii], st[ii] + tau] = Xp
-            x_filt[sj[ii], st[ii] + tau] = Xp + (Kq @ v[:, :, None])[:, :, 0]
+            gain = np.broadcast_to(K_star[:, None], (c, n, M, k)).copy()  # K_t of every step
+            gain[sj[ii], st[ii] + tau] = Kq
             innov[sj[ii], st[ii] + tau] = v_raw
             S[sj[ii], st[ii] + tau] = fw.S[inv[ii], tau]
             quad = np.einsum("bi,bij,bj->b", v, fw.Sinv[inv[ii], tau], v)
@@ -229,15 +229,17 @@ class SteadyRun:
             Xp = X[np.searchsorted(idx, chunk_id[sel]), within[sel]]
             v = Y[s_, tt[sel]] - Xp @ HT
             x_pred[s_, tt[sel]] = Xp
-            x_filt[s_, tt[sel]] = Xp + v @ K_star[s_].T
             innov[s_, tt[sel]] = v
             zq = np.linalg.solve(Lq[s_], v.T)
             loglike[s_] += -0.5 * (sel.size * (k * LOG2PI + logdet[s_]) + np.sum(zq ** 2))
 
-        self.x_pred_all, self.x_filt_all = x_pred, x_filt
+        if not b:
+            gain = np.broadcast_to(K_star[:, None], (c, n, M, k))
+        self.x_pred_all, self._gain = x_pred, gain
         self.predicted_obs = x_pred @ HT
         self.innov, self.S, self.loglike = innov, S, loglike
-        self.x_last = x_filt[:, -1].copy()
+        e_last = np.where(np.isfinite(innov[:, -1]), innov[:, -1], 0.0)
+        self.x_last = x_pred[:, -1] + (gain[:, -1] @ e_last[:, :, None])[:, :, 0]
         self.P_last = np.where(trivial[:, -1, None, None], Pf_star, 0.0)
         P_last_seg = fw.P_last[inv] if b else np.zeros((0, M, M))
         tail = np.flatnonzero(st + L == n)
@@ -255,7 +257,10 @@ class SteadyRun:
     # -- lazy per-series views -------------------------------------------------------------------
     def means(self, j: int):
         m = int(self.m[j])
-        return self.x_pred_all[j, :, :m].copy(), self.x_filt_all[j, :, :m].copy()
+        pred = self.x_pred_all[j]
+        e = np.where(np.isfinite(self.innov[j]), self.innov[j], 0.0)
+        filt = pred + (self._gain[j] @ e[:, :, None])[:, :, 0]  # x_{t|t} = x_{t|t-1} + K_t e_t
+        return pred[:, :m].copy(), filt[:, :m]
 
     def _segment_cov(self, j: int) -> Forward:
         if self._kept is None or self._kept[0] != j:

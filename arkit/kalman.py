@@ -330,34 +330,42 @@ def _check_data(y, k: int) -> tuple[np.ndarray, _Meta]:
 class KalmanResult:
     """The output of :meth:`KalmanFilter.filter` (time first throughout).
 
+    Observation-space results (``innovations``, ``innovation_var``,
+    ``predicted_obs``, ``predicted_obs_var``, ``filtered_obs``) are Series or
+    DataFrames on the input's index when the input was pandas, arrays otherwise;
+    state-space results are arrays. The (n, m, m) covariances are built when
+    first read.
+
     Attributes
     ----------
     model : StateSpace
+        The filtered model.
     loglike : float
         The exact Gaussian log-likelihood of the observed entries (missing
         entries are skipped; with ``init="diffuse"`` it includes the diffuse
         prior's large-variance terms).
     nobs : int
         The number of observed entries.
-    predicted_mean, filtered_mean : ndarray (n, m)
-        ``x_{t|t-1}`` and ``x_{t|t}`` (zero-mean state).
-    predicted_cov, filtered_cov : ndarray (n, m, m)
-        ``V_{t|t-1}`` and ``V_{t|t}``.
+    predicted_mean : ndarray (n, m)
+        ``x_{t|t-1}`` (zero-mean state), eq. (10).
+    filtered_mean : ndarray (n, m)
+        ``x_{t|t}``, eq. (13).
+    predicted_cov : ndarray (n, m, m)
+        ``V_{t|t-1}``, eq. (11).
+    filtered_cov : ndarray (n, m, m)
+        ``V_{t|t}``, eq. (14).
     innovations : (n,) or (n, k)
-        ``y_t - H x_{t|t-1} - mean``; NaN where missing.
+        ``e_t = y_t - H x_{t|t-1} - mean``; NaN where missing.
     innovation_cov : ndarray (n, k, k)
         ``S_t = H V_{t|t-1} H' + R`` (defined for missing entries too).
     innovation_var : (n,) or (n, k)
         The diagonal of ``S_t``: the variance of each one-step prediction.
-    predicted_obs, predicted_obs_var : (n,) or (n, k)
-        The one-step predictions ``H x_{t|t-1} + mean`` in the data's units, and
-        their variances (the innovation variances).
+    predicted_obs : (n,) or (n, k)
+        The one-step predictions ``H x_{t|t-1} + mean``, in the data's units.
+    predicted_obs_var : (n,) or (n, k)
+        Their variances (the innovation variances).
     filtered_obs : (n,) or (n, k)
         ``H x_{t|t} + mean``.
-
-    Observation-space results (``innovations``, ``innovation_var``,
-    ``predicted_obs``, ``predicted_obs_var``, ``filtered_obs``) are Series or
-    DataFrames on the input's index when the input was pandas, arrays otherwise.
     """
 
     model: StateSpace
@@ -508,15 +516,21 @@ class KalmanResult:
 class BatchResult:
     """The output of :func:`filter_batch`: one filter per column, computed together.
 
-    Attributes
-    ----------
-    loglike : ndarray or Series (c,)
-        Each column's log-likelihood (a Series on the columns for DataFrame input).
-    predicted_obs, predicted_obs_var, innovations : (n, c) array or DataFrame
-        One-step predictions (data units), their variances, and the innovations.
-
     Index a ``BatchResult`` by position or column name for that column's full
     :class:`KalmanResult` (states, covariances, smoother), built on demand.
+
+    Attributes
+    ----------
+    models : tuple of StateSpace
+        One model per column.
+    loglike : ndarray or Series (c,)
+        Each column's log-likelihood (a Series on the columns for DataFrame input).
+    predicted_obs : (n, c) array or DataFrame
+        One-step predictions, in the data's units.
+    predicted_obs_var : (n, c) array or DataFrame
+        Their variances.
+    innovations : (n, c) array or DataFrame
+        The innovations, NaN where missing.
     """
 
     models: tuple
