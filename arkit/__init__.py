@@ -7,6 +7,7 @@ where a limb is hidden, after Ota, Hayami, Kawada and Yamamoto.
 
 from . import errors
 from .ar import ARFit, ARModel, fit_ar, select_order
+from .io import Skeleton, read_bvh, read_expmap, resample, unwrap_angles
 from .statespace import StateSpace
 from .errors import (
     ArkitError,
@@ -24,8 +25,13 @@ __all__ = [
     "StateSpace",
     "BVHFormatError",
     "IllConditionedWarning",
+    "Skeleton",
     "UnstableModelWarning",
     "errors",
     "fit_ar",
+    "read_bvh",
+    "read_expmap",
+    "resample",
     "select_order",
+    "unwrap_angles",
 ]

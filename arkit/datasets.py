@@ -11,12 +11,22 @@ from pathlib import Path
 import pandas as pd
 
 from .errors import UnknownOptionError
+from .io import read_bvh, read_expmap
 
 __all__ = ["data_dir", "available", "load", "path"]
 
-_CSV = {
-    "cmu_02_01_right_side": ("cmu_02_01_right_side.csv",
+# name -> (file, reader, description); reader is "csv", "bvh" or "expmap"
+_FILES = {
+    "cmu_02_01_right_side": ("cmu_02_01_right_side.csv", "csv",
                              "CMU subject 2 trial 1 (walk), right arm and leg rotations, 120 fps"),
+    "cmu_02_01": ("cmu/02_01.bvh", "bvh",
+                  "CMU 02_01 (walk), BVH, 343 frames at 120 fps, 31 joints, ZYX"),
+    "cmu_131_01": ("cmu/131_01.bvh", "bvh",
+                   "CMU 131_01 (start, walk, stop), BVH, 994 frames at 120 fps, arms ZXY, rest ZYX"),
+    "cmu_expmap_walking_1": ("cmu_expmap/walking_1.txt", "expmap",
+                             "CMU walking, exponential maps, 344 frames at 120 fps, first row T-pose"),
+    "cmu_expmap_running_1": ("cmu_expmap/running_1.txt", "expmap",
+                             "CMU running, exponential maps, 168 frames at 120 fps, first row T-pose"),
 }
 
 
@@ -37,18 +47,29 @@ def available() -> dict[str, str]:
     >>> "cmu_02_01_right_side" in available()
     True
     """
-    return {name: desc for name, (_, desc) in _CSV.items()}
+    return {name: desc for name, (_, _, desc) in _FILES.items()}
 
 
 def path(name: str) -> Path:
-    """The file behind a bundled dataset."""
-    if name not in _CSV:
-        raise UnknownOptionError(f"unknown dataset {name!r}; choose one of {sorted(_CSV)}")
-    return data_dir() / _CSV[name][0]
+    """The file behind a bundled dataset.
+
+    Examples
+    --------
+    >>> path("cmu_02_01").name
+    '02_01.bvh'
+    """
+    if name not in _FILES:
+        raise UnknownOptionError(f"unknown dataset {name!r}; choose one of {sorted(_FILES)}")
+    return data_dir() / _FILES[name][0]
 
 
-def load(name: str) -> pd.DataFrame:
-    """Load a bundled dataset as a DataFrame of joint angles (degrees) on a TimedeltaIndex.
+def load(name: str, **options) -> pd.DataFrame:
+    """Load a bundled dataset as a DataFrame of joint angles on a TimedeltaIndex.
+
+    BVH datasets come from :func:`arkit.read_bvh` (columns ``(joint, channel)``, degrees),
+    exponential-map ones from :func:`arkit.read_expmap` (radians, or degrees with
+    ``euler="ZYX"``; their first row is a T-pose, ``drop_tpose=True`` drops it); ``options`` go to
+    that reader. ``cmu_02_01_right_side`` is a small CSV with flat ``joint_channel`` columns.
 
     Examples
     --------
@@ -57,8 +78,18 @@ def load(name: str) -> pd.DataFrame:
     (343, 12)
     >>> frame.attrs["frame_rate"]
     120.0
+    >>> load("cmu_02_01")["RightArm"].columns.tolist()
+    ['Zrotation', 'Yrotation', 'Xrotation']
     """
-    table = pd.read_csv(path(name))
+    file = path(name)
+    kind = _FILES[name][1]
+    if kind == "bvh":
+        return read_bvh(file, **options)
+    if kind == "expmap":
+        return read_expmap(file, **options)
+    if options:
+        raise UnknownOptionError(f"dataset {name!r} takes no options, got {sorted(options)}")
+    table = pd.read_csv(file)
     time = pd.to_timedelta(table.pop("time"), unit="s")
     dt = float(time.diff().dropna().dt.total_seconds().median())
     rate = round(1.0 / dt, 2)
