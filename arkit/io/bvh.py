@@ -93,7 +93,7 @@ def read_bvh(path: str | os.PathLike, *, drop_tpose: bool = False) -> pd.DataFra
     ((343, 96), 120.0)
     >>> walk.attrs["skeleton"].rotation_order("RightArm")
     'ZYX'
-    >>> round(walk["RightArm", "Zrotation"].iloc[0], 6)
+    >>> float(walk["RightArm", "Zrotation"].iloc[0])
     65.262058
     """
     if not isinstance(path, (str, os.PathLike)):
