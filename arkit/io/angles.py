@@ -17,6 +17,7 @@ from scipy import signal
 
 from .._validate import as_frame_2d, check_finite, check_index, check_positive
 from ..errors import ArkitValueError, InsufficientDataError, ShapeError
+from .bvh import frame_rate_from_time
 
 __all__ = ["unwrap_angles", "resample", "frame_rate_of"]
 
@@ -92,6 +93,8 @@ def _like(template, values: np.ndarray):
 def frame_rate_of(frame) -> float:
     """A frame's rate in frames per second: ``attrs["frame_rate"]``, else its time index.
 
+    A rate from the index is snapped to a whole number when within 0.01% of one.
+
     Examples
     --------
     >>> f = pd.DataFrame({"a": range(4)}, index=pd.timedelta_range(0, periods=4, freq="20ms"))
@@ -105,7 +108,7 @@ def frame_rate_of(frame) -> float:
     if isinstance(index, (pd.TimedeltaIndex, pd.DatetimeIndex)) and len(index) >= 2:
         check_index(index, "frame")
         step = (index[-1] - index[0]).total_seconds() / (len(index) - 1)
-        return 1.0 / step
+        return frame_rate_from_time(step)  # nanosecond steps: 1/120 s is stored as 8333333 ns
     raise ShapeError("frame has no attrs['frame_rate'] and no time index; pass from_fps")
 
 

@@ -308,7 +308,9 @@ def _parse_hierarchy(lines: list[str], fail) -> tuple[list[Joint], int]:
             stack.append(pending)
             pending = None
 
-    last = len(lines) - 1
+    last = len(lines) - 1  # name the last line that has text
+    while last > 0 and not lines[last].strip():
+        last -= 1
     if pending is not None or stack:
         block = pending if pending is not None else stack[-1]
         raise fail(last, f"unbalanced braces: the file ends inside {block.describe()} "
