@@ -11,8 +11,10 @@ nav:
   - Getting started: index.md
   - The method: method.md
   - Conventions: conventions.md
+  - Reading motion: io.md
   - API reference:
       - AR models: api/ar.md
+      - Reading motion: api/io.md
       - State space: api/statespace.md
       - Plots: api/plot.md
       - Data: api/datasets.md
