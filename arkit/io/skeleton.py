@@ -118,6 +118,9 @@ class Joint:
 
     __hash__ = None  # type: ignore[assignment]  # equal by value, so not hashable
 
+    def __deepcopy__(self, memo) -> Joint:
+        return self  # immutable
+
 
 def euler_matrix(angles, order: str) -> np.ndarray:
     """Rotation matrices ``R_first @ R_second @ ...`` from Euler angles in degrees.
@@ -250,6 +253,11 @@ class Skeleton:
         return self.joints == other.joints
 
     __hash__ = None  # type: ignore[assignment]
+
+    def __deepcopy__(self, memo) -> Skeleton:
+        # immutable (frozen, read-only arrays): pandas deep-copies attrs on every operation,
+        # so sharing keeps slicing a frame cheap
+        return self
 
     def __repr__(self) -> str:
         return f"Skeleton({len(self)} joints, root {self.root!r}, {len(self.columns)} channels)"

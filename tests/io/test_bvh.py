@@ -380,3 +380,13 @@ def test_skeleton_validation_and_equality():
     assert a == b and a != c
     assert a.joints[1].offset.flags.writeable is False
     assert "2 joints" in repr(a)
+
+
+def test_skeleton_is_shared_not_copied_by_pandas(write_bvh):
+    frame = read_bvh(write_bvh(SMALL))
+    sk = frame.attrs["skeleton"]
+    assert (frame + 1).attrs["skeleton"] is sk and frame.iloc[1:].attrs["skeleton"] is sk
+    with pytest.raises(ValueError, match="read-only"):
+        sk["Head"].offset[0] = 1.0
+    with pytest.raises(AttributeError):
+        sk.joints = ()
