@@ -8,6 +8,7 @@ where a limb is hidden, after Ota, Hayami, Kawada and Yamamoto.
 from . import errors
 from .ar import ARFit, ARModel, fit_ar, select_order
 from .statespace import StateSpace
+from .var import VARFit, VARModel, fit_var
 from .errors import (
     ArkitError,
     BVHFormatError,
@@ -25,7 +26,10 @@ __all__ = [
     "BVHFormatError",
     "IllConditionedWarning",
     "UnstableModelWarning",
+    "VARFit",
+    "VARModel",
     "errors",
     "fit_ar",
+    "fit_var",
     "select_order",
 ]

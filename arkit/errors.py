@@ -17,6 +17,7 @@ __all__ = [
     "OrderError",
     "UnknownOptionError",
     "ShapeError",
+    "CollinearChannelsError",
     "UnstableModelError",
     "BVHFormatError",
     "DataFormatError",
@@ -60,6 +61,11 @@ class UnknownOptionError(ArkitValueError):
 
 class ShapeError(ArkitValueError):
     """Arrays have shapes that do not fit together."""
+
+
+class CollinearChannelsError(ArkitValueError):
+    """Channels of a multivariate series are linearly dependent (duplicated, or one a combination
+    of others), so a vector AR model's noise covariance cannot be identified."""
 
 
 class UnstableModelError(ArkitValueError):
