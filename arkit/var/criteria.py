@@ -11,9 +11,17 @@ name      formula                                              reference
 ``bic``   ``n log det Sigma_p + k m log n``                    Schwarz (1978); R ``SC(n)``
 ``hq``    ``n log det Sigma_p + 2 k m log log n``              Hannan and Quinn (1979)
 ``fpe``   ``det Sigma_p ((n + m) / (n - m))^k``                Akaike (1971); Lutkepohl 4.3
+``aicc``  ``n log det Sigma_p + n k (n + m) / (n - m - k - 1)``  Hurvich and Tsai (1993)
 ========  ===================================================  ===============================
 
 For ``k = 1`` ``aic``, ``bic`` and ``fpe`` are :mod:`arkit.ar.criteria`'s formulas.
+``aicc`` is the vector AICc of Hurvich and Tsai (1993), ``inf`` when
+``n - m - k - 1 <= 0``. It counts the noise covariance too, so for ``k = 1`` it is
+their 1989 form ``n log v + n (n + p) / (n - p - 2)``, not ``fit_ar``'s
+``aic + 2 p (p + 1) / (n - p - 1)``; the two may pick different orders. Its
+penalty grows without bound as ``k p`` nears ``n``, which is what a short seed of
+many channels needs: there ``aic``, ``bic`` and ``hq`` keep picking the largest
+order allowed.
 
 How this relates to the peers (for ``Sigma_p`` the maximum-likelihood ``RSS / T``
 of least squares on the common sample of ``T = n - max_order`` rows):
@@ -39,7 +47,7 @@ import pandas as pd
 
 __all__ = ["VAR_CRITERIA", "logdet_path", "var_criteria", "var_criteria_table"]
 
-VAR_CRITERIA = ("aic", "bic", "hq", "fpe")
+VAR_CRITERIA = ("aic", "bic", "hq", "fpe", "aicc")
 
 
 def logdet_path(sigma: np.ndarray) -> np.ndarray:
@@ -87,11 +95,13 @@ def var_criteria(logdet: np.ndarray, nobs: int, k: int, df: np.ndarray) -> dict[
     with np.errstate(over="ignore", divide="ignore"):
         ratio = np.where(n - m > 0, (n + m) / np.maximum(n - m, 1e-300), np.inf)
         fpe = np.exp(ld) * ratio ** k
-    return {"aic": aic, "bic": bic, "hq": hq, "fpe": fpe}
+        den = n - m - k - 1
+        aicc = np.where(den > 0, n * ld + n * k * (n + m) / np.maximum(den, 1e-300), np.inf)
+    return {"aic": aic, "bic": bic, "hq": hq, "fpe": fpe, "aicc": aicc}
 
 
 def var_criteria_table(sigma: np.ndarray, nobs: int, df: np.ndarray) -> pd.DataFrame:
-    """The per-order table of ``VARFit.criteria``: ``logdet, nparams, aic, bic, hq, fpe``.
+    """The per-order table of ``VARFit.criteria``: ``logdet, nparams, aic, bic, hq, fpe, aicc``.
 
     ``nparams`` is ``k m``, the number of (effective) coefficients of the model.
     """

@@ -31,7 +31,7 @@ __all__ = ["VARFit", "fit_var", "default_var_max_order", "max_var_order"]
 
 log = logging.getLogger(__name__)
 
-CRITERIA = {"aic": "aic", "bic": "bic", "sc": "bic", "sic": "bic", "hq": "hq", "hqic": "hq", "fpe": "fpe"}
+CRITERIA = {"aic": "aic", "bic": "bic", "sc": "bic", "sic": "bic", "hq": "hq", "hqic": "hq", "fpe": "fpe", "aicc": "aicc"}
 
 #: The correlation matrix of the channels is singular (an error) below this smallest
 #: eigenvalue, and nearly so (a warning) below the next; the real CMU walk's 12
@@ -96,7 +96,7 @@ class VARFit:
     reflection : ndarray, shape (p, k, k)
         ``K_1..K_p``: the last coefficient matrix of each order's model (R's ``partialacf``).
     criteria : DataFrame
-        Indexed by order 0..max_order: ``logdet, nparams, aic, bic, hq, fpe``.
+        Indexed by order 0..max_order: ``logdet, nparams, aic, bic, hq, fpe, aicc``.
     criterion : str or None
         The criterion the order was selected by (``None`` when it was given).
     nobs : int
@@ -268,9 +268,10 @@ def fit_var(frame, order: int | None = None, *, method: str = "burg", max_order:
         capped by what the data support (:func:`max_var_order`); with a fixed
         ``order``, that order. On short seeds a small cap is the first defence
         against overfitting: a VAR has ``k^2`` coefficients per lag.
-    criterion : {"aic", "bic", "hq", "fpe"}
+    criterion : {"aic", "bic", "hq", "fpe", "aicc"}
         ``aic = n log det Sigma_p + 2 k^2 p``; see :mod:`arkit.var.criteria`.
-        Aliases ``"sc"`` (bic) and ``"hqic"`` (hq).
+        Aliases ``"sc"`` (bic) and ``"hqic"`` (hq). On short seeds of many channels
+        only ``"aicc"`` (Hurvich and Tsai's vector AICc) resists the largest order.
     demean : bool
         Subtract the sample means first.
     shrinkage : float
@@ -311,8 +312,8 @@ def fit_var(frame, order: int | None = None, *, method: str = "burg", max_order:
                               "(levinson and burg are stable by construction; use lsq to shrink)")
     n, k = X.shape
     names = list(df_in.columns) if df_in is not None else list(range(k))
-    _check_channels(X, names)
     M = _check_orders(n, k, method, order, max_order)
+    _check_channels(X, names)
     mu = X.mean(axis=0) if demean else np.zeros(k)
     Xc = X - mu
     scale = Xc.var(axis=0)
