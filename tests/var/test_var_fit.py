@@ -184,11 +184,11 @@ def test_nearly_collinear_channels_warn_and_still_fit(walk4, method):
     X = walk4.copy()
     noise = np.random.default_rng(0).standard_normal(len(X))
     X["near"] = X.iloc[:, 0] + 1e-3 * noise * X.iloc[:, 0].std()
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", UserWarning)
-        warnings.simplefilter("always", IllConditionedWarning)
-        with pytest.warns(IllConditionedWarning, match="nearly collinear"):
-            fit = fit_var(X, method=method, max_order=3)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        fit = fit_var(X, method=method, max_order=3)
+    assert any(issubclass(w.category, IllConditionedWarning) and "nearly collinear" in str(w.message)
+               and "'near'" in str(w.message) for w in caught)
     assert np.isfinite(fit.coef).all() and np.isfinite(fit.criteria["aic"]).all()
 
 
