@@ -9,7 +9,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from .._validate import as_series_1d, check_not_constant, check_option, check_order
+from .._validate import as_series_1d, check_not_constant, check_option, check_order, unit_scale
 from ..errors import InsufficientDataError, IllConditionedWarning, OrderError, UnstableModelWarning
 from ._path import OrderPath
 from .burg import burg_path
@@ -33,9 +33,9 @@ _CRITERIA = {c: c for c in CRITERIA}
 #: ``T_p`` is the p x p Toeplitz matrix of sample autocovariances and ``p / n``
 #: the relative size of the biased autocovariance's taper, the perturbation that
 #: the condition number amplifies. Measured on synthetic AR(4) and AR(8) models
-#: (docs/conventions.md): above 3 the Yule-Walker coefficients were off by 7% to
-#: over 100% while Burg's were within 3%.
-YW_BIAS_THRESHOLD = 3.0
+#: (docs/conventions.md): above 8 the Yule-Walker coefficients were off by 25% to
+#: over 100% of their size, below it by at most 8%, while Burg's stayed within 3%.
+YW_BIAS_THRESHOLD = 8.0
 
 
 def default_max_order(n: int) -> int:
@@ -203,17 +203,18 @@ def fit_ar(y, order: int | None = None, *, method: str = "burg", max_order: int 
     n = x.size
     M = _check_orders(n, method, order, max_order)
     mu = float(x.mean()) if demean else 0.0
-    xc = x - mu
-    path = _path(xc, method, M, var_method)
-    table = criteria_table(path.sigma2, path.nobs)
+    xs, scale = unit_scale(x - mu, "y")
+    path = _path(xs, method, M, var_method)
+    table = criteria_table(path.sigma2 * scale**2, path.nobs)
     p = order if order is not None else select(table[criterion].to_numpy())
     if method == "lsq":
-        coef, sigma2, resid = lsq_fit(xc, p)
+        coef, sigma2, resid = lsq_fit(xs, p)
     else:
         coef, sigma2 = path.coef[p, :p].copy(), float(path.sigma2[p])
-        resid = _residuals(xc, coef)
+        resid = _residuals(xs, coef)
+    sigma2, resid = sigma2 * scale**2, resid * scale
     model = ARModel(coef, sigma2, mu)
-    _warn_about(method, xc, p, n, model)
+    _warn_about(method, xs, p, n, model)
     if series is not None:
         resid = pd.Series(resid, index=series.index[p:], name=series.name)
     log.debug("fit_ar: method=%s order=%d sigma2=%g", method, p, sigma2)
@@ -235,7 +236,7 @@ def _warn_about(method: str, xc: np.ndarray, p: int, n: int, model: ARModel) -> 
             warnings.warn(
                 f"Yule-Walker is unreliable on this series: the autocovariance matrix of order {p} has "
                 f"condition number {cond:.3g}, which amplifies the biased autocovariance's taper "
-                f"(about p/n = {p / n:.2g}) into errors of the size of the coefficients themselves. "
+                f"(about p/n = {p / n:.2g}) into coefficient errors that can be as large as the coefficients. "
                 "Use method='burg' (or 'lsq') instead.", IllConditionedWarning, stacklevel=3)
     if not model.is_stable:
         warnings.warn(f"the fitted {method} AR({p}) model is not stable: a root has modulus "
@@ -247,7 +248,7 @@ def _select_one(x: np.ndarray, methods: tuple[str, ...], max_order: int | None, 
                 name: str) -> tuple[dict[str, np.ndarray], int]:
     check_not_constant(x, name)
     n = x.size
-    xc = x - x.mean()
+    xs, scale = unit_scale(x - x.mean(), name)
     if max_order is None:
         max_order = default_max_order(n)
         if "lsq" in methods:
@@ -255,8 +256,8 @@ def _select_one(x: np.ndarray, methods: tuple[str, ...], max_order: int | None, 
     out = {}
     for method in methods:
         M = _check_orders(n, method, None, max_order)
-        path = _path(xc, method, M, 1)
-        out[method] = criteria_table(path.sigma2, path.nobs)[criterion].to_numpy()
+        path = _path(xs, method, M, 1)
+        out[method] = criteria_table(path.sigma2 * scale**2, path.nobs)[criterion].to_numpy()
     return out, max_order
 
 
