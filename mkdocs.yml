@@ -11,8 +11,10 @@ nav:
   - Getting started: index.md
   - The method: method.md
   - Conventions: conventions.md
+  - Vector AR: var.md
   - API reference:
       - AR models: api/ar.md
+      - Vector AR models: api/var.md
       - State space: api/statespace.md
       - Plots: api/plot.md
       - Data: api/datasets.md
