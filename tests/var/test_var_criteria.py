@@ -1,7 +1,6 @@
 import warnings
 
 import numpy as np
-import pytest
 from statsmodels.tsa.api import VAR
 
 from arkit import fit_var

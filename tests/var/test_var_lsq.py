@@ -118,11 +118,12 @@ def test_ridge_fit_var_final_refit_and_criteria(walk4):
     np.testing.assert_allclose(table["aic"], T * table["logdet"] + 2 * table["nparams"], rtol=1e-12)
 
 
-def test_shrinkage_shrinks_and_lowers_the_order_on_a_short_seed(walk):
+def test_shrinkage_shrinks_and_stabilises_a_short_seed(walk):
     seed = walk.iloc[::4].iloc[:60]   # 2 s at 30 fps, 12 channels
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        plain = fit_var(seed, method="lsq", order=2)
-        ridge = fit_var(seed, method="lsq", order=2, shrinkage=0.1)
-    assert np.abs(ridge.coef).sum() < 0.8 * np.abs(plain.coef).sum()
-    assert max(abs(ridge.model.roots)) < max(abs(plain.model.roots)) + 1e-12 or ridge.is_stable
+        plain = fit_var(seed, method="lsq", order=3)
+        ridge = fit_var(seed, method="lsq", order=3, shrinkage=0.1)
+    assert np.abs(ridge.coef).sum() < 0.5 * np.abs(plain.coef).sum()
+    assert not plain.is_stable and ridge.is_stable
+    assert (ridge.criteria["nparams"].iloc[1:] < plain.criteria["nparams"].iloc[1:]).all()

@@ -1,5 +1,4 @@
 import numpy as np
-import pytest
 from statsmodels.tsa.stattools import acovf as sm_acovf
 from statsmodels.tsa.stattools import levinson_durbin as sm_levinson
 from statsmodels.tsa.vector_ar.var_model import VARProcess
