@@ -11,9 +11,11 @@ nav:
   - Getting started: index.md
   - The method: method.md
   - Conventions: conventions.md
+  - Vector AR: var.md
   - Reading motion: io.md
   - API reference:
       - AR models: api/ar.md
+      - Vector AR models: api/var.md
       - Reading motion: api/io.md
       - State space: api/statespace.md
       - Plots: api/plot.md

@@ -9,6 +9,7 @@ from . import errors
 from .ar import ARFit, ARModel, fit_ar, select_order
 from .io import Skeleton, read_bvh, read_expmap, resample, unwrap_angles
 from .statespace import StateSpace
+from .var import VARFit, VARModel, fit_var
 from .errors import (
     ArkitError,
     BVHFormatError,
@@ -27,8 +28,11 @@ __all__ = [
     "IllConditionedWarning",
     "Skeleton",
     "UnstableModelWarning",
+    "VARFit",
+    "VARModel",
     "errors",
     "fit_ar",
+    "fit_var",
     "read_bvh",
     "read_expmap",
     "resample",
