@@ -16,14 +16,20 @@ from .occlusion import Window
 __all__ = ["inertial", "default_predictors"]
 
 
-def inertial(rule: Callable[[np.ndarray, int], np.ndarray]):
-    """Wrap a baseline rule (history array, steps) -> prediction as a predictor."""
+class inertial:  # noqa: N801 - used like a function
+    """Wrap a baseline rule ``(history array, steps) -> prediction`` as a predictor.
 
-    def predict(window: Window):
-        return rule(window.history[window.hidden].to_numpy(dtype=float), window.steps), None
+    A class rather than a closure, so that predictors pickle into worker processes.
+    """
 
-    predict.__name__ = rule.__name__
-    return predict
+    def __init__(self, rule: Callable[[np.ndarray, int], np.ndarray]):
+        self.rule = rule
+
+    def __call__(self, window: Window):
+        return self.rule(window.history[window.hidden].to_numpy(dtype=float), window.steps), None
+
+    def __repr__(self) -> str:
+        return f"inertial({self.rule.__name__})"
 
 
 def default_predictors() -> dict:

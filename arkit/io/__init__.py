@@ -4,5 +4,6 @@ from .angles import resample, unwrap_angles
 from .bvh import read_bvh
 from .expmap import read_expmap
 from .skeleton import Joint, Skeleton, euler_matrix
+from .table import read_angles, read_angles_csv
 
-__all__ = ["Joint", "Skeleton", "euler_matrix", "read_bvh", "read_expmap", "resample", "unwrap_angles"]
+__all__ = ["Joint", "Skeleton", "euler_matrix", "read_angles", "read_angles_csv", "read_bvh", "read_expmap", "resample", "unwrap_angles"]
