@@ -21,5 +21,48 @@ def test_bad_channel_is_data_error(capsys):
 
 
 def test_console_script_help():
-    out = subprocess.run([sys.executable, "-m", "arkit.cli", "--help"], capture_output=True, text=True)
+    out = subprocess.run([sys.executable, "-m", "arkit", "--help"], capture_output=True, text=True)
     assert out.returncode == 0 and "demo" in out.stdout
+
+
+def test_fit_bvh_channel_json(capsys):
+    import json
+
+    from arkit import datasets
+
+    assert main(["fit", str(datasets.path("cmu_02_01")), "--channels", "RightArm/Xrotation",
+                 "--method", "burg", "--max-order", "15", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    fit = out["channels"]["RightArm/Xrotation"]["fits"]["burg"]
+    assert out["criterion"] == "aic" and 0 <= fit["order"] <= 15 and len(fit["coef"]) == fit["order"]
+
+
+def test_fit_unknown_channel_is_data_error(capsys):
+    from arkit import datasets
+
+    assert main(["fit", str(datasets.path("cmu_02_01")), "--channels", "Nope"]) == 1
+    assert "unknown channel" in capsys.readouterr().err
+
+
+def test_fit_missing_file_is_data_error(capsys, tmp_path):
+    assert main(["fit", str(tmp_path / "none.bvh")]) == 1
+    assert "no such file" in capsys.readouterr().err
+
+
+def test_batch_writes_once_and_refuses_to_overwrite(capsys, tmp_path):
+    import shutil
+
+    import pandas as pd
+
+    from arkit import datasets
+
+    src = tmp_path / "in"
+    src.mkdir()
+    shutil.copy(datasets.path("cmu_02_01"), src / "walk.bvh")
+    out = tmp_path / "res.csv"
+    assert main(["batch", str(src), "--out", str(out), "--method", "burg", "--jobs", "1"]) == 0
+    table = pd.read_csv(out)
+    assert (table["sequence"] == "walk").all() and table["error"].isna().all()
+    before = out.read_bytes()
+    assert main(["batch", str(src), "--out", str(out), "--method", "burg", "--jobs", "1"]) == 1
+    assert "exists" in capsys.readouterr().err and out.read_bytes() == before

@@ -1,0 +1,73 @@
+"""``arkit fit``: order-selection tables and fitted AR models for the channels of a file."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import warnings
+
+from ._common import load_angles, pick_channels
+
+METHODS = ("levinson", "lsq", "burg")
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser(
+        "fit", help="compare Levinson, least squares and Burg by an information criterion",
+        description="Fit AR models to joint-angle channels of a BVH, CSV or OpenSim .mot file and print "
+                    "the order-selection table and the fitted models.",
+        epilog="example: arkit fit walk.bvh --channels RightArm/Xrotation --method all --max-order 30",
+        formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("file", help="a .bvh, .csv (with a 'time' column in seconds) or .mot file")
+    p.add_argument("--channels", nargs="+", metavar="CH",
+                   help="channels (e.g. RightArm/Xrotation) or joints (e.g. RightArm); default: all varying")
+    p.add_argument("--method", choices=(*METHODS, "all"), default="all")
+    p.add_argument("--max-order", type=int, default=None, metavar="N")
+    p.add_argument("--criterion", choices=("aic", "bic", "fpe", "aicc"), default="aic")
+    p.add_argument("--json", action="store_true", help="print the results as JSON")
+    p.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..ar import fit_ar, select_order
+
+    frame = load_angles(args.file)
+    methods = METHODS if args.method == "all" else (args.method,)
+    channels = pick_channels(frame, args.channels)
+    result = {}
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        for ch in channels:
+            table = select_order(frame[ch], max_order=args.max_order, methods=methods, criterion=args.criterion)
+            fits = {m: fit_ar(frame[ch], method=m, max_order=args.max_order, criterion=args.criterion)
+                    for m in methods}
+            result[ch] = (table, fits)
+    notes = sorted({str(w.message) for w in caught})
+    if args.json:
+        print(json.dumps(_as_json(args, frame, result, notes), indent=2))
+        return 0
+    print(f"{args.file}: {len(frame)} frames at {frame.attrs.get('frame_rate', float('nan')):g} fps, "
+          f"{len(channels)} channel(s), criterion {args.criterion.upper()}")
+    for ch, (table, fits) in result.items():
+        print(f"\n== {ch}")
+        if len(channels) <= 3:
+            print(table.to_string(float_format=lambda v: f"{v:10.2f}"))
+        for m, fit in fits.items():
+            coef = " ".join(f"{a:+.4f}" for a in fit.coef[:6]) + (" ..." if fit.order > 6 else "")
+            print(f"  {m:<9} order {fit.order:>3}  sigma2 {fit.sigma2:.5g}  stable {fit.is_stable!s:<5}  {coef}")
+    for note in notes:
+        print(f"\nwarning: {note}")
+    return 0
+
+
+def _as_json(args, frame, result, notes) -> dict:
+    out = {"file": args.file, "frames": len(frame), "frame_rate": frame.attrs.get("frame_rate"),
+           "criterion": args.criterion, "channels": {}, "warnings": notes}
+    for ch, (table, fits) in result.items():
+        out["channels"][ch] = {
+            "table": {m: table[m].tolist() for m in table.columns},
+            "selected": {m: int(v) for m, v in table.attrs["selected"].items()},
+            "fits": {m: {"order": f.order, "coef": f.coef.tolist(), "sigma2": f.sigma2, "mean": f.mean,
+                         "stable": f.is_stable} for m, f in fits.items()},
+        }
+    return out
