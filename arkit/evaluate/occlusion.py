@@ -55,21 +55,33 @@ class OcclusionResult:
     summary: pd.DataFrame
 
 
-def _normalise_groups(groups, columns) -> dict[str, list]:
+def _normalise_groups(groups) -> dict[str, list]:
     if isinstance(groups, Mapping):
-        named = {str(k): list(v) for k, v in groups.items()}
-    elif isinstance(groups, Sequence) and not isinstance(groups, str):
+        return {str(k): list(v) for k, v in groups.items()}
+    if isinstance(groups, Sequence) and not isinstance(groups, str):
         named = {}
         for g in groups:
-            cols = [g] if not isinstance(g, (list, tuple)) or (isinstance(g, tuple) and g in columns) else list(g)
+            cols = list(g) if isinstance(g, list) else [g]
             named[" + ".join(map(str, cols))] = cols
-    else:
-        raise ArkitTypeError("groups must be a mapping name -> channels or a sequence of channel lists")
+        return named
+    raise ArkitTypeError("groups must be a mapping name -> channels or a sequence of channel lists")
+
+
+def _groups_in(named: dict[str, list], frame: pd.DataFrame, seq: str) -> dict[str, list]:
+    """The groups' channels present in one sequence; a group with none of them is an error.
+
+    Rigs differ (a channel constant in one file may be dropped from it), so a
+    group keeps the channels a sequence has.
+    """
+    out = {}
     for name, cols in named.items():
-        missing = [c for c in cols if c not in columns]
-        if not cols or missing:
-            raise ShapeError(f"group {name!r} names channels that are not in every frame: {missing or cols}")
-    return named
+        have = [c for c in cols if c in frame.columns]
+        if not have:
+            raise ShapeError(f"group {name!r}: sequence {seq!r} has none of its channels {cols[:4]}")
+        if len(have) < len(cols):
+            log.info("group %s: sequence %s lacks %s", name, seq, [c for c in cols if c not in have])
+        out[name] = have
+    return out
 
 
 def _window_starts(n: int, seed: int, gap: int, step: int) -> range:
@@ -145,8 +157,7 @@ def occlusion_benchmark(frames, groups, gaps=(6, 15, 30), seed_frames: int = 60,
     names = list(names) if names is not None else [f"seq{i}" for i in range(len(frames))]
     if len(names) != len(frames):
         raise ShapeError(f"names has {len(names)} entries for {len(frames)} frames")
-    common = frames[0].columns
-    named = _normalise_groups(groups, common)
+    named = _normalise_groups(groups)
     rows = []
     z = _z(alpha)
     for seq, frame in zip(names, frames):
@@ -155,7 +166,7 @@ def occlusion_benchmark(frames, groups, gaps=(6, 15, 30), seed_frames: int = 60,
             starts = _window_starts(len(frame), seed_frames, gap, step)
             if len(starts) == 0:
                 log.info("sequence %s is too short for seed %d + gap %d", seq, seed_frames, gap)
-            for gname, cols in named.items():
+            for gname, cols in _groups_in(named, frame, seq).items():
                 idx = [frame.columns.get_loc(c) for c in cols]
                 others = [c for c in frame.columns if c not in cols]
                 for w, s in enumerate(starts):

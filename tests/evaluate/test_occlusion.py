@@ -59,7 +59,7 @@ def test_history_all_gives_predictors_every_frame_before_the_gap():
 
 
 def test_bad_input():
-    with pytest.raises(ShapeError, match="not in every frame"):
+    with pytest.raises(ShapeError, match="has none of its channels"):
         occlusion_benchmark(_ramp(), {"x": ["nope"]}, predictors=PREDICTORS)
     with pytest.raises(ArkitTypeError):
         occlusion_benchmark([np.zeros((10, 2))], {"a": ["a"]}, predictors=PREDICTORS)
