@@ -11,8 +11,12 @@ nav:
   - Getting started: index.md
   - The method: method.md
   - Conventions: conventions.md
+  - Vector AR: var.md
+  - Reading motion: io.md
   - API reference:
       - AR models: api/ar.md
+      - Vector AR models: api/var.md
+      - Reading motion: api/io.md
       - State space: api/statespace.md
       - Kalman filter: api/kalman.md
       - Prediction through gaps: api/gaps.md

@@ -7,7 +7,9 @@ where a limb is hidden, after Ota, Hayami, Kawada and Yamamoto.
 
 from . import errors
 from .ar import ARFit, ARModel, fit_ar, select_order
+from .io import Skeleton, read_bvh, read_expmap, resample, unwrap_angles
 from .statespace import StateSpace
+from .var import VARFit, VARModel, fit_var
 from . import kalman
 from .forecast import Forecast
 from .kalman import KalmanFilter, KalmanResult
@@ -36,8 +38,16 @@ __all__ = [
     "predict_gaps",
     "BVHFormatError",
     "IllConditionedWarning",
+    "Skeleton",
     "UnstableModelWarning",
+    "VARFit",
+    "VARModel",
     "errors",
     "fit_ar",
+    "fit_var",
+    "read_bvh",
+    "read_expmap",
+    "resample",
     "select_order",
+    "unwrap_angles",
 ]
