@@ -506,3 +506,30 @@ def test_integrated_model_with_noise_uses_the_plain_recursions():
     ref = mod.filter(np.r_[model.coef, 0.5, model.sigma2])
     assert res.loglike == pytest.approx(ref.llf, rel=1e-8)
     close(res.predicted_obs, ref.forecasts[0], rtol=1e-8)
+
+
+def test_var_model_runs_through_the_same_filter(walk):
+    """A fitted vector AR (block-companion form): the visible channels update the hidden one."""
+    frame = walk[["RightUpLeg_Xrotation", "RightLeg_Xrotation"]]
+    fit = arkit.fit_var(frame, order=3, method="lsq")
+    ss = fit.model.to_statespace()
+    y = frame.to_numpy().copy()
+    y[150:240, 1] = np.nan  # the knee hidden, the hip visible
+    res = KalmanFilter(ss).filter(y)
+    mod = sm.tsa.statespace.MLEModel(y - ss.mean, k_states=ss.k_states, k_posdef=ss.k_noise)
+    for name, value in (("design", ss.H), ("transition", ss.F), ("selection", ss.G),
+                        ("state_cov", ss.Q), ("obs_cov", ss.R)):
+        mod[name] = value
+    mod.ssm.initialize_stationary()
+    mod.ssm.tolerance = 0
+    ref = mod.ssm.smooth()
+    assert res.loglike == pytest.approx(ref.llf_obs.sum(), rel=RTOL)
+    close(res.predicted_obs - ss.mean, ref.forecasts.T)
+    close(res.smooth().smoothed_mean, ref.smoothed_state.T)
+    gap = slice(150, 240)
+    both = y.copy()
+    both[gap] = np.nan
+    blind = KalmanFilter(ss).filter(both)
+    # seeing the hip makes the knee's prediction more certain than with both hidden
+    assert np.all(res.predicted_obs_var[gap, 1] <= blind.predicted_obs_var[gap, 1] + 1e-12)
+    assert res.predicted_obs_var[200, 1] < blind.predicted_obs_var[200, 1]
