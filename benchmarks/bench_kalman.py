@@ -78,6 +78,8 @@ def single(n: int, obs_var: float = 0.0) -> None:
     t_ark = median_time(run_arkit, repeat=7)
     t_sm = median_time(run_sm, repeat=5, budget=60)
     what = "R = 0" if not obs_var else f"R = {obs_var:g}"
+    if obs_var:  # statsmodels switches to a steady-state gain once its covariance changes < 1e-19
+        checks += "; statsmodels' own steady-state switch accounts for the 1e-10"
     print(f"AR({p}) N={n:.0e} ({what}): arkit {fmt(t_ark)}  statsmodels {fmt(t_sm)}  "
           f"arkit/statsmodels = {t_ark / t_sm:.3f}  (max rel. diff: {checks})")
 
