@@ -18,6 +18,7 @@ from .gaps import GapPrediction, predict_gaps
 from .errors import (
     ArkitError,
     BVHFormatError,
+    GapWarning,
     IllConditionedWarning,
     UnstableModelWarning,
 )
@@ -37,6 +38,7 @@ __all__ = [
     "GapPrediction",
     "predict_gaps",
     "BVHFormatError",
+    "GapWarning",
     "IllConditionedWarning",
     "Skeleton",
     "UnstableModelWarning",

@@ -66,12 +66,6 @@ def exact_order(ss) -> int | None:
     return companion_order(ss) if not np.any(ss.R) else None
 
 
-def _embed(A: np.ndarray, M: int) -> np.ndarray:
-    out = np.zeros(A.shape[:-2] + (M, M))
-    out[..., : A.shape[-2], : A.shape[-1]] = A
-    return out
-
-
 def _lag_windows(Yz: np.ndarray, p: int, shift: int) -> np.ndarray:
     """(n, p k): block i of row t is y_{t-shift-i} (0 before the start)."""
     n, k = Yz.shape

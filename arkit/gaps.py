@@ -275,6 +275,4 @@ def predict_gaps(frame, *, method: str = "burg", order: int | None = None, max_o
             return pd.Series(a[:, 0], index=frame.index, name=frame.name)
         return a[:, 0] if np.ndim(frame) == 1 else a
 
-    if is_series or (not is_frame and np.ndim(frame) == 1):
-        models = {k: v for k, v in models.items()}
     return GapPrediction(out(values), out(var), out(mask), models)

@@ -224,52 +224,48 @@ class KalmanFilter:
         else:
             run = _general_run([ss], [(self.x0, self.P0)], Y[None])
         log.debug("KalmanFilter.filter: n=%d k=%d m=%d engine=%s", arr.shape[0], ss.k_obs, ss.k_states,
-                  "exact" if p is not None else "dense")
+                  type(run).__name__)
         return KalmanResult._from_run(ss, run, 0, meta, arr)
 
+    def forecast(self, steps: int, index: pd.Index | None = None) -> Forecast:
+        """Predict the first ``steps`` observations before any data: the prior predictive.
 
-def _prior_forecast(self, steps: int, index: pd.Index | None = None) -> Forecast:
-    """Predict the first ``steps`` observations before any data: the prior predictive.
+        The first step is the initial state itself, ``H x0 + mean`` with variance
+        ``H P0 H' + R``; later steps apply eqs. (16)-(17). With ``init="known"`` this
+        is a forecast from a known state: give ``x0 = F x_n`` and ``P0 = F V_n F' + G Q G'``
+        for the step after a state ``x_n`` with covariance ``V_n``.
 
-    The first step is the initial state itself, ``H x0 + mean`` with variance
-    ``H P0 H' + R``; later steps apply eqs. (16)-(17). With ``init="known"`` this
-    is a forecast from a known state: give ``x0 = F x_n`` and ``P0 = F V_n F' + G Q G'``
-    for the step after a state ``x_n`` with covariance ``V_n``.
+        Parameters
+        ----------
+        steps : int
+        index : Index, optional
+            The forecast's index (default ``RangeIndex(steps)``).
 
-    Parameters
-    ----------
-    steps : int
-    index : Index, optional
-        The forecast's index (default ``RangeIndex(steps)``).
-
-    Examples
-    --------
-    >>> import numpy as np, arkit
-    >>> model = arkit.ARModel([0.5], sigma2=1.0, mean=10.0)
-    >>> kf = arkit.KalmanFilter(model, init="known", x0=[2.0], P0=[[1.0]])
-    >>> kf.forecast(3).mean
-    array([12. , 11. , 10.5])
-    """
-    steps = check_order(steps, "steps", minimum=1)
-    ss = self.model
-    GQG = (ss.G @ ss.Q @ ss.G.T)[None]
-    mean = np.empty((steps, ss.k_obs))
-    cov = np.empty((steps, ss.k_obs, ss.k_obs))
-    mean[0] = ss.H @ self.x0
-    cov[0] = ss.H @ self.P0 @ ss.H.T + ss.R
-    if steps > 1:
-        m, c = forecast_moments(ss.F[None], GQG, ss.H, ss.R[None], self.x0[None], self.P0[None], steps - 1)
-        mean[1:], cov[1:] = m[0], c[0]
-    mean += ss.mean
-    index = pd.RangeIndex(steps) if index is None else pd.Index(index)
-    if len(index) != steps:
-        raise ShapeError(f"index has {len(index)} entries for {steps} steps")
-    var = np.diagonal(cov, axis1=1, axis2=2).copy()
-    meta = _Meta(steps, ss.k_obs, 1 if ss.k_obs == 1 else 2, None, None)
-    return Forecast(meta.out(mean), meta.out(var), cov, index)
-
-
-KalmanFilter.forecast = _prior_forecast
+        Examples
+        --------
+        >>> import numpy as np, arkit
+        >>> model = arkit.ARModel([0.5], sigma2=1.0, mean=10.0)
+        >>> kf = arkit.KalmanFilter(model, init="known", x0=[2.0], P0=[[1.0]])
+        >>> kf.forecast(3).mean
+        array([12. , 11. , 10.5])
+        """
+        steps = check_order(steps, "steps", minimum=1)
+        ss = self.model
+        GQG = (ss.G @ ss.Q @ ss.G.T)[None]
+        mean = np.empty((steps, ss.k_obs))
+        cov = np.empty((steps, ss.k_obs, ss.k_obs))
+        mean[0] = ss.H @ self.x0
+        cov[0] = ss.H @ self.P0 @ ss.H.T + ss.R
+        if steps > 1:
+            m, c = forecast_moments(ss.F[None], GQG, ss.H, ss.R[None], self.x0[None], self.P0[None], steps - 1)
+            mean[1:], cov[1:] = m[0], c[0]
+        mean += ss.mean
+        index = pd.RangeIndex(steps) if index is None else pd.Index(index)
+        if len(index) != steps:
+            raise ShapeError(f"index has {len(index)} entries for {steps} steps")
+        var = np.diagonal(cov, axis1=1, axis2=2).copy()
+        meta = _Meta(steps, ss.k_obs, 1 if ss.k_obs == 1 else 2, None, None)
+        return Forecast(meta.out(mean), meta.out(var), cov, index)
 
 
 def _general_run(sss, inits, Y):
@@ -316,8 +312,6 @@ def _general_run(sss, inits, Y):
 
 def _check_data(y, k: int) -> tuple[np.ndarray, _Meta]:
     arr, _ = as_frame_2d(y, "y", allow_nan=True)
-    if np.ndim(y) > 2 if not isinstance(y, (pd.Series, pd.DataFrame)) else False:
-        raise ShapeError(f"y must be 1-D or 2-D, got shape {np.shape(y)}")
     if arr.shape[1] != k:
         raise ShapeError(f"y has {arr.shape[1]} channel(s) (columns) but the model observes {k}; "
                          f"pass data of shape (n, {k})")

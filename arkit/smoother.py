@@ -90,8 +90,9 @@ class SmootherResult:
         """The smoothed observations and their variances as one DataFrame."""
         obs, var = self.smoothed_obs, self.smoothed_obs_var
         if isinstance(obs, pd.DataFrame):
-            return pd.concat({"smoothed": obs, "smoothed_var": var}, axis=1).swaplevel(axis=1).sort_index(
-                axis=1, level=0, sort_remaining=False)
+            data = np.stack([obs.to_numpy(), var.to_numpy()], axis=2).reshape(len(obs), -1)
+            cols = pd.MultiIndex.from_tuples([(c, s) for c in obs.columns for s in ("smoothed", "smoothed_var")])
+            return pd.DataFrame(data, index=obs.index, columns=cols)
         if isinstance(obs, pd.Series):
             return pd.DataFrame({"smoothed": obs, "smoothed_var": var})
         obs, var = np.asarray(obs), np.asarray(var)
