@@ -10,10 +10,11 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from ._validate import as_series_1d, check_order
+from ._validate import as_series_1d, check_order, check_positive
+from .errors import ArkitTypeError, ArkitValueError, ShapeError
 
 __all__ = ["plot_criteria", "plot_acf", "plot_pacf", "plot_roots", "plot_residuals",
-           "plot_residual_hist", "plot_ljungbox"]
+           "plot_residual_hist", "plot_ljungbox", "plot_error_horizon", "plot_gap_forecast"]
 
 _METHOD_STYLE = {"levinson": ("tab:blue", "o"), "lsq": ("tab:orange", "s"), "burg": ("tab:green", "^")}
 _LABEL = {"levinson": "Levinson-Durbin (Yule-Walker)", "lsq": "least squares", "burg": "Burg (PARCOR)"}
@@ -233,5 +234,124 @@ def plot_ljungbox(fit, ax=None, lags: int | None = None, alpha: float = 0.05):
     ax.set_xlabel("lag (frames)")
     ax.set_ylabel("p-value")
     ax.set_title("Residual whiteness")
+    ax.legend(fontsize=8)
+    return ax
+
+
+def plot_error_horizon(summary_or_errors: pd.DataFrame, ax=None, *, fps: float | None = None,
+                       predictors=None):
+    """Pooled RMSE against gap length, one line per predictor, with its bootstrap interval.
+
+    Parameters
+    ----------
+    summary_or_errors : DataFrame
+        ``OcclusionResult.summary`` (columns ``predictor, gap, rmse`` and, when present,
+        ``rmse_lo, rmse_hi``, drawn as a band), or ``OcclusionResult.errors`` (per-window
+        ``mse``, pooled here as ``sqrt(mean mse)``, without intervals).
+    fps : float, optional
+        The frame rate the gaps are counted in: the x axis is then in seconds, else in frames.
+    predictors : sequence of str, optional
+        Which predictors to draw, in this order (default: all, in order of appearance).
+
+    Examples
+    --------
+    >>> import matplotlib
+    >>> matplotlib.use("Agg")
+    >>> summary = pd.DataFrame({"predictor": ["zero", "zero", "AR", "AR"], "gap": [6, 15, 6, 15],
+    ...                         "rmse": [3.0, 9.0, 2.0, 6.0]})
+    >>> ax = plot_error_horizon(summary, fps=30)
+    >>> [line.get_label() for line in ax.lines], ax.get_xlabel()
+    (['zero', 'AR'], 'gap length (s)')
+    """
+    table = summary_or_errors
+    if not isinstance(table, pd.DataFrame) or not {"predictor", "gap"} <= set(table.columns):
+        raise ArkitTypeError("plot_error_horizon needs an occlusion summary or errors DataFrame "
+                             "(columns predictor, gap, rmse or mse)")
+    if "rmse" not in table.columns or "window" in table.columns:
+        if "mse" not in table.columns:
+            raise ArkitTypeError("the errors DataFrame has no 'mse' column")
+        table = (table.groupby(["predictor", "gap"], sort=False)["mse"].mean().pow(0.5)
+                 .rename("rmse").reset_index())
+    scale = 1.0 / check_positive(fps, "fps", strict=True) if fps is not None else 1.0
+    names = list(dict.fromkeys(table["predictor"])) if predictors is None else list(predictors)
+    ax = _axes(ax)
+    for name in names:
+        part = table[table["predictor"] == name].sort_values("gap")
+        if part.empty:
+            raise ArkitValueError(f"no predictor {name!r} in the table")
+        x = part["gap"].to_numpy(dtype=float) * scale
+        (line,) = ax.plot(x, part["rmse"].to_numpy(), marker="o", ms=4, lw=1.5, label=str(name))
+        if {"rmse_lo", "rmse_hi"} <= set(part.columns):
+            ax.fill_between(x, part["rmse_lo"].to_numpy(), part["rmse_hi"].to_numpy(),
+                            color=line.get_color(), alpha=0.12, lw=0)
+    ax.set_xlabel("gap length (s)" if fps is not None else "gap length (frames)")
+    ax.set_ylabel("pooled RMSE (deg)")
+    ax.set_title("Prediction error through occlusion")
+    ax.set_ylim(bottom=0)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8, ncol=2)
+    return ax
+
+
+def plot_gap_forecast(truth, prediction, variance, mask, ax=None, *, alpha: float = 0.05):
+    """A prediction through a gap: the truth where known, the prediction and its band in the gap.
+
+    Parameters
+    ----------
+    truth : Series or array-like (n,)
+        The true angles in degrees (also inside the gap, drawn dashed: what was hidden).
+        A ``TimedeltaIndex`` gives a time axis in seconds, else frames.
+    prediction, variance : array-like (n,)
+        The predicted angle and its variance (deg^2); only entries where ``mask`` is True are drawn.
+    mask : array-like of bool (n,)
+        True in the occluded frames.
+    alpha : float
+        The band is the Gaussian ``1 - alpha`` interval.
+
+    Examples
+    --------
+    >>> import matplotlib
+    >>> matplotlib.use("Agg")
+    >>> t = pd.to_timedelta(np.arange(60) / 30, unit="s")
+    >>> truth = pd.Series(10 * np.sin(np.arange(60) / 5), index=t)
+    >>> mask = np.arange(60) >= 40
+    >>> ax = plot_gap_forecast(truth, truth + 1.0, np.full(60, 4.0), mask)
+    >>> [line.get_label() for line in ax.lines], ax.get_xlabel()
+    (['observed', 'hidden (truth)', 'prediction'], 'time (s)')
+    """
+    from scipy.stats import norm
+
+    y, series = as_series_1d(truth, "truth")
+    n = y.size
+    pred = np.asarray(prediction, dtype=float).reshape(-1)
+    var = np.asarray(variance, dtype=float).reshape(-1)
+    m = np.asarray(mask).reshape(-1)
+    for name, arr in (("prediction", pred), ("variance", var), ("mask", m)):
+        if arr.size != n:
+            raise ShapeError(f"{name} has {arr.size} entries for {n} of truth")
+    m = m.astype(bool)
+    if not m.any():
+        raise ArkitValueError("mask marks no occluded frame")
+    index = series.index if series is not None else None
+    if isinstance(index, pd.TimedeltaIndex):
+        x, xlabel = index.total_seconds().to_numpy(), "time (s)"
+        step = float(np.median(np.diff(x))) if n > 1 else 1.0
+    else:
+        x, xlabel, step = np.arange(n, dtype=float), "frame", 1.0
+    z = float(norm.ppf(1 - alpha / 2))
+    ax = _axes(ax)
+    ax.plot(x, np.where(m, np.nan, y), color="k", lw=1.5, label="observed")
+    ax.plot(x, np.where(m, y, np.nan), color="k", lw=1.2, ls="--", label="hidden (truth)")
+    ax.plot(x[m], pred[m], color="tab:red", lw=1.8, label="prediction")
+    sd = np.sqrt(np.maximum(var[m], 0.0))
+    ax.fill_between(x[m], pred[m] - z * sd, pred[m] + z * sd, color="tab:red", alpha=0.2, lw=0,
+                    label=f"{100 * (1 - alpha):.0f}% interval")
+    starts = np.flatnonzero(np.diff(np.r_[0, m.astype(np.int8)]) == 1)
+    stops = np.flatnonzero(np.diff(np.r_[m.astype(np.int8), 0]) == -1)
+    for i, (a, b) in enumerate(zip(starts, stops)):
+        ax.axvspan(x[a] - step / 2, x[b] + step / 2, color="0.85", zorder=0, label="occluded" if i == 0 else None)
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(f"{series.name} (deg)" if series is not None and series.name is not None else "angle (deg)")
+    ax.set_title("Prediction through an occlusion")
     ax.legend(fontsize=8)
     return ax

@@ -91,7 +91,7 @@ def _window_starts(n: int, seed: int, gap: int, step: int) -> range:
 def occlusion_benchmark(frames, groups, gaps=(6, 15, 30), seed_frames: int = 60, history: str = "seed",
                         step: int = 15, predictors: Mapping[str, Predictor] | None = None,
                         names: Sequence[str] | None = None, alpha: float = 0.05,
-                        n_boot: int = 1000, seed: int = 0) -> OcclusionResult:
+                        n_boot: int = 1000, seed: int = 0, reuse: bool = True) -> OcclusionResult:
     """Measure prediction through occlusion over sliding windows of real motion.
 
     Parameters
@@ -116,6 +116,14 @@ def occlusion_benchmark(frames, groups, gaps=(6, 15, 30), seed_frames: int = 60,
         Interval level for the coverage of predictors that give a variance.
     n_boot, seed : int
         Bootstrap resamples of windows for the summary's intervals, and its seed.
+    reuse : bool
+        Windows of different gap lengths that start at the same frame share their
+        history, and a causal predictor's prediction ``i`` frames into a gap does not
+        depend on how long the gap is (it uses the history and, at most, the visible
+        channels up to frame ``i``). So each window start is predicted once, for the
+        longest gap that fits, and the shorter gaps are scored on its first frames:
+        the same numbers as predicting each gap separately, in a fraction of the
+        time. Pass ``False`` for a predictor that looks ahead within the gap.
 
     Returns
     -------
@@ -163,19 +171,31 @@ def occlusion_benchmark(frames, groups, gaps=(6, 15, 30), seed_frames: int = 60,
     for seq, frame in zip(names, frames):
         values = frame.to_numpy(dtype=float)
         for gap in gaps:
-            starts = _window_starts(len(frame), seed_frames, gap, step)
-            if len(starts) == 0:
+            if len(_window_starts(len(frame), seed_frames, gap, step)) == 0:
                 log.info("sequence %s is too short for seed %d + gap %d", seq, seed_frames, gap)
-            for gname, cols in _groups_in(named, frame, seq).items():
-                idx = [frame.columns.get_loc(c) for c in cols]
-                others = [c for c in frame.columns if c not in cols]
-                for w, s in enumerate(starts):
-                    lo = s - seed_frames if history == "seed" else 0
-                    window = Window(frame.iloc[lo:s], list(cols), frame[others].iloc[s:s + gap], gap)
-                    truth = values[s:s + gap, idx]
-                    for pname, predict in predictors.items():
-                        mean, var = predict(window)
-                        rows.append(_score(pname, gap, seq, gname, w, s, truth, mean, var, z))
+        scored = {}
+        for gname, cols in _groups_in(named, frame, seq).items():
+            idx = [frame.columns.get_loc(c) for c in cols]
+            others = [c for c in frame.columns if c not in cols]
+            for s in _window_starts(len(frame), seed_frames, min(gaps), step):
+                fits = [g for g in gaps if s + g <= len(frame)]
+                lo = s - seed_frames if history == "seed" else 0
+                w = (s - seed_frames) // step
+                for pname, predict in predictors.items():
+                    runs = [max(fits)] if reuse else fits
+                    for g_run in runs:
+                        window = Window(frame.iloc[lo:s], list(cols), frame[others].iloc[s:s + g_run], g_run)
+                        mean, var = _checked(pname, predict(window), g_run, len(cols))
+                        for gap in (fits if reuse else [g_run]):
+                            truth = values[s:s + gap, idx]
+                            scored[gap, gname, w, pname] = _score(pname, gap, seq, gname, w, s, truth, mean[:gap],
+                                                                  None if var is None else var[:gap], z)
+        for gap in gaps:  # the layout of predicting each gap in turn
+            for gname in named:
+                for w in range(len(_window_starts(len(frame), seed_frames, gap, step))):
+                    for pname in predictors:
+                        if (gap, gname, w, pname) in scored:
+                            rows.append(scored[gap, gname, w, pname])
     if not rows:
         raise InsufficientDataError(f"no window fits: every sequence is shorter than seed_frames + gap "
                                     f"({seed_frames} + {min(gaps)})")
@@ -187,6 +207,18 @@ def _z(alpha: float) -> float:
     from scipy.stats import norm
 
     return float(norm.ppf(1 - alpha / 2))
+
+
+def _checked(pname, out, steps: int, k: int):
+    """A predictor's ``(mean, var)`` as (steps, k) arrays (var may be None)."""
+    try:
+        mean, var = out
+        mean = np.asarray(mean, dtype=float).reshape(steps, k)
+        var = None if var is None else np.asarray(var, dtype=float).reshape(steps, k)
+    except (TypeError, ValueError):
+        raise ShapeError(f"predictor {pname!r} must return (mean, var) of shape ({steps}, {k}) "
+                         "(var may be None)") from None
+    return mean, var
 
 
 def _score(pname, gap, seq, gname, w, start, truth, mean, var, z) -> dict:
