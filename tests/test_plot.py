@@ -55,3 +55,65 @@ def test_residual_plots(hip):
     ax = plot.plot_ljungbox(fit)
     pvals = ax.lines[0].get_ydata()
     assert len(pvals) == 20 and np.all((pvals >= 0) & (pvals <= 1))
+
+
+def _summary():
+    import pandas as pd
+
+    rows = []
+    for name, scale in (("zero velocity", 2.0), ("AR burg", 1.0)):
+        for gap in (6, 15, 30):
+            r = scale * gap
+            rows.append({"predictor": name, "gap": gap, "rmse": r, "rmse_lo": r - 1, "rmse_hi": r + 1})
+    return pd.DataFrame(rows)
+
+
+def test_error_horizon_from_a_summary():
+    ax = plot.plot_error_horizon(_summary(), fps=30)
+    assert [line.get_label() for line in ax.lines] == ["zero velocity", "AR burg"]
+    np.testing.assert_allclose(ax.lines[1].get_xdata(), [0.2, 0.5, 1.0])
+    np.testing.assert_allclose(ax.lines[0].get_ydata(), [12.0, 30.0, 60.0])
+    assert len(ax.collections) == 2  # one interval band per predictor
+    assert ax.get_xlabel() == "gap length (s)" and ax.get_ylabel() == "pooled RMSE (deg)"
+
+
+def test_error_horizon_from_errors_pools_the_mse():
+    import pandas as pd
+
+    errors = pd.DataFrame({"predictor": ["a"] * 4, "gap": [6, 6, 15, 15], "window": [0, 1, 0, 1],
+                           "mse": [1.0, 9.0, 4.0, 16.0], "rmse": [1.0, 3.0, 2.0, 4.0]})
+    ax = plot.plot_error_horizon(errors, predictors=["a"])
+    np.testing.assert_allclose(ax.lines[0].get_ydata(), [np.sqrt(5.0), np.sqrt(10.0)])
+    assert ax.get_xlabel() == "gap length (frames)" and not ax.collections
+    with pytest.raises(ValueError, match="no predictor"):
+        plot.plot_error_horizon(errors, predictors=["b"])
+    with pytest.raises(TypeError):
+        plot.plot_error_horizon(errors[["gap"]])
+
+
+def test_gap_forecast_draws_truth_prediction_band_and_gap():
+    import pandas as pd
+
+    n = 90
+    truth = pd.Series(20 * np.sin(np.arange(n) / 6), index=pd.to_timedelta(np.arange(n) / 30, unit="s"),
+                      name="r_elbow/Xrotation")
+    mask = (np.arange(n) >= 60) & (np.arange(n) < 75)
+    pred = truth.to_numpy() + 2.0
+    var = np.where(mask, 4.0, 0.0)
+    ax = plot.plot_gap_forecast(truth, pred, var, mask)
+    lines = {line.get_label(): line for line in ax.lines}
+    assert set(lines) == {"observed", "hidden (truth)", "prediction"}
+    np.testing.assert_allclose(lines["prediction"].get_xdata(), np.arange(60, 75) / 30)
+    np.testing.assert_allclose(lines["prediction"].get_ydata(), pred[mask])
+    observed = lines["observed"].get_ydata()
+    assert np.isnan(observed[mask]).all() and np.isfinite(observed[~mask]).all()
+    band = next(c for c in ax.collections if c.get_label() == "95% interval")
+    ys = band.get_paths()[0].vertices[:, 1]
+    assert ys.max() == pytest.approx(pred[mask].max() + 1.959964 * 2.0, rel=1e-5)
+    shaded = [p for p in ax.patches if p.get_label() == "occluded"]
+    assert len(shaded) == 1
+    assert ax.get_xlabel() == "time (s)" and ax.get_ylabel() == "r_elbow/Xrotation (deg)"
+    with pytest.raises(ValueError, match="entries"):
+        plot.plot_gap_forecast(truth, pred[:-1], var, mask)
+    with pytest.raises(ValueError, match="no occluded"):
+        plot.plot_gap_forecast(truth, pred, var, np.zeros(n, bool))

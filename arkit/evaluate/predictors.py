@@ -16,7 +16,8 @@ import pandas as pd
 
 from .._validate import check_option, check_order, check_positive
 from ..ar.fit import fit_ar
-from ..errors import ArkitError, ArkitTypeError, ArkitValueError, UnstableModelError
+from ..errors import (ArkitError, ArkitTypeError, ArkitValueError,
+                      InsufficientDataError, UnstableModelError)
 from ..gaps import predict_gaps
 from ..kalman import KalmanFilter
 from ..var.fit import fit_var, max_var_order
@@ -65,6 +66,19 @@ def _gap_frame(window: Window, cols: list) -> pd.DataFrame:
     return pd.concat([window.history[cols], gap])
 
 
+def _deterministic(window: Window, col, on: str) -> tuple[np.ndarray, np.ndarray]:
+    """The exact prediction of a channel whose fitted series is constant (no AR model can be
+    fitted to it): the held angle (``on="angle"``) or the held velocity (``on="velocity"``),
+    with zero variance. Any other unfittable channel is an error."""
+    x = window.history[col].to_numpy(dtype=float)
+    data = np.diff(x) if on == "velocity" else x
+    if data.size and np.ptp(data) == 0.0:
+        rule = baselines.constant_velocity if on == "velocity" else baselines.zero_velocity
+        return rule(x[:, None], window.steps)[:, 0], np.zeros(window.steps)
+    raise InsufficientDataError(f"channel {col!r}: no AR model could be fitted to its {x.size} frames "
+                                "of history")
+
+
 def _stable_order(x: np.ndarray, method: str, max_order: int | None, on: str) -> int:
     """The order of least AIC among the orders whose fitted model is stable, with predict_gaps'
     order cap. Order 0 is always stable, so there is always an answer."""
@@ -107,21 +121,23 @@ class ARKalman:
 
     Examples
     --------
+    A sinusoid is a noiseless AR(2), ``y_n = 2 cos(w) y_{n-1} - y_{n-2}``, which least
+    squares recovers exactly:
+
     >>> import numpy as np, pandas as pd, pickle
-    >>> from arkit import ARModel
     >>> from arkit.evaluate import Window
-    >>> y = ARModel([1.8, -0.9], 1e-12).simulate(130, seed=1)
+    >>> y = 10 * np.sin(2 * np.pi * np.arange(130) / 23)
     >>> frame = pd.DataFrame({"arm": y, "leg": -y})
     >>> w = Window(frame.iloc[:100], ["arm"], frame[["leg"]].iloc[100:], 30)
-    >>> mean, var = ARKalman("burg")(w)
-    >>> bool(np.allclose(mean[:, 0], y[100:], atol=1e-3 * np.ptp(y))), mean.shape == var.shape
+    >>> mean, var = ARKalman("lsq")(w)
+    >>> bool(np.allclose(mean[:, 0], y[100:], atol=1e-8)), mean.shape == var.shape
     (True, True)
     >>> pickle.loads(pickle.dumps(ARKalman("lsq", on="velocity")))
     ARKalman(method='lsq', on='velocity')
     """
 
     def __init__(self, method: str = "burg", on: str = "angle", max_order: int | None = None, *,
-                 stabilise: bool = True, calibrate: bool = False):
+                 stabilise: bool = True, calibrate: bool = True):
         from ..ar.fit import METHODS
         from ..gaps import ON
 
@@ -133,7 +149,7 @@ class ARKalman:
 
     def __repr__(self) -> str:
         extra = "".join(f", {k}={getattr(self, k)!r}" for k, d in
-                        (("max_order", None), ("stabilise", True), ("calibrate", False)) if getattr(self, k) != d)
+                        (("max_order", None), ("stabilise", True), ("calibrate", True)) if getattr(self, k) != d)
         return f"ARKalman(method={self.method!r}, on={self.on!r}{extra})"
 
     def _predict(self, data: pd.DataFrame, order=None):
@@ -149,6 +165,9 @@ class ARKalman:
         var = gp.variance.to_numpy()[-window.steps:].copy()
         n = len(window.history) - (self.on == "velocity")
         for j, col in enumerate(cols):
+            if not gp.models[col]:  # predict_gaps could not fit this channel
+                mean[:, j], var[:, j] = _deterministic(window, col, self.on)
+                continue
             (_, _, model), = gp.models[col]
             if self.stabilise and not model.is_stable:
                 x = window.history[col].to_numpy(dtype=float)
@@ -162,23 +181,38 @@ class ARKalman:
         return mean, var
 
 
-def _rank_visible(history: pd.DataFrame, target: str, candidates: list) -> list:
-    """Visible channels by the absolute correlation of their velocities with the target's."""
+def _mirror(name: str) -> str | None:
+    """The contralateral channel of a :func:`~arkit.evaluate.limb_frame` name: r_knee/X <-> l_knee/X."""
+    side = {"r_": "l_", "l_": "r_"}.get(str(name)[:2])
+    return side + str(name)[2:] if side else None
+
+
+def _rank_visible(history: pd.DataFrame, target: str, candidates: list, select: str = "correlation") -> list:
+    """Visible channels by the absolute correlation of their velocities with the target's;
+    ``select="mirror"`` puts the contralateral channel first when it is visible."""
     dv = history[[target] + candidates].diff().iloc[1:]
     corr = dv[candidates].corrwith(dv[target]).abs().fillna(0.0)
-    return list(corr.sort_values(ascending=False, kind="stable").index)
+    ranked = list(corr.sort_values(ascending=False, kind="stable").index)
+    if select == "mirror" and _mirror(target) in ranked:
+        ranked.remove(_mirror(target))
+        ranked.insert(0, _mirror(target))
+    return ranked
 
 
 class VARKalman:
-    """Vector AR prediction of each hidden channel jointly with a few visible channels.
+    """Vector AR prediction of each hidden channel jointly with a visible one.
 
     For each hidden channel, a VAR is fitted (:func:`arkit.fit_var`) on the window's
-    history of that channel and the ``n_visible`` visible channels whose velocities
-    correlate most with it; its block-companion form runs through the Kalman filter.
-    With ``update=True`` the rows of the gap carry the visible channels' observed
-    values, so the filter updates the hidden channel from them at every frame (the
-    rows with only some channels missing); with ``update=False`` the gap rows are
-    empty and the VAR is a pure forecast.
+    history of that channel and ``n_visible`` visible channels; its block-companion
+    form (eqs. 5-9) runs through the Kalman filter. With ``update=True`` the rows of
+    the gap carry the visible channels' observed values, so the filter updates the
+    hidden channel from them at every frame (rows with only some channels missing);
+    with ``update=False`` the gap rows are empty and the VAR is a pure forecast.
+
+    The defaults are the design chosen on a development task (docs/evaluation.md):
+    one visible channel, the contralateral twin of the hidden one (``r_knee/Xrotation``
+    for ``l_knee/Xrotation``: in gait the two sides are phase-locked), multivariate
+    Burg (stable by construction) with the order chosen by the vector AICc.
 
     Parameters
     ----------
@@ -186,7 +220,8 @@ class VARKalman:
         Visible channels per hidden channel (0: a univariate model through ``fit_var``).
     method : {"burg", "levinson", "lsq"}
     max_order : int, optional
-        The largest order the criterion may choose (capped by what the data support).
+        The largest order the criterion may choose; default the largest the data
+        support (:func:`arkit.var.fit.max_var_order`), AICc's penalty keeping it low.
     criterion : str
         As in :func:`arkit.fit_var`.
     shrinkage : float
@@ -196,26 +231,35 @@ class VARKalman:
     order : {"criterion", "univariate"} or int
         ``"univariate"``: the order AIC picks for the hidden channel alone with the same
         estimator (``fit_ar``); an int: that fixed order (capped by the data).
+    select : {"mirror", "correlation"}
+        Which visible channels: ``"correlation"`` ranks them by the absolute correlation
+        of their velocities with the hidden channel's over the history; ``"mirror"``
+        puts the contralateral twin first (when it is visible) and ranks the rest so.
     calibrate : bool
-        Multiply the variance by :func:`small_sample_factor` with the ``k p``
-        coefficients of one equation.
+        Multiply the variance by :func:`small_sample_factor` for the ``k p``
+        coefficients of one equation fitted on the ``n - p`` rows after the largest lag.
+        An unstable fit (only possible with lsq) is replaced by the stable order of
+        least criterion, as in :class:`ARKalman`.
 
     Examples
     --------
+    A hidden hip that is twice its visible twin, up to small noise:
+
     >>> import numpy as np, pandas as pd
     >>> from arkit.evaluate import Window
-    >>> t = np.arange(160)
-    >>> leg = np.sin(2 * np.pi * t / 37) + 0.01 * np.random.default_rng(0).standard_normal(160)
-    >>> frame = pd.DataFrame({"arm": 2 * leg, "leg": leg})
-    >>> w = Window(frame.iloc[:130], ["arm"], frame[["leg"]].iloc[130:], 30)
-    >>> mean, var = VARKalman(n_visible=1, method="lsq", max_order=2)(w)
-    >>> bool(np.max(np.abs(mean[:, 0] - frame["arm"].iloc[130:])) < 0.05)
-    True
+    >>> rng = np.random.default_rng(0)
+    >>> right = np.sin(2 * np.pi * np.arange(160) / 37) + 0.01 * rng.standard_normal(160)
+    >>> frame = pd.DataFrame({"l_hip/Xrotation": 2 * right + 0.01 * rng.standard_normal(160),
+    ...                       "r_hip/Xrotation": right})
+    >>> w = Window(frame.iloc[:130], ["l_hip/Xrotation"], frame[["r_hip/Xrotation"]].iloc[130:], 30)
+    >>> truth = frame["l_hip/Xrotation"].to_numpy()[130:]
+    >>> [round(float(np.max(np.abs(p(w)[0][:, 0] - truth))), 2) for p in (VARKalman(), ARKalman())]
+    [0.04, 0.27]
     """
 
-    def __init__(self, n_visible: int = 2, method: str = "burg", max_order: int | None = 2, *,
+    def __init__(self, n_visible: int = 1, method: str = "burg", max_order: int | None = None, *,
                  criterion: str = "aicc", shrinkage: float = 0.0, update: bool = True,
-                 order="criterion", calibrate: bool = False):
+                 order="criterion", select: str = "mirror", calibrate: bool = True):
         from ..ar.fit import METHODS
         from ..var.fit import CRITERIA
 
@@ -233,13 +277,14 @@ class VARKalman:
         else:
             raise ArkitTypeError(f"order must be 'criterion', 'univariate' or an int, got {order!r}")
         self.order = order
+        self.select = check_option(select, "select", ("correlation", "mirror"))
         self.update = bool(update)
         self.calibrate = bool(calibrate)
 
     def __repr__(self) -> str:
         return (f"VARKalman(n_visible={self.n_visible}, method={self.method!r}, max_order={self.max_order}, "
                 f"criterion={self.criterion!r}, shrinkage={self.shrinkage:g}, update={self.update}, "
-                f"order={self.order!r}, calibrate={self.calibrate})")
+                f"order={self.order!r}, select={self.select!r}, calibrate={self.calibrate})")
 
     def _fit(self, H: pd.DataFrame):
         n, k = H.shape
@@ -291,7 +336,13 @@ class VARKalman:
         candidates = [c for c in window.visible.columns if c in window.history.columns]
         means, variances = [], []
         for col in window.hidden:
-            visible = _rank_visible(window.history, col, candidates)[: self.n_visible] if self.n_visible else []
+            x = window.history[col].to_numpy(dtype=float)
+            if np.ptp(x) == 0.0:  # a constant channel: held exactly, as ARKalman does
+                mean, var = _deterministic(window, col, "angle")
+                means.append(mean)
+                variances.append(var)
+                continue
+            visible = _rank_visible(window.history, col, candidates, self.select)[: self.n_visible] if self.n_visible else []
             while True:
                 try:
                     mean, var = self._one(window, col, visible)
@@ -306,17 +357,28 @@ class VARKalman:
 
 
 def default_predictors() -> dict:
-    """The built-in predictors, by display name."""
+    """The built-in predictors, by display name.
+
+    The baselines; univariate AR-Kalman with each estimator, on the angles and on the
+    angular velocities (ARIMA(p, 1, 0)); the VAR design, as a pure forecast and updating
+    with the visible channel during the gap. AR and VAR variances are calibrated
+    (``calibrate=True``).
+
+    Examples
+    --------
+    >>> list(default_predictors())[:4]
+    ['zero velocity', 'constant velocity', 'damped velocity', 'AR levinson']
+    """
     return {
         "zero velocity": inertial(baselines.zero_velocity),
         "constant velocity": inertial(baselines.constant_velocity),
         "damped velocity": inertial(baselines.damped_velocity),
-        "AR burg": ARKalman("burg"),
         "AR levinson": ARKalman("levinson"),
         "AR lsq": ARKalman("lsq"),
-        "AR burg on velocity": ARKalman("burg", on="velocity"),
+        "AR burg": ARKalman("burg"),
         "AR levinson on velocity": ARKalman("levinson", on="velocity"),
         "AR lsq on velocity": ARKalman("lsq", on="velocity"),
+        "AR burg on velocity": ARKalman("burg", on="velocity"),
         "VAR forecast": VARKalman(update=False),
         "VAR updating": VARKalman(update=True),
     }
