@@ -13,6 +13,7 @@ nav:
   - Conventions: conventions.md
   - Vector AR: var.md
   - Reading motion: io.md
+  - Evaluation through occlusion: evaluation.md
   - API reference:
       - AR models: api/ar.md
       - Vector AR models: api/var.md
@@ -20,6 +21,7 @@ nav:
       - State space: api/statespace.md
       - Kalman filter: api/kalman.md
       - Prediction through gaps: api/gaps.md
+      - Evaluation: api/evaluate.md
       - Plots: api/plot.md
       - Data: api/datasets.md
       - Errors: api/errors.md

@@ -3,5 +3,7 @@
 from . import baselines
 from .limbs import limb_frame, limb_groups
 from .occlusion import OcclusionResult, Window, occlusion_benchmark, pooled_summary
+from .predictors import ARKalman, VARKalman, default_predictors, inertial, small_sample_factor
 
-__all__ = ["OcclusionResult", "Window", "baselines", "limb_frame", "limb_groups", "occlusion_benchmark", "pooled_summary"]
+__all__ = ["ARKalman", "OcclusionResult", "VARKalman", "Window", "baselines", "default_predictors", "inertial",
+           "limb_frame", "limb_groups", "occlusion_benchmark", "pooled_summary", "small_sample_factor"]
