@@ -13,7 +13,7 @@ import pandas as pd
 from ._validate import as_series_1d, check_order
 
 __all__ = ["plot_criteria", "plot_acf", "plot_pacf", "plot_roots", "plot_residuals",
-           "plot_residual_hist", "plot_ljungbox"]
+           "plot_residual_hist", "plot_ljungbox", "plot_gap_forecast"]
 
 _METHOD_STYLE = {"levinson": ("tab:blue", "o"), "lsq": ("tab:orange", "s"), "burg": ("tab:green", "^")}
 _LABEL = {"levinson": "Levinson-Durbin (Yule-Walker)", "lsq": "least squares", "burg": "Burg (PARCOR)"}
@@ -233,5 +233,56 @@ def plot_ljungbox(fit, ax=None, lags: int | None = None, alpha: float = 0.05):
     ax.set_xlabel("lag (frames)")
     ax.set_ylabel("p-value")
     ax.set_title("Residual whiteness")
+    ax.legend(fontsize=8)
+    return ax
+
+
+def _seconds(index) -> tuple[np.ndarray, str]:
+    if isinstance(index, pd.TimedeltaIndex):
+        return index.total_seconds().to_numpy(), "time (s)"
+    return np.asarray(index, dtype=float), "frame"
+
+
+def plot_gap_forecast(truth, prediction, variance, mask, ax=None, *, label: str = "AR-Kalman prediction",
+                      alpha: float = 0.05, units: str = "degrees"):
+    """A prediction through occlusion gaps: the truth, the prediction with its band, the gaps shaded.
+
+    Parameters
+    ----------
+    truth : Series
+        The true angles (known everywhere in an evaluation; NaN where unknown).
+    prediction, variance, mask : Series
+        As in :class:`arkit.GapPrediction` for one channel.
+
+    Examples
+    --------
+    >>> import matplotlib
+    >>> matplotlib.use("Agg")
+    >>> import numpy as np, pandas as pd
+    >>> t = pd.Series(np.sin(np.arange(100) / 8))
+    >>> m = pd.Series(np.arange(100) >= 60) & pd.Series(np.arange(100) < 80)
+    >>> ax = plot_gap_forecast(t, t.where(~m, 0.0), m * 0.01, m)
+    >>> [l.get_label() for l in ax.lines]
+    ['truth', 'AR-Kalman prediction']
+    """
+    from scipy.stats import norm
+
+    ax = _axes(ax)
+    x, xlabel = _seconds(truth.index)
+    m = np.asarray(mask, dtype=bool)
+    ax.plot(x, np.asarray(truth, dtype=float), color="k", lw=1.3, label="truth")
+    pred = np.where(m, np.asarray(prediction, dtype=float), np.nan)
+    sd = np.sqrt(np.maximum(np.asarray(variance, dtype=float), 0.0))
+    z = norm.ppf(1 - alpha / 2)
+    line, = ax.plot(x, pred, lw=2, label=label)
+    ax.fill_between(x, pred - z * sd, pred + z * sd, where=m, color=line.get_color(), alpha=0.2,
+                    label=f"{100 * (1 - alpha):.0f}% band")
+    d = np.diff(np.r_[0, m.astype(int), 0])
+    for k, (s, e) in enumerate(zip(np.flatnonzero(d == 1), np.flatnonzero(d == -1))):
+        ax.axvspan(x[s], x[e - 1], color="0.85", zorder=0, label="occluded" if k == 0 else None)
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(f"angle ({units})")
+    name = getattr(truth, "name", None)
+    ax.set_title(f"Prediction through occlusion{': ' + str(name) if name is not None else ''}")
     ax.legend(fontsize=8)
     return ax
