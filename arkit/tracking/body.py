@@ -1,0 +1,579 @@
+"""An articulated body: a kinematic tree of rigid, ellipsoidal segments.
+
+Each joint has up to three rotation channels (and the root three position
+channels too), composed in the order the joint lists them, as in BVH: for
+``CHANNELS 3 Zrotation Yrotation Xrotation`` the joint's rotation is
+``R = Rz Ry Rx`` acting on column vectors in the joint's local frame. A joint
+sits at ``parent position + parent rotation @ offset``.
+
+Segments are named by the joint at their proximal end, the joint whose rotation
+moves them. Each segment is one or more ellipsoids fixed in its joint's frame,
+and carries surface sample points: their world positions are ``p = f(q)``
+(eq. (2)) and :meth:`Body.jacobian` gives ``J = df/dq`` (eq. (3)).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from .._validate import _numeric_array, check_finite, check_positive
+from ..errors import ArkitTypeError, ArkitValueError, ShapeError
+
+__all__ = ["Body", "Shape"]
+
+ROTATIONS = {"Xrotation": 0, "Yrotation": 1, "Zrotation": 2}
+POSITIONS = {"Xposition": 0, "Yposition": 1, "Zposition": 2}
+_EPS = 1e-9
+
+
+@dataclass(frozen=True)
+class Shape:
+    """One ellipsoid of a segment, in its joint's local frame.
+
+    The ellipsoid runs from ``start`` to ``end`` (extended by ``overlap`` times
+    its radius at both ends, so neighbouring segments meet without gaps) with
+    semi-axes ``lateral`` and ``depth`` across it.
+    """
+
+    joint: str
+    start: tuple[float, float, float]
+    end: tuple[float, float, float]
+    lateral: float
+    depth: float
+    overlap: float = 0.5
+
+    def matrix(self, lateral_axis=(1.0, 0.0, 0.0)) -> tuple[np.ndarray, np.ndarray]:
+        """Centre (3,) and the matrix E (3, 3) with ellipsoid ``{c + E y : |y| = 1}``."""
+        a, b = np.asarray(self.start, float), np.asarray(self.end, float)
+        axis = b - a
+        length = float(np.linalg.norm(axis))
+        if length < _EPS:
+            raise ShapeError(f"shape of joint {self.joint!r} has zero length")
+        u = axis / length
+        lat = np.asarray(lateral_axis, float)
+        lat = lat - u * (lat @ u)
+        if np.linalg.norm(lat) < 1e-6:  # the bone runs along the lateral axis
+            lat = np.array([0.0, 1.0, 0.0]) - u * u[1]
+        lat /= np.linalg.norm(lat)
+        dep = np.cross(u, lat)
+        semi = length / 2.0 + self.overlap * max(self.lateral, self.depth)
+        E = np.column_stack([u * semi, lat * self.lateral, dep * self.depth])
+        return (a + b) / 2.0, E
+
+
+def _joint_fields(joint) -> tuple[str, object, np.ndarray, tuple[str, ...], np.ndarray | None]:
+    """Read (name, parent, offset, channels, end) from a Skeleton joint, a dict or a tuple."""
+    if isinstance(joint, Mapping):
+        get = joint.get
+    elif isinstance(joint, (tuple, list)):
+        values = dict(zip(("name", "parent", "offset", "channels", "end"), joint))
+        get = values.get
+    else:
+        def get(key, default=None):
+            return getattr(joint, key, default)
+    name = get("name")
+    if not isinstance(name, str) or not name:
+        raise ArkitTypeError(f"every joint needs a name string, got {name!r}")
+    end = None
+    for key in ("end", "end_site", "end_offset", "end_site_offset"):
+        if get(key) is not None:
+            end = np.asarray(get(key), dtype=float).reshape(3)
+            break
+    offset = np.asarray(get("offset", (0.0, 0.0, 0.0)), dtype=float).reshape(3)
+    channels = tuple(get("channels", ()) or ())
+    return name, get("parent"), offset, channels, end
+
+
+class Body:
+    """A kinematic tree of rigid segments with 1-3 rotational DOFs per joint plus the root's pose.
+
+    Parameters
+    ----------
+    joints : sequence
+        The joints in topological order (parents first), each a Skeleton joint
+        (``name, parent, offset, channels`` attributes), a dict with those keys,
+        or a tuple ``(name, parent, offset, channels[, end])``. ``parent`` is a
+        joint name, an index, or None / -1 for the root. ``end`` is an optional
+        End Site offset.
+    shapes : sequence of Shape, optional
+        The segments' ellipsoids. By default one per bone, sized from the bone
+        lengths (see :meth:`from_bvh`).
+    radius : float or dict, optional
+        For the automatic shapes: a radius for every limb bone, or per joint name
+        (a number, or a ``(lateral, depth)`` pair).
+    dofs : list of (joint, channel), optional
+        The tracked joint parameters; default every channel.
+    spacing : float, optional
+        Distance between surface sample points; default 1/80 of the body's height.
+
+    Examples
+    --------
+    >>> body = Body.human()
+    >>> body.n_channels, len(body.dofs)
+    (54, 54)
+    >>> leg = body.with_dofs([("RightLeg", "Xrotation")])
+    >>> leg.jacobian(leg.rest_pose()).shape[1:]
+    (3, 1)
+    """
+
+    def __init__(self, joints: Sequence, *, shapes: Sequence[Shape] | None = None, radius=None,
+                 dofs=None, spacing: float | None = None, lateral=(1.0, 0.0, 0.0)) -> None:
+        if isinstance(joints, (str, bytes)) or not isinstance(joints, Sequence) or len(joints) == 0:
+            raise ArkitTypeError("joints must be a non-empty sequence of joints")
+        names, parents, offsets, channels, ends = [], [], [], [], []
+        for j, joint in enumerate(joints):
+            name, parent, offset, chans, end = _joint_fields(joint)
+            if name in names:
+                raise ArkitValueError(f"joint name {name!r} appears twice")
+            if parent is None or (isinstance(parent, (int, np.integer)) and parent < 0):
+                p = -1
+            elif isinstance(parent, str):
+                if parent not in names:
+                    raise ArkitValueError(f"joint {name!r}: parent {parent!r} must come before it")
+                p = names.index(parent)
+            elif isinstance(parent, (int, np.integer)):
+                if parent >= j:
+                    raise ArkitValueError(f"joint {name!r}: parent index {parent} must come before it")
+                p = int(parent)
+            else:
+                raise ArkitTypeError(f"joint {name!r}: parent must be a name or an index, got {parent!r}")
+            for c in chans:
+                if c not in ROTATIONS and c not in POSITIONS:
+                    raise ArkitValueError(f"joint {name!r}: unknown channel {c!r}")
+            if sum(c in ROTATIONS for c in chans) > 3 or len(set(chans)) != len(chans):
+                raise ArkitValueError(f"joint {name!r}: channels {chans} repeat an axis")
+            check_finite(offset, f"offset of joint {name!r}")
+            names.append(name), parents.append(p), offsets.append(offset), channels.append(chans)
+            ends.append(end)
+        if parents.count(-1) != 1 or parents[0] != -1:
+            raise ArkitValueError("the body must have exactly one root, listed first")
+        self.names: tuple[str, ...] = tuple(names)
+        self.parents = np.array(parents)
+        self.offsets = np.array(offsets)
+        self.joint_channels: tuple[tuple[str, ...], ...] = tuple(channels)
+        self._ends = ends
+        self.lateral = np.asarray(lateral, float)
+        self._index = {n: j for j, n in enumerate(names)}
+        self.channels: tuple[tuple[str, str], ...] = tuple((n, c) for n, cs in zip(names, channels) for c in cs)
+        self._channel_index = {key: i for i, key in enumerate(self.channels)}
+        self._setup_kinematics()
+        rest = self._forward(np.zeros(self.n_channels))[1]
+        self.height = float(max(np.ptp(rest[:, 1]), np.ptp(rest, axis=0).max(), 1e-9))
+        if shapes is None:
+            shapes = self._default_shapes(radius)
+        self.shapes: tuple[Shape, ...] = tuple(shapes)
+        if not self.shapes:
+            raise ArkitValueError("the body has no segments with a shape (all bones have zero length)")
+        self.spacing = (check_positive(spacing, "spacing", strict=True) if spacing is not None
+                        else self.height / 80.0)
+        self._setup_shapes()
+        self.dofs = self._check_dofs(dofs)
+
+    # -- construction ----------------------------------------------------------------------
+    @classmethod
+    def from_bvh(cls, source, *, radius=None, dofs=None, spacing: float | None = None) -> "Body":
+        """Build a body from a BVH file or a skeleton (``read_bvh(path).attrs["skeleton"]``).
+
+        Each joint keeps its channel order. Every bone (joint to child, or to its
+        End Site) becomes an ellipsoid of the joint's segment; the trunk's are wide,
+        the limbs' have a radius of 0.15 bone lengths unless ``radius`` says otherwise.
+
+        Examples
+        --------
+        >>> from arkit.datasets import data_dir
+        >>> body = Body.from_bvh(data_dir() / "cmu" / "02_01.bvh")
+        >>> "RightForeArm" in body.segments
+        True
+        """
+        if isinstance(source, (str, Path)):
+            from ..io import read_bvh  # noqa: PLC0415 (io is a lower layer; import when needed)
+
+            skeleton = read_bvh(source).attrs["skeleton"]
+        else:
+            skeleton = source
+        joints = getattr(skeleton, "joints", skeleton)
+        if isinstance(joints, Mapping):
+            joints = list(joints.values())
+        return cls(list(joints), radius=radius, dofs=dofs, spacing=spacing)
+
+    @classmethod
+    def human(cls, *, dofs=None, spacing: float | None = None) -> "Body":
+        """A simple built-in human, 1.75 m tall, standing with arms down, facing +z (y up, x left).
+
+        Every joint has the channels ``Zrotation Xrotation Yrotation``; for the
+        limbs Xrotation is flexion (positive lifts an arm or thigh forward) and
+        Yrotation is the twist about the bone. The root also has positions.
+
+        Examples
+        --------
+        >>> body = Body.human()
+        >>> body.segments[:4]
+        ('Hips', 'LeftUpLeg', 'LeftLeg', 'LeftFoot')
+        """
+        rot = ("Zrotation", "Xrotation", "Yrotation")
+        root = ("Xposition", "Yposition", "Zposition") + rot
+        joints = [("Hips", None, (0.0, 0.95, 0.0), root)]
+        shapes = [Shape("Hips", (0, -0.07, 0), (0, 0.08, 0), 0.16, 0.11)]
+        for side, sx in (("Left", 1.0), ("Right", -1.0)):
+            joints += [(f"{side}UpLeg", "Hips", (0.09 * sx, -0.04, 0.0), rot),
+                       (f"{side}Leg", f"{side}UpLeg", (0.0, -0.43, 0.0), rot),
+                       (f"{side}Foot", f"{side}Leg", (0.0, -0.43, 0.0), rot)]
+            shapes += [Shape(f"{side}UpLeg", (0, 0, 0), (0, -0.43, 0), 0.075, 0.075),
+                       Shape(f"{side}Leg", (0, 0, 0), (0, -0.43, 0), 0.055, 0.055),
+                       Shape(f"{side}Foot", (0, -0.02, -0.04), (0, -0.06, 0.16), 0.045, 0.04)]
+        joints += [("Spine", "Hips", (0.0, 0.10, 0.0), rot), ("Chest", "Spine", (0.0, 0.20, 0.0), rot),
+                   ("Neck", "Chest", (0.0, 0.24, 0.0), rot), ("Head", "Neck", (0.0, 0.08, 0.0), rot)]
+        shapes += [Shape("Spine", (0, 0, 0), (0, 0.20, 0), 0.15, 0.10),
+                   Shape("Chest", (0, 0, 0), (0, 0.24, 0), 0.18, 0.115, overlap=0.3),
+                   Shape("Neck", (0, 0, 0), (0, 0.08, 0), 0.05, 0.05),
+                   Shape("Head", (0, 0, 0.01), (0, 0.22, 0.01), 0.08, 0.095, overlap=0.2)]
+        for side, sx in (("Left", 1.0), ("Right", -1.0)):
+            joints += [(f"{side}Arm", "Chest", (0.20 * sx, 0.20, 0.0), rot),
+                       (f"{side}ForeArm", f"{side}Arm", (0.0, -0.29, 0.0), rot),
+                       (f"{side}Hand", f"{side}ForeArm", (0.0, -0.26, 0.0), rot)]
+            shapes += [Shape(f"{side}Arm", (0, 0, 0), (0, -0.29, 0), 0.05, 0.05),
+                       Shape(f"{side}ForeArm", (0, 0, 0), (0, -0.26, 0), 0.04, 0.04),
+                       Shape(f"{side}Hand", (0, 0, 0), (0, -0.17, 0), 0.04, 0.022)]
+        return cls(joints, shapes=shapes, dofs=dofs, spacing=spacing)
+
+    def with_dofs(self, dofs) -> "Body":
+        """The same body with another selection of tracked parameters."""
+        other = object.__new__(Body)
+        other.__dict__.update(self.__dict__)
+        other.dofs = self._check_dofs(dofs)
+        return other
+
+    # -- set-up ----------------------------------------------------------------------------
+    def _check_dofs(self, dofs) -> tuple[tuple[str, str], ...]:
+        if dofs is None:
+            return self.channels
+        if isinstance(dofs, (str, bytes)):
+            raise ArkitTypeError("dofs must be a list of (joint, channel) pairs, got a string")
+        out = []
+        for d in dofs:
+            if not isinstance(d, (tuple, list)) or len(d) != 2:
+                raise ArkitTypeError(f"dofs must be (joint, channel) pairs; got {d!r}")
+            key = (str(d[0]), str(d[1]))
+            if key not in self._channel_index:
+                if key[0] not in self._index:
+                    raise ArkitValueError(f"dofs: unknown joint {key[0]!r}")
+                raise ArkitValueError(f"dofs: joint {key[0]!r} has no channel {key[1]!r} "
+                                      f"(it has {list(self.joint_channels[self._index[key[0]]])})")
+            if key in out:
+                raise ArkitValueError(f"dofs: {key} is listed twice")
+            out.append(key)
+        if not out:
+            raise ArkitValueError("dofs is empty; select at least one (joint, channel)")
+        return tuple(out)
+
+    def _setup_kinematics(self) -> None:
+        J = len(self.names)
+        n = len(self.channels)
+        self.channel_joint = np.array([self._index[j] for j, _ in self.channels], dtype=int)
+        self.channel_is_rotation = np.array([c in ROTATIONS for _, c in self.channels])
+        self.channel_axis = np.array([ROTATIONS.get(c, POSITIONS.get(c)) for _, c in self.channels])
+        # slots: up to three rotation channels per joint; index n is the identity
+        slots = np.full((J, 3), n, dtype=int)
+        position = np.full((J, 3), -1, dtype=int)
+        self._slot_of = np.full(n, -1, dtype=int)
+        for j, chans in enumerate(self.joint_channels):
+            k = 0
+            for c in chans:
+                i = self._channel_index[(self.names[j], c)]
+                if c in ROTATIONS:
+                    slots[j, k] = i
+                    self._slot_of[i] = k
+                    k += 1
+                else:
+                    position[j, POSITIONS[c]] = i
+        self._slots, self._position = slots, position
+        depth = np.zeros(J, dtype=int)
+        for j in range(1, J):
+            depth[j] = depth[self.parents[j]] + 1
+        self._levels = [np.flatnonzero(depth == d) for d in range(1, depth.max() + 1)]
+        desc = np.eye(J, dtype=bool)
+        for j in range(J - 1, 0, -1):
+            desc[self.parents[j]] |= desc[j]
+        self._descendants = desc  # desc[a, b]: b is a or below a
+        self.children = [np.flatnonzero(self.parents == j) for j in range(J)]
+
+    def _default_shapes(self, radius) -> list[Shape]:
+        H = self.height
+        leaves = self._descendants & np.array([len(c) == 0 for c in self.children])[None, :]
+        trunk = leaves.sum(axis=1) >= 3
+        shapes = []
+
+        def radii(j: int, length: float) -> tuple[float, float]:
+            name = self.names[j]
+            if isinstance(radius, Mapping) and name in radius:
+                r = radius[name]
+                return (float(r), float(r)) if np.isscalar(r) else (float(r[0]), float(r[1]))
+            if trunk[j]:
+                return 0.10 * H, 0.07 * H
+            if "head" in name.lower():
+                return 0.045 * H, 0.055 * H
+            if isinstance(radius, (int, float)) and not isinstance(radius, bool):
+                return float(radius), float(radius)
+            r = float(np.clip(0.15 * length, 0.01 * H, 0.045 * H))
+            return r, r
+
+        for j in range(len(self.names)):
+            targets = [self.offsets[c] for c in self.children[j] if np.linalg.norm(self.offsets[c]) > _EPS]
+            if self._ends[j] is not None and np.linalg.norm(self._ends[j]) > _EPS:
+                targets.append(self._ends[j])
+            if not targets and len(self.children[j]):  # a hollow joint (children at its origin)
+                grand = [self.offsets[g] for c in self.children[j] for g in self.children[c]
+                         if np.linalg.norm(self.offsets[g]) > _EPS]
+                mean = np.mean(grand, axis=0) if grand else np.zeros(3)
+                if np.linalg.norm(mean) > 0.02 * H:
+                    targets = [mean]
+            if not targets and len(self.children[j]) == 0 and j > 0:  # a leaf without an end site
+                parent_bone = self.offsets[j]
+                norm = np.linalg.norm(parent_bone)
+                if norm > _EPS:
+                    scale = 0.12 * H if "head" in self.names[j].lower() else 0.4 * norm
+                    targets = [parent_bone / norm * scale]
+            for target in targets:
+                length = float(np.linalg.norm(target))
+                lat, dep = radii(j, length)
+                shapes.append(Shape(self.names[j], (0.0, 0.0, 0.0), tuple(float(v) for v in target), lat, dep))
+        return shapes
+
+    def _setup_shapes(self) -> None:
+        centres, Es, joints, segs = [], [], [], []
+        pts, pt_shape = [], []
+        for s, shape in enumerate(self.shapes):
+            if not isinstance(shape, Shape):
+                raise ArkitTypeError(f"shapes must be Shape objects, got {type(shape).__name__}")
+            if shape.joint not in self._index:
+                raise ArkitValueError(f"shape for unknown joint {shape.joint!r}")
+            c, E = shape.matrix(self.lateral)
+            centres.append(c), Es.append(E), joints.append(self._index[shape.joint]), segs.append(shape.joint)
+            y = _sphere_grid(E, self.spacing)
+            pts.append(c + y @ E.T)
+            pt_shape.append(np.full(len(y), s))
+        self.shape_centre = np.array(centres)
+        self.shape_E = np.array(Es)
+        self.shape_joint = np.array(joints)
+        self.segments: tuple[str, ...] = tuple(dict.fromkeys(segs))
+        self.shape_segment = np.array([self.segments.index(s) for s in segs])
+        self.shape_radius = np.array([min(shape.lateral, shape.depth) for shape in self.shapes])
+        self.local_points = np.vstack(pts)
+        self.point_shape = np.concatenate(pt_shape)
+        self.point_joint = self.shape_joint[self.point_shape]
+        self.point_segment_index = self.shape_segment[self.point_shape]
+        # outward normals in the local frame: E^{-T} y for the sphere point y
+        Einv = np.linalg.inv(self.shape_E)
+        y = np.einsum("nij,nj->ni", Einv[self.point_shape], self.local_points - self.shape_centre[self.point_shape])
+        nrm = np.einsum("nji,nj->ni", Einv[self.point_shape], y)
+        self.local_normals = nrm / np.linalg.norm(nrm, axis=1, keepdims=True)
+
+    # -- poses -----------------------------------------------------------------------------
+    @property
+    def n_channels(self) -> int:
+        """Number of joint parameters (every channel of every joint)."""
+        return len(self.channels)
+
+    @property
+    def point_segments(self) -> np.ndarray:
+        """The segment name of each sample point (rows of :meth:`points`)."""
+        return np.asarray(self.segments, dtype=object)[self.point_segment_index]
+
+    def rest_pose(self) -> pd.Series:
+        """The all-zero pose, a Series on (joint, channel)."""
+        index = pd.MultiIndex.from_tuples(self.channels, names=["joint", "channel"])
+        return pd.Series(np.zeros(self.n_channels), index=index, name="rest")
+
+    def vector(self, pose, name: str = "pose") -> np.ndarray:
+        """A pose as the numeric vector over :attr:`channels`.
+
+        ``pose`` is a Series on (joint, channel) pairs (extra entries are ignored),
+        a dict with such keys, or an array of length :attr:`n_channels`.
+        """
+        if isinstance(pose, pd.DataFrame):
+            raise ShapeError(f"{name} must be one pose (a Series), got a DataFrame of {len(pose)} rows")
+        if isinstance(pose, (pd.Series, Mapping)):
+            series = pose if isinstance(pose, pd.Series) else pd.Series(dict(pose))
+            lookup = {(k if isinstance(k, tuple) else (k,)): v for k, v in series.items()}
+            missing = [c for c in self.channels if c not in lookup]
+            if missing:
+                more = f" and {len(missing) - 5} more" if len(missing) > 5 else ""
+                raise ArkitValueError(f"{name} lacks {len(missing)} channel(s) of the body: "
+                                      f"{missing[:5]}{more}")
+            q = _numeric_array([lookup[c] for c in self.channels], name)
+        else:
+            q = _numeric_array(pose, name).reshape(-1)
+            if q.shape != (self.n_channels,):
+                raise ShapeError(f"{name} must have {self.n_channels} entries (one per channel), got {q.size}")
+        check_finite(q, name)
+        return q
+
+    # -- kinematics (eq. 2) ----------------------------------------------------------------
+    def _forward(self, q: np.ndarray):
+        """Global rotations (J,3,3), joint positions (J,3) and world axes of every channel (n,3)."""
+        n = self.n_channels
+        theta = np.deg2rad(np.where(self.channel_is_rotation, q, 0.0))
+        c, s = np.cos(theta), np.sin(theta)
+        M = np.zeros((n + 1, 3, 3))
+        M[:] = np.eye(3)
+        for axis in range(3):
+            sel = np.flatnonzero(self.channel_is_rotation & (self.channel_axis == axis))
+            a, b = [(1, 2), (2, 0), (0, 1)][axis]
+            M[sel, a, a] = c[sel]
+            M[sel, b, b] = c[sel]
+            M[sel, a, b] = -s[sel]
+            M[sel, b, a] = s[sel]
+        S = self._slots
+        pre1 = M[S[:, 0]]
+        pre2 = pre1 @ M[S[:, 1]]
+        local = pre2 @ M[S[:, 2]]
+        trans = np.where(self._position >= 0, np.append(q, 0.0)[self._position], 0.0)
+        J = len(self.names)
+        Rg = np.empty((J, 3, 3))
+        pg = np.empty((J, 3))
+        Rg[0] = local[0]
+        pg[0] = self.offsets[0] + trans[0]
+        for idx in self._levels:
+            par = self.parents[idx]
+            Rg[idx] = Rg[par] @ local[idx]
+            pg[idx] = pg[par] + np.einsum("nij,nj->ni", Rg[par], self.offsets[idx] + trans[idx])
+        # world axis of each channel: parent rotation times the rotations listed before it
+        Rp = np.empty((J, 3, 3))
+        Rp[0] = np.eye(3)
+        Rp[1:] = Rg[self.parents[1:]]
+        prefix = np.stack([Rp, Rp @ pre1, Rp @ pre2], axis=1)  # (J, 3, 3, 3)
+        cj = self.channel_joint
+        slot = np.where(self._slot_of >= 0, self._slot_of, 0)
+        frames = np.where(self.channel_is_rotation[:, None, None], prefix[cj, slot], Rp[cj])
+        axes = frames[np.arange(n), :, self.channel_axis]
+        return Rg, pg, axes
+
+    def joint_positions(self, pose) -> pd.DataFrame:
+        """World positions of the joints, a DataFrame (joint by x, y, z).
+
+        Examples
+        --------
+        >>> Body.human().joint_positions(Body.human().rest_pose()).loc["Head"].round(2).tolist()
+        [0.0, 1.49, 0.0]
+        """
+        _, pg, _ = self._forward(self.vector(pose))
+        return pd.DataFrame(pg, index=pd.Index(self.names, name="joint"), columns=["x", "y", "z"])
+
+    def transforms(self, pose) -> tuple[np.ndarray, np.ndarray]:
+        """Global rotation (J, 3, 3) and position (J, 3) of every joint frame."""
+        Rg, pg, _ = self._forward(self.vector(pose) if not isinstance(pose, np.ndarray) else pose)
+        return Rg, pg
+
+    def points(self, pose, *, normals: bool = False):
+        """World positions (N, 3) of the surface sample points, ``p = f(q)`` (eq. (2)).
+
+        Row ``i`` lies on segment ``body.point_segments[i]``. With ``normals=True``
+        also returns the outward unit normals (N, 3).
+
+        Examples
+        --------
+        >>> body = Body.human()
+        >>> body.points(body.rest_pose()).shape == (len(body.point_segments), 3)
+        True
+        """
+        q = pose if isinstance(pose, np.ndarray) and pose.ndim == 1 and pose.dtype == float \
+            and pose.size == self.n_channels else self.vector(pose)
+        Rg, pg, _ = self._forward(q)
+        return self._points(Rg, pg, None, normals)
+
+    def _points(self, Rg, pg, subset=None, normals: bool = False):
+        pj = self.point_joint if subset is None else self.point_joint[subset]
+        pl = self.local_points if subset is None else self.local_points[subset]
+        R = Rg[pj]
+        p = pg[pj] + np.einsum("nij,nj->ni", R, pl)
+        if not normals:
+            return p
+        nl = self.local_normals if subset is None else self.local_normals[subset]
+        return p, np.einsum("nij,nj->ni", R, nl)
+
+    def jacobian(self, pose, dofs=None) -> np.ndarray:
+        """The analytic Jacobian ``J = df/dq`` (eq. (3)) of the sample points: (N, 3, K).
+
+        Column ``k`` is the world velocity of every point per unit of ``dofs[k]``
+        (per degree for rotations, per length unit for positions). A rotation
+        channel of joint j turns every point below j about the channel's world
+        axis ``a`` through the joint: ``dp/dtheta = a x (p - o_j)``.
+
+        Examples
+        --------
+        >>> body = Body.human()
+        >>> J = body.jacobian(body.rest_pose(), dofs=[("Hips", "Xposition")])
+        >>> bool(np.allclose(J[:, :, 0], [1.0, 0.0, 0.0]))
+        True
+        """
+        dofs = self.dofs if dofs is None else self._check_dofs(dofs)
+        q = self.vector(pose)
+        Rg, pg, axes = self._forward(q)
+        p = self._points(Rg, pg)
+        return self._jacobian(p, self.point_joint, pg, axes, [self._channel_index[d] for d in dofs])
+
+    def _jacobian(self, p, point_joint, pg, axes, channel_ids) -> np.ndarray:
+        ids = np.asarray(channel_ids, dtype=int)
+        cj = self.channel_joint[ids]
+        mask = self._descendants[cj][:, point_joint].T  # (N, K)
+        A = axes[ids]  # (K, 3)
+        rot = self.channel_is_rotation[ids]
+        lever = p[:, None, :] - pg[cj][None, :, :]  # (N, K, 3)
+        cols = np.where(rot[None, :, None], np.cross(A[None, :, :], lever) * (np.pi / 180.0), A[None, :, :])
+        return np.transpose(cols * mask[:, :, None], (0, 2, 1))
+
+    def channel_ids(self, dofs) -> np.ndarray:
+        """Positions of the given (joint, channel) pairs in :attr:`channels`."""
+        return np.array([self._channel_index[d] for d in self._check_dofs(dofs)], dtype=int)
+
+    def dof_segments(self, dof) -> list[str]:
+        """The segments whose visibility decides if ``dof`` can be tracked: its joint's own
+        segment, or if that joint has no shape, the nearest segments below it."""
+        j = self._index[dof[0]]
+        own = [s for s in self.segments if self._index[s] == j]
+        if own:
+            return own
+        below = [self._index[s] for s in self.segments if self._descendants[j, self._index[s]]]
+        if not below:
+            return []
+        depth = {b: self._depth(b) for b in below}
+        best = min(depth.values())
+        return [self.names[b] for b in below if depth[b] == best]
+
+    def _depth(self, j: int) -> int:
+        d = 0
+        while self.parents[j] >= 0:
+            j, d = self.parents[j], d + 1
+        return d
+
+    def extent_points(self, pose=None) -> np.ndarray:
+        """Sample points for framing: of the rest pose, one pose, or up to 25 frames of a motion."""
+        if pose is None:
+            return self.points(np.zeros(self.n_channels))
+        if isinstance(pose, pd.DataFrame):
+            rows = np.unique(np.linspace(0, len(pose) - 1, min(len(pose), 25)).astype(int))
+            return np.vstack([self.points(self.vector(pose.iloc[r], "pose")) for r in rows])
+        return self.points(pose)
+
+    def __repr__(self) -> str:
+        return (f"Body({len(self.names)} joints, {len(self.segments)} segments, "
+                f"{len(self.local_points)} sample points, {len(self.dofs)} dofs)")
+
+
+def _sphere_grid(E: np.ndarray, spacing: float) -> np.ndarray:
+    """Points on the unit sphere whose images under E are about ``spacing`` apart."""
+    a = np.linalg.norm(E[:, 0])
+    r = max(np.linalg.norm(E[:, 1]), np.linalg.norm(E[:, 2]))
+    n_theta = max(3, int(round(np.pi * (a + r) / 2.0 / spacing)))
+    theta = (np.arange(n_theta) + 0.5) * np.pi / n_theta
+    out = []
+    for i, th in enumerate(theta):
+        ring = max(3, int(round(2.0 * np.pi * r * np.sin(th) / spacing)))
+        phi = (np.arange(ring) + 0.5 * (i % 2)) * 2.0 * np.pi / ring
+        out.append(np.column_stack([np.full(ring, np.cos(th)), np.sin(th) * np.cos(phi), np.sin(th) * np.sin(phi)]))
+    return np.vstack(out)

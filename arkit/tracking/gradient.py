@@ -1,0 +1,295 @@
+"""The spatio-temporal gradient solve: eq. (1) with ``v = J q_dot``, stacked and robustly solved.
+
+For a body point at camera coordinates ``(X, Y, Z)``, moving with velocity
+``v = J q_dot`` (eq. (3)), brightness constancy under perspective projection
+gives one linear equation per point (eq. (1)),
+
+    (f Ex / Z) vx + (f Ey / Z) vy - (x Ex + y Ey) f vz / Z + Et = 0,
+
+with ``(x, y) = (X / Z, Y / Z)`` and ``v`` in camera coordinates. Written for
+every visible sample point it is an overdetermined linear system in ``q_dot``.
+Here the system is solved by iteratively reweighted least squares (Huber or
+Tukey weights, so that outlier pixels count less) and iterated Gauss-Newton
+style: after each step the points are re-projected ("re-warped") at the new pose
+and ``Et`` becomes the remaining brightness difference. The iteration runs
+coarse to fine on a Gaussian pyramid, and every camera's rows stack into the
+same normal equations, so several calibrated views are solved together.
+
+Brightness differences are taken against *templates*: the same points' grey
+levels in the previous frame (the temporal difference of eq. (1)) and, to keep
+the track from drifting, in an appearance the tracker remembers per point.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import cv2
+import numpy as np
+
+from .._validate import check_option
+from ..errors import ArkitValueError
+from .body import Body
+from .camera import Camera
+
+__all__ = ["Pyramid", "build_pyramid", "sample", "robust_weights", "ViewTerms", "SolveResult",
+           "gauss_newton", "LOSSES"]
+
+LOSSES = ("huber", "tukey", "l2")
+
+
+@dataclass(frozen=True, eq=False)
+class Pyramid:
+    """One frame of one camera: per level a float32 (h, w, 3) image of (I, Ex, Ey) and its camera."""
+
+    images: list
+    cameras: list
+
+    @property
+    def levels(self) -> int:
+        return len(self.images)
+
+
+def build_pyramid(frame: np.ndarray, camera: Camera, levels: int = 3, sigma: float = 1.0,
+                  operator: str = "scharr") -> Pyramid:
+    """The Gaussian pyramid of a greyscale frame with OpenCV spatial gradients at every level.
+
+    Level 0 is the frame smoothed by a Gaussian of ``sigma`` pixels; each further
+    level is ``cv2.pyrDown`` of the previous one (smoothed again). ``Ex, Ey`` are
+    the Scharr (or Sobel) derivatives in grey levels per pixel of that level.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from arkit.tracking import Camera
+    >>> ramp = np.tile(np.arange(64, dtype=np.uint8) * 2, (48, 1))
+    >>> pyr = build_pyramid(ramp, Camera(50.0, 31.5, 23.5), levels=2)
+    >>> round(float(pyr.images[0][24, 32, 1]), 3), round(float(pyr.images[1][12, 16, 1]), 3)
+    (2.0, 4.0)
+    """
+    operator = check_option(operator, "operator", ("scharr", "sobel"))
+    image = np.asarray(frame, dtype=np.float32)
+    images, cameras = [], []
+    cam = camera
+    for level in range(levels):
+        if level > 0:
+            image = cv2.pyrDown(image)  # pixel i of the result is centred on pixel 2i of its source
+            cam = Camera(cam.f / 2.0, cam.cx / 2.0, cam.cy / 2.0, R=cam.R, t=cam.t,
+                         size=None if cam.size is None else ((cam.size[0] + 1) // 2, (cam.size[1] + 1) // 2))
+        smooth = cv2.GaussianBlur(image, (0, 0), sigma) if sigma > 0 else image
+        if operator == "scharr":
+            ex = cv2.Scharr(smooth, cv2.CV_32F, 1, 0, scale=1.0 / 32.0, borderType=cv2.BORDER_REPLICATE)
+            ey = cv2.Scharr(smooth, cv2.CV_32F, 0, 1, scale=1.0 / 32.0, borderType=cv2.BORDER_REPLICATE)
+        else:
+            ex = cv2.Sobel(smooth, cv2.CV_32F, 1, 0, ksize=3, scale=1.0 / 8.0, borderType=cv2.BORDER_REPLICATE)
+            ey = cv2.Sobel(smooth, cv2.CV_32F, 0, 1, ksize=3, scale=1.0 / 8.0, borderType=cv2.BORDER_REPLICATE)
+        images.append(cv2.merge([smooth, ex, ey]))
+        cameras.append(cam)
+    return Pyramid(images, cameras)
+
+
+def sample(image: np.ndarray, uv: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Bilinear samples (N, channels) of an image at pixel positions ``uv`` (N, 2), and which were inside."""
+    h, w = image.shape[:2]
+    u = uv[:, 0].astype(np.float32)
+    v = uv[:, 1].astype(np.float32)
+    inside = (u >= 0) & (u <= w - 1) & (v >= 0) & (v <= h - 1)
+    out = cv2.remap(image, u.reshape(-1, 1), v.reshape(-1, 1), cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
+    return out.reshape(len(uv), -1), inside
+
+
+def robust_weights(r: np.ndarray, loss: str = "huber", scale: float | None = None,
+                   min_scale: float = 1.0) -> tuple[np.ndarray, float]:
+    """IRLS weights of residuals ``r`` and the robust scale (1.4826 MAD, at least ``min_scale``).
+
+    Huber: ``w = min(1, k / |r|)`` with ``k = 1.345 s``; Tukey's biweight:
+    ``w = (1 - (r / c)^2)^2`` inside ``c = 4.685 s``, else 0.
+
+    Examples
+    --------
+    >>> w, s = robust_weights(np.array([0.0, 1.0, -1.0, 100.0]), "tukey", scale=2.0)
+    >>> w.round(3).tolist(), s
+    ([1.0, 0.989, 0.989, 0.0], 2.0)
+    """
+    loss = check_option(loss, "loss", LOSSES)
+    if scale is None:
+        scale = 1.4826 * float(np.median(np.abs(r))) if r.size else min_scale
+    scale = max(float(scale), min_scale)
+    a = np.abs(r)
+    if loss == "l2":
+        return np.ones_like(r), scale
+    if loss == "huber":
+        k = 1.345 * scale
+        return np.minimum(1.0, k / np.maximum(a, 1e-12)), scale
+    c = 4.685 * scale
+    return np.where(a < c, (1.0 - (r / c) ** 2) ** 2, 0.0), scale
+
+
+@dataclass(eq=False)
+class ViewTerms:
+    """What one camera contributes to a frame's solve.
+
+    Attributes
+    ----------
+    pyramid : Pyramid
+        The current frame.
+    points : ndarray of int
+        Indices of the body's sample points that are in view in this camera.
+    templates : list of (N_points, levels) arrays
+        Target grey levels per point and level (NaN where unknown): the previous
+        frame at the previous pose, a remembered appearance, ...
+    template_weights : list of float
+        Relative weight of each template's rows.
+    radius : (N_points,) array, optional
+        The physical radius of each point's segment. At each level a point's rows
+        are used only if that radius spans at least ``min_radius`` pixels, so that
+        small limbs are solved only at the levels that resolve them.
+    """
+
+    pyramid: Pyramid
+    points: np.ndarray
+    templates: list = field(default_factory=list)
+    template_weights: list = field(default_factory=list)
+    radius: np.ndarray | None = None
+
+
+@dataclass(frozen=True, eq=False)
+class SolveResult:
+    """The outcome of :func:`gauss_newton`.
+
+    ``residuals[v][k]`` are the final level-0 residuals of view v and template k
+    (NaN where the template is unknown or the point left the image); ``scale`` the
+    robust scale of the last iteration; ``hessian`` the weighted normal matrix
+    ``G^T W G`` of the active DOFs (its inverse times ``scale**2`` estimates their
+    covariance); ``intensity[v]`` the current frame's level-0 grey levels at the points.
+    """
+
+    q: np.ndarray
+    residuals: list
+    intensity: list
+    scale: float
+    hessian: np.ndarray
+    iterations: int
+
+
+def gauss_newton(body: Body, q0: np.ndarray, channel_ids, views: list[ViewTerms], *, iterations=(2, 2, 3),
+                 loss: str = "huber", damping: float = 1e-3, max_step: float = 15.0,
+                 min_scale: float = 1.0, min_radius: float = 2.0) -> SolveResult:
+    """Solve eq. (1) for the active DOFs, robustly, coarse to fine, with re-warping.
+
+    Parameters
+    ----------
+    body : Body
+    q0 : ndarray
+        Starting pose (every channel); inactive channels stay fixed.
+    channel_ids : array of int
+        Positions in ``body.channels`` of the DOFs to solve for.
+    views : list of ViewTerms
+        One per camera; their rows are stacked into one least-squares problem.
+    iterations : sequence of int
+        Gauss-Newton iterations per pyramid level, coarsest level first
+        (its length is the number of levels used).
+    loss : {"huber", "tukey", "l2"}
+        The robust loss of the IRLS weights.
+    damping : float
+        Levenberg-Marquardt damping, relative to the mean diagonal of the normal matrix.
+    max_step : float
+        Largest change of one DOF per iteration (degrees or length units).
+    min_radius : float
+        Smallest segment radius, in pixels of a level, whose points give rows there.
+    """
+    ids = np.asarray(channel_ids, dtype=int)
+    if ids.size == 0:
+        raise ArkitValueError("gauss_newton needs at least one active DOF")
+    q = np.array(q0, dtype=float, copy=True)
+    n_levels = len(iterations)
+    K = ids.size
+    hessian = np.zeros((K, K))
+    scale = min_scale
+    done = 0
+    for pass_, level in enumerate(range(n_levels - 1, -1, -1)):
+        for _ in range(int(iterations[pass_])):
+            H, g, scale = _normal_equations(body, q, ids, views, level, loss, min_scale, min_radius)
+            if H is None:
+                break
+            lam = damping * max(float(np.trace(H)) / K, 1e-12)
+            step = np.linalg.solve(H + lam * np.eye(K), -g)
+            step = np.clip(step, -max_step, max_step)
+            q[ids] += step
+            hessian = H
+            done += 1
+            if np.max(np.abs(step)) < 1e-3:
+                break
+    # final level-0 residuals for the tracker's inlier support
+    residuals, intensity = _final_residuals(body, q, views)
+    H, _, scale = _normal_equations(body, q, ids, views, 0, loss, min_scale, 0.0)
+    if H is not None:
+        hessian = H
+    return SolveResult(q, residuals, intensity, scale, hessian, done)
+
+
+def _project_rows(body: Body, q: np.ndarray, ids: np.ndarray, view: ViewTerms, level: int, need_rows: bool,
+                  min_radius: float = 0.0):
+    Rg, pg, axes = body._forward(q)
+    idx = view.points
+    p = body._points(Rg, pg, idx)
+    cam = view.pyramid.cameras[level]
+    Xc = cam.to_camera(p)
+    z = Xc[:, 2]
+    front = z > 1e-9
+    uv = np.column_stack([cam.f * Xc[:, 0] / np.where(front, z, 1.0) + cam.cx,
+                          cam.f * Xc[:, 1] / np.where(front, z, 1.0) + cam.cy])
+    vals, inside = sample(view.pyramid.images[level], uv)
+    ok = inside & front
+    if min_radius > 0 and view.radius is not None:
+        ok &= cam.f * view.radius >= min_radius * np.where(front, z, np.inf)
+    if not need_rows:
+        return vals, ok, None
+    Jw = body._jacobian(p, body.point_joint[idx], pg, axes, ids)  # (N, 3, K)
+    A = cam.projection_jacobian(np.where(front[:, None], Xc, 1.0))  # (N, 2, 3)
+    duv = A @ Jw  # (N, 2, K)
+    G = vals[:, 1:2] * duv[:, 0, :] + vals[:, 2:3] * duv[:, 1, :]
+    return vals, ok, G
+
+
+def _normal_equations(body, q, ids, views, level, loss, min_scale, min_radius):
+    Gs, rs, ws = [], [], []
+    for view in views:
+        if view.points.size == 0:
+            continue
+        vals, ok, G = _project_rows(body, q, ids, view, level, True, min_radius)
+        for template, weight in zip(view.templates, view.template_weights):
+            target = template[:, level]
+            use = ok & np.isfinite(target)
+            if not use.any():
+                continue
+            Gs.append(G[use])
+            rs.append(vals[use, 0] - target[use])
+            ws.append(np.full(int(use.sum()), float(weight)))
+    if not Gs:
+        return None, None, min_scale
+    G = np.vstack(Gs)
+    r = np.concatenate(rs)
+    w0 = np.concatenate(ws)
+    w, scale = robust_weights(r, loss, min_scale=min_scale * 2.0 ** (-level))
+    w = w * w0
+    Gw = G * w[:, None]
+    H = Gw.T @ G
+    g = Gw.T @ r
+    if not np.all(np.isfinite(H)) or np.trace(H) <= 0:
+        return None, None, scale
+    return H, g, scale
+
+
+def _final_residuals(body, q, views):
+    residuals, intensity = [], []
+    for view in views:
+        if view.points.size == 0:
+            residuals.append([np.empty(0) for _ in view.templates])
+            intensity.append(np.empty(0))
+            continue
+        vals, ok, _ = _project_rows(body, q, np.empty(0, int), view, 0, False)
+        value = np.where(ok, vals[:, 0], np.nan)
+        residuals.append([value - t[:, 0] for t in view.templates])
+        intensity.append(value)
+    return residuals, intensity
