@@ -64,11 +64,13 @@ class KeyframeBank:
         self.values = np.concatenate([self.values, values[None]])
         self.counts = np.concatenate([self.counts, counts[None]])
 
-    def lookup(self, rotations: np.ndarray, points: np.ndarray | None = None) -> np.ndarray:
+    def lookup(self, rotations: np.ndarray, points: np.ndarray | None = None, *, depth: int = 4) -> np.ndarray:
         """Per point, its value in the keyframe where its segment's orientation was closest.
 
         ``rotations`` (S, 3, 3) are the current segment orientations; returns the
-        values of ``points`` (default all), NaN where no keyframe saw the point.
+        values of ``points`` (default all). A point that the closest keyframe did
+        not see takes its value from the next closest, down to the ``depth``-th;
+        NaN if none of them saw it.
         """
         idx = np.arange(self.values.shape[1]) if points is None else np.asarray(points)
         if len(self) == 0:
@@ -76,6 +78,15 @@ class KeyframeBank:
         # trace(Ra^T Rb) = 1 + 2 cos(angle between them): larger is closer
         score = np.einsum("ksij,sij->ks", self.rotations, rotations)
         score = np.where(self.counts >= self.min_points, score, -np.inf)
-        best = np.argmax(score, axis=0)  # (S,)
+        order = np.argsort(-score, axis=0)[:depth]  # (depth, S)
         seg = self.point_segment[idx]
-        return self.values[best[seg], idx]
+        out = np.full(len(idx), np.nan)
+        for rank in range(order.shape[0]):
+            todo = np.isnan(out)
+            if not todo.any():
+                break
+            k = order[rank, seg[todo]]
+            ok = np.isfinite(score[k, seg[todo]])
+            vals = self.values[k, idx[todo]]
+            out[np.flatnonzero(todo)[ok]] = vals[ok]
+        return out

@@ -1,10 +1,11 @@
 """An articulated body: a kinematic tree of rigid, ellipsoidal segments.
 
 Each joint has up to three rotation channels (and the root three position
-channels too), composed in the order the joint lists them, as in BVH: for
-``CHANNELS 3 Zrotation Yrotation Xrotation`` the joint's rotation is
-``R = Rz Ry Rx`` acting on column vectors in the joint's local frame. A joint
-sits at ``parent position + parent rotation @ offset``.
+channels too), composed in the order the joint lists them, as in BVH and
+:mod:`arkit.io.skeleton`: for ``CHANNELS 3 Zrotation Yrotation Xrotation`` the
+joint's rotation is ``R = Rz Ry Rx`` acting on column vectors in the joint's
+local frame. A joint sits at ``parent position + parent rotation @ offset``,
+where a position channel replaces that component of the offset.
 
 Segments are named by the joint at their proximal end, the joint whose rotation
 moves them. Each segment is one or more ellipsoids fixed in its joint's frame,
@@ -162,7 +163,7 @@ class Body:
         self.channels: tuple[tuple[str, str], ...] = tuple((n, c) for n, cs in zip(names, channels) for c in cs)
         self._channel_index = {key: i for i, key in enumerate(self.channels)}
         self._setup_kinematics()
-        rest = self._forward(np.zeros(self.n_channels))[1]
+        rest = self._forward(self._rest_vector())[1]
         self.height = float(max(np.ptp(rest[:, 1]), np.ptp(rest, axis=0).max(), 1e-9))
         if shapes is None:
             shapes = self._default_shapes(radius)
@@ -385,9 +386,15 @@ class Body:
         return np.asarray(self.segments, dtype=object)[self.point_segment_index]
 
     def rest_pose(self) -> pd.Series:
-        """The all-zero pose, a Series on (joint, channel)."""
+        """The rest pose, a Series on (joint, channel): rotations 0, positions at the offsets."""
         index = pd.MultiIndex.from_tuples(self.channels, names=["joint", "channel"])
-        return pd.Series(np.zeros(self.n_channels), index=index, name="rest")
+        return pd.Series(self._rest_vector(), index=index, name="rest")
+
+    def _rest_vector(self) -> np.ndarray:
+        q = np.zeros(self.n_channels)
+        pos = ~self.channel_is_rotation
+        q[pos] = self.offsets[self.channel_joint[pos], self.channel_axis[pos]]
+        return q
 
     def vector(self, pose, name: str = "pose") -> np.ndarray:
         """A pose as the numeric vector over :attr:`channels`.
@@ -432,16 +439,17 @@ class Body:
         pre1 = M[S[:, 0]]
         pre2 = pre1 @ M[S[:, 1]]
         local = pre2 @ M[S[:, 2]]
-        trans = np.where(self._position >= 0, np.append(q, 0.0)[self._position], 0.0)
+        # a position channel replaces that component of the OFFSET (arkit.io.skeleton's convention)
+        trans = np.where(self._position >= 0, np.append(q, 0.0)[self._position], self.offsets)
         J = len(self.names)
         Rg = np.empty((J, 3, 3))
         pg = np.empty((J, 3))
         Rg[0] = local[0]
-        pg[0] = self.offsets[0] + trans[0]
+        pg[0] = trans[0]
         for idx in self._levels:
             par = self.parents[idx]
             Rg[idx] = Rg[par] @ local[idx]
-            pg[idx] = pg[par] + np.einsum("nij,nj->ni", Rg[par], self.offsets[idx] + trans[idx])
+            pg[idx] = pg[par] + np.einsum("nij,nj->ni", Rg[par], trans[idx])
         # world axis of each channel: parent rotation times the rotations listed before it
         Rp = np.empty((J, 3, 3))
         Rp[0] = np.eye(3)
@@ -554,7 +562,7 @@ class Body:
     def extent_points(self, pose=None) -> np.ndarray:
         """Sample points for framing: of the rest pose, one pose, or up to 25 frames of a motion."""
         if pose is None:
-            return self.points(np.zeros(self.n_channels))
+            return self.points(self._rest_vector())
         if isinstance(pose, pd.DataFrame):
             rows = np.unique(np.linspace(0, len(pose) - 1, min(len(pose), 25)).astype(int))
             return np.vstack([self.points(self.vector(pose.iloc[r], "pose")) for r in rows])

@@ -165,11 +165,11 @@ class _Texture:
         return self.albedo[segment] * (1.0 + 0.8 * np.tanh(value))
 
 
-def _background(size, seed: int) -> np.ndarray:
+def _background(size, seed: int, scale: int = 1) -> np.ndarray:
     w, h = size
     rng = np.random.default_rng(seed)
-    yy, xx = np.mgrid[0:h, 0:w].astype(float)
-    img = np.full((h, w), 95.0) + 25.0 * (yy / h)
+    yy, xx = (np.mgrid[0:h, 0:w].astype(float) + 0.5) / scale - 0.5
+    img = np.full((h, w), 95.0) + 25.0 * (yy * scale / h)
     for _ in range(6):
         k = rng.normal(size=2) * 2 * np.pi / rng.uniform(25, 90)
         img += rng.uniform(3, 8) * np.sin(k[0] * xx + k[1] * yy + rng.uniform(0, 2 * np.pi))
@@ -257,7 +257,8 @@ def render_pose(body: Body, q, camera: Camera, size=(320, 240), *, texture=None,
 
 def render_motion(body: Body, angles: pd.DataFrame, camera: Camera, size=(320, 240), occluder=None, *,
                   noise: float = 1.0, seed: int = 0, visible_fraction: float = 0.3,
-                  frame_rate: float | None = None, light=None, ambient: float = 0.6) -> SyntheticVideo:
+                  frame_rate: float | None = None, light=None, ambient: float = 0.6,
+                  supersample: int = 2) -> SyntheticVideo:
     """Render a joint-angle motion as greyscale video with known answers.
 
     Parameters
@@ -285,6 +286,9 @@ def render_motion(body: Body, angles: pd.DataFrame, camera: Camera, size=(320, 2
         Direction towards the light (default: from the camera, a little from above).
     ambient : float
         Share of ambient light in the Lambertian shading (1 = no shading).
+    supersample : int
+        Rays per pixel along each axis; the pixel is their mean, as a camera's
+        sensor integrates over the pixel (anti-aliasing).
 
     Returns
     -------
@@ -317,18 +321,24 @@ def render_motion(body: Body, angles: pd.DataFrame, camera: Camera, size=(320, 2
         if occ.segment not in body.segments:
             raise ArkitValueError(f"occluder segment {occ.segment!r} is not a segment of the body "
                                   f"(segments: {list(body.segments)})")
+    supersample = check_order(supersample, "supersample", minimum=1)
     Q = np.vstack([body.vector(angles.iloc[i], f"angles row {i}") for i in range(len(angles))])
     rate = frame_rate or angles.attrs.get("frame_rate") or _rate_from_index(angles.index) or 30.0
     texture = _Texture(body)
-    background = _background((w, h), seed)
+    ss = supersample
+    fine = camera if ss == 1 else Camera(camera.f * ss, (camera.cx + 0.5) * ss - 0.5, (camera.cy + 0.5) * ss - 0.5,
+                                         R=camera.R, t=camera.t, size=(w * ss, h * ss))
+    background = _background((w * ss, h * ss), seed, scale=ss)
     rng = np.random.default_rng(seed + 1)
     frames = np.empty((len(Q), h, w), dtype=np.uint8)
     vis = np.zeros((len(Q), len(body.segments)), dtype=bool)
     boxes_tex = {id(o): _box_texture((w, h), o.seed) for o in occluders}
     for i, q in enumerate(Q):
-        image, seg, outline = render_pose(body, q, camera, (w, h), texture=texture, background=background,
+        image, seg, outline = render_pose(body, q, fine, (w * ss, h * ss), texture=texture, background=background,
                                           light=light, ambient=ambient)
         shown = np.bincount(seg[seg >= 0].ravel(), minlength=len(body.segments))
+        if ss > 1:
+            image = image.reshape(h, ss, w, ss).mean(axis=(1, 3))
         vis[i] = (shown > 0) & (shown >= visible_fraction * np.maximum(outline, 1))
         for occ in occluders:
             if occ.start <= i < occ.stop:

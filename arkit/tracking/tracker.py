@@ -21,7 +21,7 @@ import numpy as np
 import pandas as pd
 
 from .._validate import check_option, check_order, check_positive
-from ..errors import ArkitTypeError, ArkitValueError, DataFormatError, ShapeError
+from ..errors import ArkitError, ArkitTypeError, ArkitValueError, DataFormatError, ShapeError
 from .body import Body
 from .camera import Camera
 from .appearance import KeyframeBank
@@ -161,7 +161,8 @@ class GradientTracker:
                  regain_support: float = 0.6, min_points: int = 10, inlier: float = 3.0,
                  min_inlier: float = 12.0, previous_weight: float = 1.0, memory_weight: float = 1.0,
                  keyframe_every: int = 2, keyframes: int = 240, velocity: float = 0.8, sigma: float = 1.0,
-                 min_radius: float = 2.0, min_facing: float = 0.3) -> None:
+                 min_radius: float = 2.0, min_facing: float = 0.3, min_history: int = 30,
+                 regain_step: float = 8.0) -> None:
         if not isinstance(body, Body):
             raise ArkitTypeError(f"body must be an arkit.tracking.Body, got {type(body).__name__}")
         cameras = [camera] if isinstance(camera, Camera) else list(camera) if isinstance(camera, (list, tuple)) \
@@ -199,6 +200,8 @@ class GradientTracker:
         self.sigma = check_positive(sigma, "sigma")
         self.min_radius = check_positive(min_radius, "min_radius")
         self.min_facing = check_positive(min_facing, "min_facing")
+        self.min_history = check_order(min_history, "min_history", minimum=1)
+        self.regain_step = check_positive(regain_step, "regain_step")
         # segments that decide each DOF's status, and the DOF groups per segment
         self._dof_segments = []
         for dof in self.dofs:
@@ -309,119 +312,8 @@ class GradientTracker:
         frames, rate = self._frames(frames, frame_rate)
         rate = check_positive(float(rate), "frame_rate", strict=True)
         self._check_size(frames)
-        T = len(frames)
-        base = self._poses(initial, known, T)
-        body = self.body
-        ids = self.channel_ids
-        K = len(ids)
-        n_seg = len(body.segments)
-        n_pts = len(body.local_points)
-        L = self.levels
-        q = base[0].copy()
-        q[ids] = [float(initial[d]) for d in self.dofs]
-
-        angles = np.zeros((T, K))
-        variance = np.zeros((T, K))
-        status = np.zeros((T, K), dtype=bool)  # True = predicted
-        support = np.full((T, n_seg), np.nan)
-        occluded = np.zeros(n_seg, dtype=bool)
-        forecast: dict[int, tuple[int, np.ndarray, np.ndarray]] = {}  # dof -> (start frame, values, variance)
-
-        pyramids = [build_pyramid(frames[0], cam, L, self.sigma) for cam in self.cameras]
-        visible = [self._visible(q, cam, frames.shape[1:3]) for cam in self.cameras]
-        banks = [KeyframeBank(n_pts, body.point_segment_index, n_seg, capacity=self.keyframes,
-                              min_points=self.min_points) for _ in self.cameras]
-        previous = [np.full((n_pts, L), np.nan) for _ in self.cameras]
-        for v, pyr in enumerate(pyramids):
-            values = self._sample_levels(q, pyr, np.flatnonzero(visible[v]))
-            previous[v][visible[v]] = values
-            banks[v].add(self._orientations(q, self.cameras[v]), previous[v][:, 0].copy())
-        angles[0] = q[ids]
-        history = [q[ids].copy()]
-
-        for t in range(1, T):
-            guess = base[t].copy()
-            last = history[-1]
-            before = history[-2] if len(history) > 1 else last
-            guess[ids] = last + self.velocity * (last - before)
-            for k in np.flatnonzero(status[t - 1]):
-                guess[ids[k]] = self._forecast_value(forecast, k, t, history, rate)[0]
-            pyramids = [build_pyramid(frames[t], cam, L, self.sigma) for cam in self.cameras]
-            visible = [self._visible(guess, cam, frames.shape[1:3]) for cam in self.cameras]
-            seg_counts = sum(np.bincount(body.point_segment_index[vis], minlength=n_seg) for vis in visible)
-            memory = []
-            for v, cam in enumerate(self.cameras):
-                mem = np.full((n_pts, L), np.nan)
-                mem[:, 0] = banks[v].lookup(self._orientations(guess, cam))
-                memory.append(mem)
-
-            dof_pred = status[t - 1].copy()
-            trial = [k for k in np.flatnonzero(dof_pred)
-                     if all(seg_counts[s] >= self.min_points for s in self._dof_segments[k])]
-            active = [k for k in range(K) if not dof_pred[k]] + trial
-            hidden_segs = occluded.copy()
-            for k in trial:
-                hidden_segs[self._dof_segments[k]] = False
-            q_new, result, views = self._solve(guess, ids, active, visible, hidden_segs, pyramids,
-                                               memory, previous)
-            sup, counts = self._support(result, views, n_seg)
-            support[t] = sup
-            if log.isEnabledFor(logging.DEBUG):
-                log.debug("frame %d scale %.1f its %d support %s counts %s", t, result.scale if result else -1,
-                          result.iterations if result else 0,
-                          {body.segments[s]: round(float(sup[s]), 2) for s in range(n_seg) if np.isfinite(sup[s])},
-                          {body.segments[s]: int(counts[s]) for s in range(n_seg) if counts[s]})
-            # decisions, per segment
-            ok_seg = np.isfinite(sup) & (counts >= self.min_points)
-            lost = ~occluded & ~(ok_seg & (np.nan_to_num(sup) >= self.lose_support))
-            found = occluded & ok_seg & (np.nan_to_num(sup) >= self.regain_support)
-            new_pred = np.zeros(K, dtype=bool)
-            for k in range(K):
-                segs = self._dof_segments[k]
-                if dof_pred[k]:
-                    new_pred[k] = not all(found[s] for s in segs)
-                else:
-                    new_pred[k] = all(lost[s] | occluded[s] for s in segs)
-            occluded = (occluded & ~found) | lost
-            changed = [k for k in range(K) if new_pred[k] and (k in active)]
-            for k in range(K):
-                if new_pred[k]:
-                    value, var = self._forecast_value(forecast, k, t, history, rate)
-                    q_new[ids[k]] = value
-                    variance[t, k] = var
-                else:
-                    forecast.pop(k, None)
-            if changed and len(changed) < len(active):
-                keep = [k for k in active if not new_pred[k]]
-                hidden_segs = occluded.copy()
-                q_new, result, views = self._solve(q_new, ids, keep, visible, hidden_segs, pyramids,
-                                                   memory, previous, final_only=True)
-            if result is not None:
-                diag = _covariance_diag(result)
-                for j, k in enumerate(self._last_active):
-                    if not new_pred[k]:
-                        variance[t, k] = diag[j]
-            status[t] = new_pred
-            q = q_new
-            angles[t] = q[ids]
-            history.append(q[ids].copy())
-            # remember what the points look like now
-            for v, pyr in enumerate(pyramids):
-                vis = visible[v] & ~occluded[body.point_segment_index]
-                idx = np.flatnonzero(vis)
-                previous[v][:] = np.nan
-                previous[v][idx] = self._sample_levels(q, pyr, idx)
-                if t % self.keyframe_every == 0:
-                    banks[v].add(self._orientations(q, self.cameras[v]), previous[v][:, 0].copy())
-
-        index = pd.timedelta_range(0, periods=T, freq=pd.Timedelta(seconds=1.0 / rate), name="time")
-        columns = pd.MultiIndex.from_tuples(self.dofs, names=["joint", "channel"])
-        angles_df = pd.DataFrame(angles, index=index, columns=columns)
-        angles_df.attrs["frame_rate"] = rate
-        status_df = pd.DataFrame(np.where(status, PREDICTED, TRACKED), index=index, columns=columns)
-        var_df = pd.DataFrame(variance, index=index, columns=columns)
-        sup_df = pd.DataFrame(support, index=index, columns=pd.Index(body.segments, name="segment"))
-        return TrackResult(angles_df, status_df, var_df, sup_df)
+        run = _Run(self, frames, self._poses(initial, known, len(frames)), initial, rate)
+        return run.result()
 
     # -- pieces ----------------------------------------------------------------------------
     def _visible(self, q: np.ndarray, camera: Camera, shape) -> np.ndarray:
@@ -455,39 +347,183 @@ class GradientTracker:
             out[:, level] = np.where(inside, vals[:, 0], np.nan)
         return out
 
-    def _solve(self, q0, ids, active, visible, hidden_segs, pyramids, memory, previous, final_only=False):
+
+class _Run:
+    """The state of one :meth:`GradientTracker.track` call, frame by frame."""
+
+    def __init__(self, tracker: GradientTracker, frames: np.ndarray, base: np.ndarray, initial, rate: float):
+        self.tr = tracker
+        self.body = body = tracker.body
+        self.frames = frames
+        self.base = base
+        self.rate = rate
+        self.shape = frames.shape[1:3]
+        ids = tracker.channel_ids
+        self.ids = ids
+        T, K = len(frames), len(ids)
+        n_seg, n_pts = len(body.segments), len(body.local_points)
+        self.n_seg = n_seg
+        self._tau = tracker.min_inlier
+        # DOFs that share their deciding segments form one group; a group is tracked or predicted
+        groups: dict[tuple, list[int]] = {}
+        for k, segs in enumerate(tracker._dof_segments):
+            groups.setdefault(tuple(sorted(segs)), []).append(k)
+        self.groups = [(np.array(segs), np.array(ks)) for segs, ks in groups.items()]
+        self.angles = np.zeros((T, K))
+        self.variance = np.zeros((T, K))
+        self.predicted = np.zeros((T, K), dtype=bool)
+        self.support = np.full((T, n_seg), np.nan)
+        self.occluded = np.zeros(len(self.groups), dtype=bool)
+        self.forecast: dict[int, tuple[int, np.ndarray, np.ndarray]] = {}
+        self.banks = [KeyframeBank(n_pts, body.point_segment_index, n_seg, capacity=tracker.keyframes,
+                                   min_points=tracker.min_points) for _ in tracker.cameras]
+        self.previous = [np.full((n_pts, tracker.levels), np.nan) for _ in tracker.cameras]
+        q = base[0].copy()
+        q[ids] = [float(initial[d]) for d in tracker.dofs]
+        self._start(q)
+        for t in range(1, T):
+            q = self._step(t, q)
+
+    # -- frame 0 ---------------------------------------------------------------------------
+    def _start(self, q: np.ndarray) -> None:
+        tr, body = self.tr, self.body
+        pyramids = [build_pyramid(self.frames[0], cam, tr.levels, tr.sigma) for cam in tr.cameras]
+        visible = [tr._visible(q, cam, self.shape) for cam in tr.cameras]
+        seen = sum(int((vis & tr._point_moves).sum()) for vis in visible)
+        if seen == 0:
+            raise ArkitValueError("no sample point of the tracked segments is visible in the first frame; "
+                                  "check the camera (is the body in view?) and the initial pose")
+        self._remember(0, q, pyramids, visible)
+        self.angles[0] = q[self.ids]
+
+    # -- one frame -------------------------------------------------------------------------
+    def _step(self, t: int, q_last: np.ndarray) -> np.ndarray:
+        tr, body, ids = self.tr, self.body, self.ids
+        guess = self.base[t].copy()
+        last = self.angles[t - 1]
+        before = self.angles[t - 2] if t > 1 else last
+        guess[ids] = last + tr.velocity * (last - before)
+        for g in np.flatnonzero(self.occluded):
+            for k in self.groups[g][1]:
+                guess[ids[k]] = self._forecast_value(k, t)[0]
+        pyramids = [build_pyramid(self.frames[t], cam, tr.levels, tr.sigma) for cam in tr.cameras]
+        visible = [tr._visible(guess, cam, self.shape) for cam in tr.cameras]
+        counts = sum(np.bincount(body.point_segment_index[vis], minlength=self.n_seg) for vis in visible)
+        memory = []
+        for v, cam in enumerate(tr.cameras):
+            mem = np.full((len(body.local_points), tr.levels), np.nan)
+            mem[:, 0] = self.banks[v].lookup(tr._orientations(guess, cam))
+            memory.append(mem)
+        hidden = self._hidden_segments()
+        tracked = [k for g in np.flatnonzero(~self.occluded) for k in self.groups[g][1]]
+        q, result, sup, cnt = self._solve(guess, tracked, visible, hidden, pyramids, memory)
+        # groups that are lost now
+        lost = []
+        for g in np.flatnonzero(~self.occluded):
+            segs = self.groups[g][0]
+            if all(cnt[s] < tr.min_points or not sup[s] >= tr.lose_support for s in segs):
+                lost.append(g)
+        for g in lost:
+            self.occluded[g] = True
+            for k in self.groups[g][1]:
+                self.forecast.pop(k, None)
+        if lost:
+            hidden = self._hidden_segments()
+            tracked = [k for g in np.flatnonzero(~self.occluded) for k in self.groups[g][1]]
+            if tracked:
+                q, result, sup2, cnt2 = self._solve(q, tracked, visible, hidden, pyramids, memory, final_only=True)
+                keep = np.isfinite(sup2)
+                sup[keep], cnt[keep] = sup2[keep], cnt2[keep]
+        if result is not None:
+            diag = _covariance_diag(result)
+            for j, k in enumerate(sorted(tracked)):
+                self.variance[t, k] = diag[j]
+        # occluded groups: try to regain them, else hold them at the prediction
+        for g in np.flatnonzero(self.occluded):
+            segs, ks = self.groups[g]
+            regained = False
+            if g not in lost and all(counts[s] >= tr.min_points for s in segs):
+                regained = self._regain(t, q, g, visible, pyramids, memory, sup, cnt)
+            if regained:
+                self.occluded[g] = False
+                q = self._regained_q
+                diag = _covariance_diag(self._regained_result)
+                for j, k in enumerate(sorted(ks)):
+                    self.variance[t, k] = diag[j]
+            else:
+                for k in ks:
+                    value, var = self._forecast_value(k, t)
+                    q[ids[k]] = value
+                    self.variance[t, k] = var
+                    self.predicted[t, k] = True
+        for g in np.flatnonzero(~self.occluded):
+            for k in self.groups[g][1]:
+                self.forecast.pop(k, None)
+        self.support[t] = sup
+        if log.isEnabledFor(logging.DEBUG):
+            log.debug("frame %d scale %.1f support %s predicted %s", t, result.scale if result else -1,
+                      {body.segments[s]: round(float(sup[s]), 2) for s in range(self.n_seg) if np.isfinite(sup[s])},
+                      [tr.dofs[k] for k in np.flatnonzero(self.predicted[t])])
+        self.angles[t] = q[ids]
+        self._remember(t, q, pyramids, visible)
+        return q
+
+    def _hidden_segments(self) -> np.ndarray:
+        hidden = np.zeros(self.n_seg, dtype=bool)
+        for g in np.flatnonzero(self.occluded):
+            hidden[self.groups[g][0]] = True
+        return hidden
+
+    def _remember(self, t: int, q: np.ndarray, pyramids, visible) -> None:
+        """Store the points' grey levels as the next frame's template, and as a keyframe."""
+        tr, body = self.tr, self.body
+        hidden = self._hidden_segments()
+        for v, pyr in enumerate(pyramids):
+            idx = np.flatnonzero(visible[v] & ~hidden[body.point_segment_index])
+            self.previous[v][:] = np.nan
+            self.previous[v][idx] = tr._sample_levels(q, pyr, idx)
+            if t % tr.keyframe_every == 0:
+                self.banks[v].add(tr._orientations(q, tr.cameras[v]), self.previous[v][:, 0].copy())
+
+    def _views(self, active_ids, visible, keep_segments, pyramids, memory):
         body = self.body
-        if not active:
-            return q0.copy(), None, []
-        act_ids = ids[np.asarray(sorted(active))]
-        jmask = body._descendants[body.channel_joint[act_ids]]
+        jmask = body._descendants[body.channel_joint[active_ids]]
         moves = jmask[:, body.point_joint].any(axis=0)
         views = []
         for v, pyr in enumerate(pyramids):
-            idx = np.flatnonzero(visible[v] & moves & ~hidden_segs[body.point_segment_index])
-            mem = memory[v][idx]
-            views.append(ViewTerms(pyr, idx, [previous[v][idx], mem],
-                                   [self.previous_weight, self.memory_weight],
+            idx = np.flatnonzero(visible[v] & moves & keep_segments[body.point_segment_index])
+            views.append(ViewTerms(pyr, idx, [self.previous[v][idx], memory[v][idx]],
+                                   [self.tr.previous_weight, self.tr.memory_weight],
                                    radius=body.shape_radius[body.point_shape[idx]]))
-        iterations = (0,) * (self.levels - 1) + (2,) if final_only else self.iterations
-        result = gauss_newton(body, q0, act_ids, views, iterations=iterations, loss=self.loss,
-                              min_radius=self.min_radius)
-        self._last_active = sorted(active)
-        return result.q, result, views
+        return views
 
-    def _support(self, result, views, n_seg):
+    def _solve(self, q0, dofs, visible, hidden, pyramids, memory, final_only=False, segments=None):
+        """Gauss-Newton over ``dofs`` (indices into the tracked DOFs); support per segment."""
+        tr = self.tr
+        if not dofs:
+            return q0.copy(), None, np.full(self.n_seg, np.nan), np.zeros(self.n_seg)
+        act_ids = self.ids[np.asarray(sorted(dofs))]
+        keep = ~hidden if segments is None else segments
+        views = self._views(act_ids, visible, keep, pyramids, memory)
+        iterations = (0,) * (tr.levels - 1) + (2,) if final_only else tr.iterations
+        result = gauss_newton(self.body, q0, act_ids, views, iterations=iterations, loss=tr.loss,
+                              min_radius=tr.min_radius)
+        if segments is None:  # the main solve sets the noise level that inliers are judged by
+            self._tau = max(tr.inlier * result.scale, tr.min_inlier)
+        sup, cnt = self._support(result, views)
+        return result.q, result, sup, cnt
+
+    def _support(self, result, views):
         """Per segment: the fraction of its visible points that are inliers, and their count.
 
         A point's residual is taken against the previous frame where the point was
         seen there (consecutive frames differ little, so an occluder shows at once),
         else against its remembered appearance (when a hidden segment comes back).
         """
-        body = self.body
+        body, tr, n_seg = self.body, self.tr, self.n_seg
         inl = np.zeros(n_seg)
         cnt = np.zeros(n_seg)
-        if result is None:
-            return np.full(n_seg, np.nan), cnt
-        tau = max(self.inlier * result.scale, self.min_inlier)
+        tau = self._tau
         for view, res in zip(views, result.residuals):
             if view.points.size == 0:
                 continue
@@ -499,25 +535,88 @@ class GradientTracker:
             inl += np.bincount(seg[ok & (np.abs(np.nan_to_num(r)) < tau)], minlength=n_seg)
         with np.errstate(invalid="ignore", divide="ignore"):
             sup = np.where(cnt > 0, inl / np.maximum(cnt, 1), np.nan)
-        return sup, inl
+        return sup, cnt
 
-    def _forecast_value(self, forecast, k, t, history, rate):
-        entry = forecast.get(k)
+    def _regain(self, t, q, g, visible, pyramids, memory, sup, cnt) -> bool:
+        """Try to track an occluded group again, from its prediction and a few other starts."""
+        tr, ids = self.tr, self.ids
+        segs, ks = self.groups[g]
+        only = np.zeros(self.n_seg, dtype=bool)
+        only[segs] = True
+        forecast = np.array([self._forecast_value(k, t)[0] for k in ks])
+        start = self.forecast[ks[0]][0]
+        held = self.angles[start - 1, ks] if start > 0 else forecast
+        starts = [forecast, held] + [forecast + d for d in (-tr.regain_step, tr.regain_step)]
+        best = None
+        for s0 in starts:
+            q0 = q.copy()
+            q0[ids[ks]] = s0
+            q1, result, s1, c1 = self._solve(q0, list(ks), visible, None, pyramids, memory, segments=only)
+            if result is None:
+                continue
+            score = min(float(np.nan_to_num(s1[s])) if c1[s] >= tr.min_points else 0.0 for s in segs)
+            if best is None or score > best[0]:
+                best = (score, q1, result, s1, c1)
+        log.debug("frame %d regain %s: best support %s", t, [tr.dofs[k] for k in ks],
+                  None if best is None else round(best[0], 2))
+        if best is None or best[0] < tr.regain_support:
+            return False
+        _, self._regained_q, self._regained_result, s1, c1 = best
+        sup[segs], cnt[segs] = s1[segs], c1[segs]
+        return True
+
+    def _forecast_value(self, k: int, t: int) -> tuple[float, float]:
+        """The prediction of tracked DOF ``k`` at frame ``t``, made when its group was lost."""
+        tr = self.tr
+        entry = self.forecast.get(k)
         if entry is None or t - entry[0] >= len(entry[1]):
             start = t if entry is None else entry[0]
-            past = np.asarray(history[:start])[:, k]
-            horizon = max(int(2 * rate), 2 * (t - start + 1), 30)
-            index = pd.timedelta_range(0, periods=len(past), freq=pd.Timedelta(seconds=1.0 / rate), name="time")
-            frame = pd.DataFrame({self.dofs[k]: past}, index=index)
-            values, var = self.predictor(frame, horizon)
-            values = np.asarray(values, dtype=float).reshape(horizon, -1)[:, 0]
-            var = np.asarray(var, dtype=float).reshape(horizon, -1)[:, 0]
-            if not np.all(np.isfinite(values)):
-                raise ArkitValueError(f"the predictor returned non-finite values for {self.dofs[k]}")
+            past = self.angles[:start, k]
+            horizon = max(int(2 * self.rate), 2 * (t - start + 1), 30)
+            values, var = None, None
+            if start >= tr.min_history:
+                index = pd.timedelta_range(0, periods=start, freq=pd.Timedelta(seconds=1.0 / self.rate), name="time")
+                frame = pd.DataFrame({tr.dofs[k]: past}, index=index)
+                try:
+                    values, var = tr.predictor(frame, horizon)
+                    values = np.asarray(values, dtype=float).reshape(horizon, -1)[:, 0]
+                    var = np.asarray(var, dtype=float).reshape(horizon, -1)[:, 0]
+                    if not (np.all(np.isfinite(values)) and np.all(np.isfinite(var))):
+                        raise ArkitValueError(f"the predictor returned non-finite values for {tr.dofs[k]}")
+                except ArkitError as exc:
+                    log.warning("prediction of %s from frame %d failed (%s); extrapolating instead",
+                                tr.dofs[k], start, exc)
+                    values = None
+            if values is None:
+                values, var = _extrapolate(past, horizon)
             entry = (start, values, var)
-            forecast[k] = entry
+            self.forecast[k] = entry
         start, values, var = entry
         return float(values[t - start]), float(var[t - start])
+
+    def result(self) -> TrackResult:
+        tr = self.tr
+        T = len(self.frames)
+        index = pd.timedelta_range(0, periods=T, freq=pd.Timedelta(seconds=1.0 / self.rate), name="time")
+        columns = pd.MultiIndex.from_tuples(tr.dofs, names=["joint", "channel"])
+        angles = pd.DataFrame(self.angles, index=index, columns=columns)
+        angles.attrs["frame_rate"] = self.rate
+        status = pd.DataFrame(np.where(self.predicted, PREDICTED, TRACKED), index=index, columns=columns)
+        variance = pd.DataFrame(self.variance, index=index, columns=columns)
+        support = pd.DataFrame(self.support, index=index, columns=pd.Index(self.body.segments, name="segment"))
+        return TrackResult(angles, status, variance, support)
+
+
+def _extrapolate(past: np.ndarray, horizon: int) -> tuple[np.ndarray, np.ndarray]:
+    """Continue at the last velocity, slowing to a stop over ten frames (for too short a history)."""
+    if past.size == 0:
+        return np.zeros(horizon), np.full(horizon, 1e4)
+    v = float(np.mean(np.diff(past[-4:]))) if past.size > 1 else 0.0
+    h = np.arange(1, horizon + 1)
+    steps = np.minimum(h, 10)
+    values = past[-1] + v * steps * (1.0 - 0.05 * steps)
+    var = (0.5 * v * steps) ** 2 + (0.5 * h) ** 2
+    return values, var
 
 
 def _covariance_diag(result) -> np.ndarray:
