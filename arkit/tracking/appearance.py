@@ -64,29 +64,35 @@ class KeyframeBank:
         self.values = np.concatenate([self.values, values[None]])
         self.counts = np.concatenate([self.counts, counts[None]])
 
-    def lookup(self, rotations: np.ndarray, points: np.ndarray | None = None, *, depth: int = 4) -> np.ndarray:
+    def lookup(self, rotations: np.ndarray, points: np.ndarray | None = None, *, depth: int = 4,
+               return_index: bool = False):
         """Per point, its value in the keyframe where its segment's orientation was closest.
 
         ``rotations`` (S, 3, 3) are the current segment orientations; returns the
         values of ``points`` (default all). A point that the closest keyframe did
         not see takes its value from the next closest, down to the ``depth``-th;
-        NaN if none of them saw it.
+        NaN if none of them saw it. With ``return_index`` also the keyframe each
+        value came from (-1 for none).
         """
         idx = np.arange(self.values.shape[1]) if points is None else np.asarray(points)
         if len(self) == 0:
-            return np.full(len(idx), np.nan)
+            empty = np.full(len(idx), np.nan)
+            return (empty, np.full(len(idx), -1)) if return_index else empty
         # trace(Ra^T Rb) = 1 + 2 cos(angle between them): larger is closer
         score = np.einsum("ksij,sij->ks", self.rotations, rotations)
         score = np.where(self.counts >= self.min_points, score, -np.inf)
         order = np.argsort(-score, axis=0)[:depth]  # (depth, S)
         seg = self.point_segment[idx]
         out = np.full(len(idx), np.nan)
+        source = np.full(len(idx), -1)
         for rank in range(order.shape[0]):
             todo = np.isnan(out)
             if not todo.any():
                 break
             k = order[rank, seg[todo]]
-            ok = np.isfinite(score[k, seg[todo]])
             vals = self.values[k, idx[todo]]
-            out[np.flatnonzero(todo)[ok]] = vals[ok]
-        return out
+            ok = np.isfinite(score[k, seg[todo]]) & np.isfinite(vals)
+            where = np.flatnonzero(todo)[ok]
+            out[where] = vals[ok]
+            source[where] = k[ok]
+        return (out, source) if return_index else out

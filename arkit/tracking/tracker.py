@@ -25,7 +25,7 @@ from ..errors import ArkitError, ArkitTypeError, ArkitValueError, DataFormatErro
 from .body import Body
 from .camera import Camera
 from .appearance import KeyframeBank
-from .gradient import LOSSES, Pyramid, ViewTerms, build_pyramid, gauss_newton, sample
+from .gradient import LOSSES, Pyramid, ViewTerms, build_pyramid, gauss_newton, robust_weights, sample
 from .render import SyntheticVideo, segment_map
 
 __all__ = ["GradientTracker", "TrackResult", "Predictor", "read_frames"]
@@ -162,7 +162,7 @@ class GradientTracker:
                  min_inlier: float = 12.0, previous_weight: float = 1.0, memory_weight: float = 1.0,
                  keyframe_every: int = 2, keyframes: int = 240, velocity: float = 0.8, sigma: float = 1.0,
                  min_radius: float = 2.0, min_facing: float = 0.3, min_history: int = 30,
-                 regain_step: float = 8.0) -> None:
+                 regain_step: float = 8.0, shading: bool = True) -> None:
         if not isinstance(body, Body):
             raise ArkitTypeError(f"body must be an arkit.tracking.Body, got {type(body).__name__}")
         cameras = [camera] if isinstance(camera, Camera) else list(camera) if isinstance(camera, (list, tuple)) \
@@ -202,6 +202,7 @@ class GradientTracker:
         self.min_facing = check_positive(min_facing, "min_facing")
         self.min_history = check_order(min_history, "min_history", minimum=1)
         self.regain_step = check_positive(regain_step, "regain_step")
+        self.shading = bool(shading)
         # segments that decide each DOF's status, and the DOF groups per segment
         self._dof_segments = []
         for dof in self.dofs:
@@ -378,6 +379,10 @@ class _Run:
         self.banks = [KeyframeBank(n_pts, body.point_segment_index, n_seg, capacity=tracker.keyframes,
                                    min_points=tracker.min_points) for _ in tracker.cameras]
         self.previous = [np.full((n_pts, tracker.levels), np.nan) for _ in tracker.cameras]
+        # shading: grey level = albedo (1 + light . normal), light estimated from brightness changes
+        self.light = np.zeros(3)
+        self._light_data: list = []
+        self.prev_normals = np.zeros((n_pts, 3))
         q = base[0].copy()
         q[ids] = [float(initial[d]) for d in tracker.dofs]
         self._start(q)
@@ -393,6 +398,7 @@ class _Run:
         if seen == 0:
             raise ArkitValueError("no sample point of the tracked segments is visible in the first frame; "
                                   "check the camera (is the body in view?) and the initial pose")
+        self._templates = self.previous
         self._remember(0, q, pyramids, visible)
         self.angles[0] = q[self.ids]
 
@@ -407,16 +413,29 @@ class _Run:
             for k in self.groups[g][1]:
                 guess[ids[k]] = self._forecast_value(k, t)[0]
         pyramids = [build_pyramid(self.frames[t], cam, tr.levels, tr.sigma) for cam in tr.cameras]
+        self._pyramids = pyramids
         visible = [tr._visible(guess, cam, self.shape) for cam in tr.cameras]
         counts = sum(np.bincount(body.point_segment_index[vis], minlength=self.n_seg) for vis in visible)
-        memory = []
+        normals = body.points(guess, normals=True)[1]
+        shade_now = 1.0 + normals @ self.light
+        memory, previous = [], []
         for v, cam in enumerate(tr.cameras):
             mem = np.full((len(body.local_points), tr.levels), np.nan)
-            mem[:, 0] = self.banks[v].lookup(tr._orientations(guess, cam))
+            values, key = self.banks[v].lookup(tr._orientations(guess, cam), return_index=True)
+            n_key = np.zeros_like(normals)
+            have = key >= 0
+            rot = self.banks[v].rotations[key[have], body.point_segment_index[have]]  # camera frame
+            n_key[have] = np.einsum("nij,nj->ni", rot, body.local_normals[have]) @ cam.R
+            mem[:, 0] = values * shade_now / (1.0 + n_key @ self.light) if self.tr.shading else values
             memory.append(mem)
+            factor = shade_now / (1.0 + self.prev_normals @ self.light) if self.tr.shading else 1.0
+            previous.append(self.previous[v] * np.asarray(factor)[..., None] if self.tr.shading else self.previous[v])
+        self._templates = previous
         hidden = self._hidden_segments()
         tracked = [k for g in np.flatnonzero(~self.occluded) for k in self.groups[g][1]]
         q, result, sup, cnt = self._solve(guess, tracked, visible, hidden, pyramids, memory)
+        if tr.shading and result is not None:
+            self._update_light(q, result, visible, hidden)
         # groups that are lost now
         lost = []
         for g in np.flatnonzero(~self.occluded):
@@ -482,8 +501,55 @@ class _Run:
             idx = np.flatnonzero(visible[v] & ~hidden[body.point_segment_index])
             self.previous[v][:] = np.nan
             self.previous[v][idx] = tr._sample_levels(q, pyr, idx)
+            self.prev_normals = body.points(q, normals=True)[1]
             if t % tr.keyframe_every == 0:
                 self.banks[v].add(tr._orientations(q, tr.cameras[v]), self.previous[v][:, 0].copy())
+
+    def _update_light(self, q, result, visible, hidden) -> None:
+        """Refine the shading model from the tracked points' brightness changes.
+
+        A point's grey level is ``rho (1 + l . n)`` for its (unknown) albedo ``rho``
+        and normal ``n``: from the previous frame to this one its log grey level
+        changes by ``log(1 + l . n1) - log(1 + l . n0)``, whatever its albedo. The
+        light ``l`` is fitted to these changes (robust Gauss-Newton) over the recent
+        frames' samples.
+        """
+        body, tr = self.body, self.tr
+        n1 = body.points(q, normals=True)[1]
+        Rg, pg = body.transforms(q)
+        rng = np.random.default_rng(len(self._light_data))
+        for v, cam in enumerate(tr.cameras):
+            idx = np.flatnonzero(visible[v] & ~hidden[body.point_segment_index] & tr._point_moves)
+            T = self.previous[v][idx, 0]
+            vals, inside = sample(self._pyramids[v].images[0], cam.project(body._points(Rg, pg, idx)))
+            I = np.where(inside, vals[:, 0], np.nan)
+            ok = np.isfinite(T) & np.isfinite(I) & (T > 5.0) & (I > 5.0)
+            if ok.sum() < 30:
+                continue
+            pick = np.flatnonzero(ok)
+            if pick.size > 400:
+                pick = rng.choice(pick, 400, replace=False)
+            self._light_data.append((self.prev_normals[idx[pick]], n1[idx[pick]], np.log(I[pick] / T[pick])))
+        del self._light_data[:-30]
+        if not self._light_data:
+            return
+        n0 = np.vstack([d[0] for d in self._light_data])
+        n1 = np.vstack([d[1] for d in self._light_data])
+        y = np.concatenate([d[2] for d in self._light_data])
+        light = self.light.copy()
+        for _ in range(2):
+            s0 = np.maximum(1.0 + n0 @ light, 0.05)
+            s1 = np.maximum(1.0 + n1 @ light, 0.05)
+            r = y - (np.log(s1) - np.log(s0))
+            G = n1 / s1[:, None] - n0 / s0[:, None]
+            w, _ = robust_weights(r, "huber", min_scale=0.01)
+            H = (G * w[:, None]).T @ G + 1e-2 * np.eye(3)
+            light = light + np.linalg.solve(H, (G * w[:, None]).T @ r)
+            norm = np.linalg.norm(light)
+            if norm > 0.9:
+                light *= 0.9 / norm
+        self.light = light
+        log.debug("light %s", np.round(self.light, 3))
 
     def _views(self, active_ids, visible, keep_segments, pyramids, memory):
         body = self.body
@@ -492,7 +558,7 @@ class _Run:
         views = []
         for v, pyr in enumerate(pyramids):
             idx = np.flatnonzero(visible[v] & moves & keep_segments[body.point_segment_index])
-            views.append(ViewTerms(pyr, idx, [self.previous[v][idx], memory[v][idx]],
+            views.append(ViewTerms(pyr, idx, [self._templates[v][idx], memory[v][idx]],
                                    [self.tr.previous_weight, self.tr.memory_weight],
                                    radius=body.shape_radius[body.point_shape[idx]]))
         return views
