@@ -207,7 +207,7 @@ class Body:
         """A simple built-in human, 1.75 m tall, standing with arms down, facing +z (y up, x left).
 
         Every joint has the channels ``Zrotation Xrotation Yrotation``; for the
-        limbs Xrotation is flexion (positive lifts an arm or thigh forward) and
+        limbs Xrotation is flexion (negative swings an arm or thigh forward, as in CMU) and
         Yrotation is the twist about the bone. The root also has positions.
 
         Examples
@@ -293,10 +293,33 @@ class Body:
                 else:
                     position[j, POSITIONS[c]] = i
         self._slots, self._position = slots, position
+        # elementary rotations as M = P0 + cos(theta) Pc + sin(theta) Ps, one per rotation channel
+        self._rot_ids = np.flatnonzero(self.channel_is_rotation)
+        self._pos_ids = np.flatnonzero(~self.channel_is_rotation)
+        self._pos_joint = self.channel_joint[self._pos_ids]
+        self._pos_axis = self.channel_axis[self._pos_ids]
+        nr = self._rot_ids.size
+        self._P0 = np.zeros((nr, 3, 3))
+        self._Pc = np.zeros((nr, 3, 3))
+        self._Ps = np.zeros((nr, 3, 3))
+        for r, i in enumerate(self._rot_ids):
+            axis = self.channel_axis[i]
+            a, b = [(1, 2), (2, 0), (0, 1)][axis]
+            self._P0[r, axis, axis] = 1.0
+            self._Pc[r, a, a] = self._Pc[r, b, b] = 1.0
+            self._Ps[r, a, b], self._Ps[r, b, a] = -1.0, 1.0
+        remap = np.full(n + 1, nr)
+        remap[self._rot_ids] = np.arange(nr)
+        self._slots = remap[slots]  # into M, whose last entry is the identity
+        self._M = np.zeros((nr + 1, 3, 3))
+        self._M[-1] = np.eye(3)
+        self._fk_key, self._fk_value = None, None
+        self._mask_key, self._mask_value = None, None
         depth = np.zeros(J, dtype=int)
         for j in range(1, J):
             depth[j] = depth[self.parents[j]] + 1
-        self._levels = [np.flatnonzero(depth == d) for d in range(1, depth.max() + 1)]
+        self._levels = [np.flatnonzero(depth == d) for d in range(1, depth.max() + 1)] if J > 1 else []
+        self._level_pairs = [(idx, self.parents[idx]) for idx in self._levels]
         desc = np.eye(J, dtype=bool)
         for j in range(J - 1, 0, -1):
             desc[self.parents[j]] |= desc[j]
@@ -422,43 +445,44 @@ class Body:
 
     # -- kinematics (eq. 2) ----------------------------------------------------------------
     def _forward(self, q: np.ndarray):
-        """Global rotations (J,3,3), joint positions (J,3) and world axes of every channel (n,3)."""
-        n = self.n_channels
-        theta = np.deg2rad(np.where(self.channel_is_rotation, q, 0.0))
-        c, s = np.cos(theta), np.sin(theta)
-        M = np.zeros((n + 1, 3, 3))
-        M[:] = np.eye(3)
-        for axis in range(3):
-            sel = np.flatnonzero(self.channel_is_rotation & (self.channel_axis == axis))
-            a, b = [(1, 2), (2, 0), (0, 1)][axis]
-            M[sel, a, a] = c[sel]
-            M[sel, b, b] = c[sel]
-            M[sel, a, b] = -s[sel]
-            M[sel, b, a] = s[sel]
+        """Global rotations (J,3,3), joint positions (J,3) and world axes of every channel (n,3).
+
+        The last result is memoised: a Gauss-Newton iteration asks for the same pose
+        several times (points, normals, Jacobian).
+        """
+        key = q.tobytes()
+        if self._fk_key == key:
+            return self._fk_value
+        theta = np.deg2rad(q[self._rot_ids])
+        M = self._M
+        M[:-1] = self._P0 + np.cos(theta)[:, None, None] * self._Pc + np.sin(theta)[:, None, None] * self._Ps
         S = self._slots
         pre1 = M[S[:, 0]]
         pre2 = pre1 @ M[S[:, 1]]
         local = pre2 @ M[S[:, 2]]
         # a position channel replaces that component of the OFFSET (arkit.io.skeleton's convention)
-        trans = np.where(self._position >= 0, np.append(q, 0.0)[self._position], self.offsets)
-        J = len(self.names)
-        Rg = np.empty((J, 3, 3))
-        pg = np.empty((J, 3))
+        trans = self.offsets.copy()
+        trans[self._pos_joint, self._pos_axis] = q[self._pos_ids]
+        Rg = np.empty((len(self.names), 3, 3))
+        pg = np.empty((len(self.names), 3))
         Rg[0] = local[0]
         pg[0] = trans[0]
-        for idx in self._levels:
-            par = self.parents[idx]
-            Rg[idx] = Rg[par] @ local[idx]
-            pg[idx] = pg[par] + np.einsum("nij,nj->ni", Rg[par], trans[idx])
+        for idx, par in self._level_pairs:
+            Rp = Rg[par]
+            Rg[idx] = Rp @ local[idx]
+            pg[idx] = pg[par] + (Rp @ trans[idx][:, :, None])[:, :, 0]
         # world axis of each channel: parent rotation times the rotations listed before it
-        Rp = np.empty((J, 3, 3))
+        Rp = np.empty_like(Rg)
         Rp[0] = np.eye(3)
         Rp[1:] = Rg[self.parents[1:]]
-        prefix = np.stack([Rp, Rp @ pre1, Rp @ pre2], axis=1)  # (J, 3, 3, 3)
         cj = self.channel_joint
-        slot = np.where(self._slot_of >= 0, self._slot_of, 0)
-        frames = np.where(self.channel_is_rotation[:, None, None], prefix[cj, slot], Rp[cj])
-        axes = frames[np.arange(n), :, self.channel_axis]
+        frames = Rp[cj]
+        rot = self._rot_ids
+        slot = self._slot_of[rot]
+        prefix = np.stack([np.broadcast_to(np.eye(3), pre1.shape), pre1, pre2], axis=1)[cj[rot], slot]
+        frames[rot] = frames[rot] @ prefix
+        axes = frames[np.arange(len(cj)), :, self.channel_axis]
+        self._fk_key, self._fk_value = key, (Rg, pg, axes)
         return Rg, pg, axes
 
     def joint_positions(self, pose) -> pd.DataFrame:
@@ -534,6 +558,28 @@ class Body:
         lever = p[:, None, :] - pg[cj][None, :, :]  # (N, K, 3)
         cols = np.where(rot[None, :, None], np.cross(A[None, :, :], lever) * (np.pi / 180.0), A[None, :, :])
         return np.transpose(cols * mask[:, :, None], (0, 2, 1))
+
+    def _jacobian_rows(self, w: np.ndarray, p: np.ndarray, subset: np.ndarray, pg, axes, channel_ids) -> np.ndarray:
+        """``w_i . J_i`` for row vectors ``w`` (N, 3) at points ``p``: an (N, K) array, without forming J.
+
+        For a rotation channel, ``w . (a x (p - o)) = a . (p x w) - w . (a x o)``.
+        """
+        ids = np.asarray(channel_ids, dtype=int)
+        cj = self.channel_joint[ids]
+        A = axes[ids]
+        rot = self.channel_is_rotation[ids]
+        pw = np.cross(p, w)
+        ao = np.cross(A, pg[cj])
+        G = np.where(rot[None, :], (pw @ A.T - w @ ao.T) * (np.pi / 180.0), w @ A.T)
+        mask = self._point_dof_mask(subset, ids)
+        return G * mask
+
+    def _point_dof_mask(self, subset: np.ndarray, ids: np.ndarray) -> np.ndarray:
+        key = (subset.tobytes(), ids.tobytes())
+        if self._mask_key != key:
+            self._mask_key = key
+            self._mask_value = self._descendants[self.channel_joint[ids]][:, self.point_joint[subset]].T
+        return self._mask_value
 
     def channel_ids(self, dofs) -> np.ndarray:
         """Positions of the given (joint, channel) pairs in :attr:`channels`."""

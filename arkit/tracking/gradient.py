@@ -245,10 +245,13 @@ def _project_rows(body: Body, q: np.ndarray, ids: np.ndarray, view: ViewTerms, l
         ok &= cam.f * view.radius >= min_radius * np.where(front, z, np.inf)
     if not need_rows:
         return vals, ok, None
-    Jw = body._jacobian(p, body.point_joint[idx], pg, axes, ids)  # (N, 3, K)
-    A = cam.projection_jacobian(np.where(front[:, None], Xc, 1.0))  # (N, 2, 3)
-    duv = A @ Jw  # (N, 2, K)
-    G = vals[:, 1:2] * duv[:, 0, :] + vals[:, 2:3] * duv[:, 1, :]
+    # eq. (1): the row of a point is w . v with w = (f/Z) (Ex, Ey, -(x Ex + y Ey)) in camera
+    # coordinates, turned to world coordinates (w R), and v = J q_dot (eq. (3))
+    inv = cam.f / np.where(front, z, 1.0)
+    ex, ey = vals[:, 1] * inv, vals[:, 2] * inv
+    x, y = Xc[:, 0] / np.where(front, z, 1.0), Xc[:, 1] / np.where(front, z, 1.0)
+    w = np.column_stack([ex, ey, -(x * ex + y * ey)]) @ cam.R
+    G = body._jacobian_rows(w, p, idx, pg, axes, ids)
     return vals, ok, G
 
 

@@ -157,12 +157,12 @@ class GradientTracker:
     """
 
     def __init__(self, body: Body, camera: Camera, dofs=None, predictor="burg", *, levels: int = 3,
-                 iterations=(2, 2, 3), loss: str = "huber", lose_support: float = 0.35,
-                 regain_support: float = 0.6, min_points: int = 10, inlier: float = 3.0,
+                 iterations=(2, 2, 3), loss: str = "huber", lose_support: float = 0.5,
+                 regain_support: float = 0.75, min_points: int = 10, inlier: float = 3.0,
                  min_inlier: float = 12.0, previous_weight: float = 1.0, memory_weight: float = 1.0,
-                 keyframe_every: int = 2, keyframes: int = 240, velocity: float = 0.8, sigma: float = 1.0,
+                 keyframe_every: int = 2, keyframes: int = 240, velocity: float = 0.8, sigma: float = 0.0,
                  min_radius: float = 2.0, min_facing: float = 0.3, min_history: int = 30,
-                 regain_step: float = 8.0, shading: bool = True) -> None:
+                 regain_step: float = 8.0, shading: bool = True, light_memory: float = 0.97) -> None:
         if not isinstance(body, Body):
             raise ArkitTypeError(f"body must be an arkit.tracking.Body, got {type(body).__name__}")
         cameras = [camera] if isinstance(camera, Camera) else list(camera) if isinstance(camera, (list, tuple)) \
@@ -203,6 +203,7 @@ class GradientTracker:
         self.min_history = check_order(min_history, "min_history", minimum=1)
         self.regain_step = check_positive(regain_step, "regain_step")
         self.shading = bool(shading)
+        self.light_memory = check_positive(light_memory, "light_memory")
         # segments that decide each DOF's status, and the DOF groups per segment
         self._dof_segments = []
         for dof in self.dofs:
@@ -381,7 +382,8 @@ class _Run:
         self.previous = [np.full((n_pts, tracker.levels), np.nan) for _ in tracker.cameras]
         # shading: grey level = albedo (1 + light . normal), light estimated from brightness changes
         self.light = np.zeros(3)
-        self._light_data: list = []
+        self._light_H = np.zeros((3, 3))
+        self._light_g = np.zeros(3)
         self.prev_normals = np.zeros((n_pts, 3))
         q = base[0].copy()
         q[ids] = [float(initial[d]) for d in tracker.dofs]
@@ -512,12 +514,12 @@ class _Run:
         and normal ``n``: from the previous frame to this one its log grey level
         changes by ``log(1 + l . n1) - log(1 + l . n0)``, whatever its albedo. The
         light ``l`` is fitted to these changes (robust Gauss-Newton) over the recent
-        frames' samples.
+        frames' samples (running normal equations, forgetting ``light_memory`` per frame).
         """
         body, tr = self.body, self.tr
         n1 = body.points(q, normals=True)[1]
         Rg, pg = body.transforms(q)
-        rng = np.random.default_rng(len(self._light_data))
+        rng = np.random.default_rng(int(self._light_H[0, 0] * 1000) % 1000)
         for v, cam in enumerate(tr.cameras):
             idx = np.flatnonzero(visible[v] & ~hidden[body.point_segment_index] & tr._point_moves)
             T = self.previous[v][idx, 0]
@@ -529,26 +531,19 @@ class _Run:
             pick = np.flatnonzero(ok)
             if pick.size > 400:
                 pick = rng.choice(pick, 400, replace=False)
-            self._light_data.append((self.prev_normals[idx[pick]], n1[idx[pick]], np.log(I[pick] / T[pick])))
-        del self._light_data[:-30]
-        if not self._light_data:
-            return
-        n0 = np.vstack([d[0] for d in self._light_data])
-        n1 = np.vstack([d[1] for d in self._light_data])
-        y = np.concatenate([d[2] for d in self._light_data])
-        light = self.light.copy()
-        for _ in range(2):
-            s0 = np.maximum(1.0 + n0 @ light, 0.05)
-            s1 = np.maximum(1.0 + n1 @ light, 0.05)
+            n0, n1p, y = self.prev_normals[idx[pick]], n1[idx[pick]], np.log(I[pick] / T[pick])
+            # linearise at the current light and add to the running normal equations
+            s0 = np.maximum(1.0 + n0 @ self.light, 0.05)
+            s1 = np.maximum(1.0 + n1p @ self.light, 0.05)
             r = y - (np.log(s1) - np.log(s0))
-            G = n1 / s1[:, None] - n0 / s0[:, None]
+            G = n1p / s1[:, None] - n0 / s0[:, None]
             w, _ = robust_weights(r, "huber", min_scale=0.01)
-            H = (G * w[:, None]).T @ G + 1e-2 * np.eye(3)
-            light = light + np.linalg.solve(H, (G * w[:, None]).T @ r)
-            norm = np.linalg.norm(light)
-            if norm > 0.9:
-                light *= 0.9 / norm
-        self.light = light
+            self._light_H = tr.light_memory * self._light_H + (G * w[:, None]).T @ G
+            self._light_g = tr.light_memory * self._light_g + (G * w[:, None]).T @ (r + G @ self.light)
+        H = self._light_H + 1e-2 * np.eye(3)
+        light = np.linalg.solve(H, self._light_g)
+        norm = np.linalg.norm(light)
+        self.light = light if norm <= 0.9 else light * (0.9 / norm)
         log.debug("light %s", np.round(self.light, 3))
 
     def _views(self, active_ids, visible, keep_segments, pyramids, memory):
@@ -697,13 +692,19 @@ def _covariance_diag(result) -> np.ndarray:
 
 
 def _ar_predictor(method: str) -> Predictor:
-    """The default predictor: ``arkit.predict_gaps`` (causal Kalman prediction from AR fits)."""
+    """The default predictor: causal prediction from AR models fitted on the track so far.
+
+    Uses ``arkit.predict_gaps`` (the Kalman filter of the paper) when it is
+    available; otherwise (until that module lands) the equivalent forecast of the
+    fitted AR model from the last ``p`` values, whose variance is
+    ``sigma2 * sum(psi_j^2)`` with the model's impulse response ``psi``.
+    """
 
     def predict(history: pd.DataFrame, horizon: int) -> tuple[np.ndarray, np.ndarray]:
         try:
             from ..gaps import predict_gaps  # noqa: PLC0415
-        except ImportError as exc:  # pragma: no cover - until the gaps module lands
-            raise ArkitValueError("predictor='burg' needs arkit.predict_gaps; pass predictor=a function") from exc
+        except ImportError:
+            return _ar_forecast(history, horizon, method)
         step = history.index[1] - history.index[0] if len(history) > 1 else pd.Timedelta(seconds=1 / 30)
         future = pd.timedelta_range(history.index[-1] + step, periods=horizon, freq=step, name=history.index.name)
         frame = pd.concat([history, pd.DataFrame(np.nan, index=future, columns=history.columns)])
@@ -714,3 +715,29 @@ def _ar_predictor(method: str) -> Predictor:
 
     predict.__name__ = method
     return predict
+
+
+def _ar_forecast(history: pd.DataFrame, horizon: int, method: str) -> tuple[np.ndarray, np.ndarray]:
+    """Forecast each column with its AIC-selected AR model (paper's sign, ``y_n = sum a_i y_{n-i} + v_n``)."""
+    from ..ar import fit_ar  # noqa: PLC0415
+
+    values = np.empty((horizon, history.shape[1]))
+    variance = np.empty((horizon, history.shape[1]))
+    for j, col in enumerate(history.columns):
+        y = history[col].to_numpy(dtype=float)
+        fit = fit_ar(y, method=method)
+        a, mu = np.asarray(fit.coef, float), float(fit.mean)
+        p = a.size
+        buf = list(y[-p:] - mu) if p else []
+        out = np.empty(horizon)
+        for h in range(horizon):
+            nxt = float(np.dot(a, buf[::-1][:p])) if p else 0.0
+            buf.append(nxt)
+            out[h] = nxt + mu
+        psi = np.zeros(horizon)
+        psi[0] = 1.0
+        for h in range(1, horizon):
+            psi[h] = sum(a[i] * psi[h - 1 - i] for i in range(min(p, h)))
+        values[:, j] = out
+        variance[:, j] = fit.sigma2 * np.cumsum(psi ** 2)
+    return values, variance

@@ -1,0 +1,116 @@
+import numpy as np
+import pandas as pd
+import pytest
+
+from arkit.errors import ArkitValueError
+from arkit.tracking import Body, Camera, render_motion
+from arkit.tracking.gradient import ViewTerms, build_pyramid, gauss_newton, robust_weights, sample
+
+
+@pytest.mark.parametrize("operator", ["scharr", "sobel"])
+def test_pyramid_gradients_of_a_plane(operator):
+    yy, xx = np.mgrid[0:96, 0:128].astype(np.float32)
+    plane = 3.0 * xx - 2.0 * yy + 40.0
+    pyr = build_pyramid(plane, Camera(100.0, 63.5, 47.5), levels=3, sigma=1.0, operator=operator)
+    for level, image in enumerate(pyr.images):
+        h, w = image.shape[:2]
+        core = image[4:h - 4, 4:w - 4]
+        np.testing.assert_allclose(core[..., 1], 3.0 * 2 ** level, rtol=1e-3)
+        np.testing.assert_allclose(core[..., 2], -2.0 * 2 ** level, rtol=1e-3)
+
+
+def test_pyramid_cameras_follow_pyrdown():
+    """A bright dot at the projection of a point stays at its projection on every level."""
+    cam = Camera(200.0, 80.0, 60.0, t=[0, 0, 10.0], size=(160, 120))
+    X = np.array([[1.3, -0.7, 0.0]])
+    u, v = cam.project(X)[0]
+    image = np.zeros((120, 160), np.float32)
+    yy, xx = np.mgrid[0:120, 0:160]
+    image += np.exp(-((xx - u) ** 2 + (yy - v) ** 2) / (2 * 3.0 ** 2)).astype(np.float32)
+    pyr = build_pyramid(image, cam, levels=3, sigma=0.0)
+    for img, c in zip(pyr.images, pyr.cameras):
+        uu, vv = c.project(X)[0]
+        I = img[..., 0]
+        m = np.unravel_index(np.argmax(I), I.shape)
+        win = I[m[0] - 2:m[0] + 3, m[1] - 2:m[1] + 3]
+        gy, gx = np.mgrid[-2:3, -2:3]
+        cx, cy = m[1] + (win * gx).sum() / win.sum(), m[0] + (win * gy).sum() / win.sum()
+        assert abs(cx - uu) < 0.15 and abs(cy - vv) < 0.15
+
+
+def test_sample_is_bilinear():
+    yy, xx = np.mgrid[0:20, 0:30].astype(np.float32)
+    image = (2.0 * xx + 5.0 * yy)[:, :, None]
+    uv = np.array([[3.25, 4.5], [0.0, 0.0], [29.0, 19.0], [-1.0, 3.0]])
+    vals, inside = sample(image, uv)
+    np.testing.assert_allclose(vals[:3, 0], 2.0 * uv[:3, 0] + 5.0 * uv[:3, 1], rtol=1e-5)
+    assert inside.tolist() == [True, True, True, False]
+
+
+def test_robust_weights():
+    r = np.array([0.0, 1.0, -3.0, 10.0])
+    w, s = robust_weights(r, "huber", scale=2.0)
+    np.testing.assert_allclose(w, [1.0, 1.0, 1.345 * 2 / 3, 1.345 * 2 / 10])
+    w, s = robust_weights(r, "tukey", scale=1.0)
+    c = 4.685
+    np.testing.assert_allclose(w, [1.0, (1 - (1 / c) ** 2) ** 2, (1 - (3 / c) ** 2) ** 2, 0.0])
+    _, s = robust_weights(np.array([1.0, -1.0, 2.0, -2.0, 100.0]))
+    assert s == pytest.approx(1.4826 * 2.0)
+
+
+def two_frames(body, cam, dof, delta, size):
+    a = body.rest_pose()
+    a[("RightArm", "Xrotation")] = -25.0
+    b = a.copy()
+    b[dof] += delta
+    video = render_motion(body, pd.DataFrame([a, b]).reset_index(drop=True), cam, size, noise=0.5, ambient=1.0)
+    return video, body.vector(a), body.vector(b)
+
+
+def views_for(body, cams, videos, qa, levels=3):
+    views = []
+    for cam, video in zip(cams, videos):
+        pyr0 = build_pyramid(video.frames[0], cam, levels)
+        pyr1 = build_pyramid(video.frames[1], cam, levels)
+        p, n = body.points(qa, normals=True)
+        facing = np.einsum("ij,ij->i", n, cam.center - p) > 0.3 * np.linalg.norm(cam.center - p, axis=1)
+        idx = np.flatnonzero(facing & np.isin(body.point_segments, ["RightLeg", "RightFoot"]))
+        template = np.column_stack([sample(img, c.project(p[idx]))[0][:, 0]
+                                    for img, c in zip(pyr0.images, pyr0.cameras)])
+        views.append(ViewTerms(pyr1, idx, [template], [1.0], radius=body.shape_radius[body.point_shape[idx]]))
+    return views
+
+
+def test_gauss_newton_recovers_a_known_rotation():
+    body = Body.human()
+    cam = Camera.side_view(body, (240, 180))
+    dof = ("RightLeg", "Xrotation")
+    video, qa, qb = two_frames(body, cam, dof, 6.0, (240, 180))
+    views = views_for(body, [cam], [video], qa)
+    k = body.channels.index(dof)
+    result = gauss_newton(body, qa, [k], views)
+    assert result.q[k] - qa[k] == pytest.approx(6.0, abs=0.3)
+    assert result.hessian.shape == (1, 1) and result.hessian[0, 0] > 0
+
+
+def test_rows_of_two_cameras_stack():
+    body = Body.human()
+    side = Camera.side_view(body, (240, 180))
+    front = Camera.look_at([-2.0, 1.0, 3.5], [0.0, 0.9, 0.0], f=300.0, size=(240, 180))
+    dof = ("RightLeg", "Xrotation")
+    videos, qa = [], None
+    for c in (side, front):
+        video, qa, qb = two_frames(body, c, dof, 5.0, (240, 180))
+        videos.append(video)
+    k = body.channels.index(dof)
+    both = gauss_newton(body, qa, [k], views_for(body, [side, front], videos, qa))
+    one = gauss_newton(body, qa, [k], views_for(body, [side], videos[:1], qa))
+    assert both.q[k] - qa[k] == pytest.approx(5.0, abs=0.3)
+    assert np.trace(both.hessian) > np.trace(one.hessian)  # the second view adds information
+    assert len(both.residuals) == 2
+
+
+def test_gauss_newton_needs_a_dof():
+    body = Body.human()
+    with pytest.raises(ArkitValueError, match="at least one"):
+        gauss_newton(body, body.vector(body.rest_pose()), [], [])
