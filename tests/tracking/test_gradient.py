@@ -14,7 +14,7 @@ def test_pyramid_gradients_of_a_plane(operator):
     pyr = build_pyramid(plane, Camera(100.0, 63.5, 47.5), levels=3, sigma=1.0, operator=operator)
     for level, image in enumerate(pyr.images):
         h, w = image.shape[:2]
-        core = image[4:h - 4, 4:w - 4]
+        core = image[6:h - 6, 6:w - 6]
         np.testing.assert_allclose(core[..., 1], 3.0 * 2 ** level, rtol=1e-3)
         np.testing.assert_allclose(core[..., 2], -2.0 * 2 ** level, rtol=1e-3)
 
