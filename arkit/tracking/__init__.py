@@ -1,7 +1,20 @@
-"""Tracking: the articulated body, the camera, the renderer, the gradient solve and the tracker."""
+"""Tracking: the articulated body, the camera, the renderer, the gradient solve and the tracker.
 
+The paper's section 2: a body model ``p = f(q)`` (eq. (2)) with its Jacobian
+(eq. (3)), seen by a pinhole camera (Fig. 1); the spatio-temporal gradient
+constraint (eq. (1)) written for every visible body point and solved by robust
+least squares; and the hand-off of occluded limbs to AR prediction.
+
+This subpackage needs OpenCV; ``import arkit`` does not load it until
+``arkit.tracking`` is used.
+"""
+
+from .appearance import KeyframeBank
 from .body import Body, Shape
 from .camera import Camera
-from .render import Occluder, SyntheticVideo, render_motion
+from .frames import read_frames
+from .render import Occluder, SyntheticVideo, draw_overlay, render_motion
+from .tracker import GradientTracker, TrackResult
 
-__all__ = ["Body", "Camera", "Occluder", "Shape", "SyntheticVideo", "render_motion"]
+__all__ = ["Body", "Camera", "GradientTracker", "KeyframeBank", "Occluder", "Shape", "SyntheticVideo",
+           "TrackResult", "draw_overlay", "read_frames", "render_motion"]

@@ -174,7 +174,7 @@ class SolveResult:
 
 def gauss_newton(body: Body, q0: np.ndarray, channel_ids, views: list[ViewTerms], *, iterations=(2, 2, 3),
                  loss: str = "huber", damping: float = 1e-3, max_step: float = 15.0,
-                 min_scale: float = 1.0, min_radius: float = 2.0) -> SolveResult:
+                 min_scale: float = 1.0, min_radius: float = 2.0, max_scale: float | None = None) -> SolveResult:
     """Solve eq. (1) for the active DOFs, robustly, coarse to fine, with re-warping.
 
     Parameters
@@ -197,6 +197,9 @@ def gauss_newton(body: Body, q0: np.ndarray, channel_ids, views: list[ViewTerms]
         Largest change of one DOF per iteration (degrees or length units).
     min_radius : float
         Smallest segment radius, in pixels of a level, whose points give rows there.
+    max_scale : float, optional
+        Cap on the robust scale at level 0 (halved per level up), for when many
+        points may be outliers at once (an occluder), which would inflate the MAD.
     """
     ids = np.asarray(channel_ids, dtype=int)
     if ids.size == 0:
@@ -209,7 +212,8 @@ def gauss_newton(body: Body, q0: np.ndarray, channel_ids, views: list[ViewTerms]
     done = 0
     for pass_, level in enumerate(range(n_levels - 1, -1, -1)):
         for _ in range(int(iterations[pass_])):
-            H, g, scale = _normal_equations(body, q, ids, views, level, loss, min_scale, min_radius)
+            H, g, scale = _normal_equations(body, q, ids, views, level, loss, min_scale, min_radius,
+                                            max_scale)
             if H is None:
                 break
             lam = damping * max(float(np.trace(H)) / K, 1e-12)
@@ -222,7 +226,7 @@ def gauss_newton(body: Body, q0: np.ndarray, channel_ids, views: list[ViewTerms]
                 break
     # final level-0 residuals for the tracker's inlier support
     residuals, intensity = _final_residuals(body, q, views)
-    H, _, scale = _normal_equations(body, q, ids, views, 0, loss, min_scale, 0.0)
+    H, _, scale = _normal_equations(body, q, ids, views, 0, loss, min_scale, 0.0, max_scale)
     if H is not None:
         hessian = H
     return SolveResult(q, residuals, intensity, scale, hessian, done)
@@ -255,7 +259,7 @@ def _project_rows(body: Body, q: np.ndarray, ids: np.ndarray, view: ViewTerms, l
     return vals, ok, G
 
 
-def _normal_equations(body, q, ids, views, level, loss, min_scale, min_radius):
+def _normal_equations(body, q, ids, views, level, loss, min_scale, min_radius, max_scale=None):
     Gs, rs, ws = [], [], []
     for view in views:
         if view.points.size == 0:
@@ -274,7 +278,10 @@ def _normal_equations(body, q, ids, views, level, loss, min_scale, min_radius):
     G = np.vstack(Gs)
     r = np.concatenate(rs)
     w0 = np.concatenate(ws)
-    w, scale = robust_weights(r, loss, min_scale=min_scale * 2.0 ** (-level))
+    scale = None
+    if max_scale is not None:
+        scale = min(1.4826 * float(np.median(np.abs(r))), max_scale * 2.0 ** (-level))
+    w, scale = robust_weights(r, loss, scale=scale, min_scale=min_scale * 2.0 ** (-level))
     w = w * w0
     Gw = G * w[:, None]
     H = Gw.T @ G

@@ -24,11 +24,12 @@ from .._validate import check_option, check_order, check_positive
 from ..errors import ArkitError, ArkitTypeError, ArkitValueError, DataFormatError, ShapeError
 from .body import Body
 from .camera import Camera
+from .frames import read_frames
 from .appearance import KeyframeBank
 from .gradient import LOSSES, Pyramid, ViewTerms, build_pyramid, gauss_newton, robust_weights, sample
 from .render import SyntheticVideo, segment_map
 
-__all__ = ["GradientTracker", "TrackResult", "Predictor", "read_frames"]
+__all__ = ["GradientTracker", "TrackResult", "Predictor"]
 
 log = logging.getLogger(__name__)
 
@@ -75,40 +76,6 @@ class TrackResult:
             n_pred = int((self.status[col] == PREDICTED).sum())
             lines.append(f"  {col[0]} {col[1]}: {len(self.status) - n_pred} tracked, {n_pred} predicted")
         return "\n".join(lines)
-
-
-def read_frames(source, *, size: tuple[int, int] | None = None, start: int = 0, stop: int | None = None):
-    """Greyscale frames of a video file (via ``cv2.VideoCapture``) and its frame rate.
-
-    Returns a (T, H, W) uint8 array, resized to ``size`` (width, height) if given.
-    """
-    import cv2  # noqa: PLC0415
-
-    path = Path(source)
-    if not path.is_file():
-        raise DataFormatError(f"video {str(path)!r} does not exist")
-    cap = cv2.VideoCapture(str(path))
-    try:
-        if not cap.isOpened():
-            raise DataFormatError(f"video {str(path)!r} could not be opened by OpenCV")
-        rate = float(cap.get(cv2.CAP_PROP_FPS)) or 30.0
-        frames = []
-        i = 0
-        while stop is None or i < stop:
-            ok, image = cap.read()
-            if not ok:
-                break
-            if i >= start:
-                grey = cv2.cvtColor(image, cv2.COLOR_BGR2GRAY) if image.ndim == 3 else image
-                if size is not None:
-                    grey = cv2.resize(grey, tuple(int(s) for s in size), interpolation=cv2.INTER_AREA)
-                frames.append(grey)
-            i += 1
-    finally:
-        cap.release()
-    if not frames:
-        raise DataFormatError(f"video {str(path)!r} has no readable frames")
-    return np.stack(frames), rate
 
 
 class GradientTracker:
@@ -162,7 +129,8 @@ class GradientTracker:
                  min_inlier: float = 12.0, previous_weight: float = 1.0, memory_weight: float = 1.0,
                  keyframe_every: int = 2, keyframes: int = 240, velocity: float = 0.8, sigma: float = 0.0,
                  min_radius: float = 2.0, min_facing: float = 0.3, min_history: int = 30,
-                 regain_step: float = 8.0, shading: bool = True, light_memory: float = 0.97) -> None:
+                 regain_step: float = 8.0, shading: bool = True, light_memory: float = 0.97,
+                 memory_slack: float = 2.0) -> None:
         if not isinstance(body, Body):
             raise ArkitTypeError(f"body must be an arkit.tracking.Body, got {type(body).__name__}")
         cameras = [camera] if isinstance(camera, Camera) else list(camera) if isinstance(camera, (list, tuple)) \
@@ -204,6 +172,7 @@ class GradientTracker:
         self.regain_step = check_positive(regain_step, "regain_step")
         self.shading = bool(shading)
         self.light_memory = check_positive(light_memory, "light_memory")
+        self.memory_slack = check_positive(memory_slack, "memory_slack", strict=True)
         # segments that decide each DOF's status, and the DOF groups per segment
         self._dof_segments = []
         for dof in self.dofs:
@@ -217,15 +186,25 @@ class GradientTracker:
         self._point_moves = jmask[:, body.point_joint].any(axis=0)
 
     # -- input handling --------------------------------------------------------------------
-    def _frames(self, frames, frame_rate):
+    def _frames(self, frames, frame_rate) -> tuple[list[np.ndarray], float]:
+        """One (T, H, W) array per camera, and the frame rate."""
+        if len(self.cameras) > 1:
+            if isinstance(frames, (str, Path, SyntheticVideo)) or not isinstance(frames, (list, tuple)) \
+                    or len(frames) != len(self.cameras):
+                raise ShapeError(f"with {len(self.cameras)} cameras, frames must be a list of "
+                                 f"{len(self.cameras)} videos, one per camera")
+            out = [self._one_video(f, frame_rate) for f in frames]
+            if len({len(f) for f, _ in out}) != 1:
+                raise ShapeError("the cameras' videos have different numbers of frames")
+            return [f for f, _ in out], out[0][1]
+        data, rate = self._one_video(frames, frame_rate)
+        return [data], rate
+
+    def _one_video(self, frames, frame_rate):
         if isinstance(frames, SyntheticVideo):
             return frames.frames, frame_rate or frames.frame_rate
         if isinstance(frames, (str, Path)):
-            size = self.cameras[0].size
             data, rate = read_frames(frames)
-            if size is not None and data.shape[1:] != (size[1], size[0]):
-                raise ShapeError(f"video frames are {data.shape[2]}x{data.shape[1]} but the camera is for "
-                                 f"{size[0]}x{size[1]}; use arkit.tracking.track_video, which resizes")
             return data, frame_rate or rate
         arr = np.asarray(frames)
         if arr.ndim == 4 and arr.shape[-1] == 3:
@@ -238,11 +217,12 @@ class GradientTracker:
             raise ArkitTypeError(f"frames must be numeric images, got dtype {arr.dtype}")
         return arr, frame_rate or 30.0
 
-    def _check_size(self, frames: np.ndarray) -> None:
-        h, w = frames.shape[1:3]
-        for cam in self.cameras:
+    def _check_size(self, videos: list[np.ndarray]) -> None:
+        for cam, frames in zip(self.cameras, videos):
+            h, w = frames.shape[1:3]
             if cam.size is not None and cam.size != (w, h):
-                raise ShapeError(f"frames are {w}x{h} but the camera was made for {cam.size[0]}x{cam.size[1]}")
+                raise ShapeError(f"frames are {w}x{h} but the camera was made for {cam.size[0]}x{cam.size[1]}; "
+                                 "resize the frames (arkit.tracking.track_video does) or use camera.scaled()")
             if not (0 <= cam.cx < w and 0 <= cam.cy < h):
                 raise ShapeError(f"the camera's principal point ({cam.cx:g}, {cam.cy:g}) is outside the "
                                  f"{w}x{h} frames")
@@ -314,7 +294,7 @@ class GradientTracker:
         frames, rate = self._frames(frames, frame_rate)
         rate = check_positive(float(rate), "frame_rate", strict=True)
         self._check_size(frames)
-        run = _Run(self, frames, self._poses(initial, known, len(frames)), initial, rate)
+        run = _Run(self, frames, self._poses(initial, known, len(frames[0])), initial, rate)
         return run.result()
 
     # -- pieces ----------------------------------------------------------------------------
@@ -356,16 +336,17 @@ class _Run:
     def __init__(self, tracker: GradientTracker, frames: np.ndarray, base: np.ndarray, initial, rate: float):
         self.tr = tracker
         self.body = body = tracker.body
-        self.frames = frames
+        self.videos = frames
         self.base = base
         self.rate = rate
-        self.shape = frames.shape[1:3]
         ids = tracker.channel_ids
         self.ids = ids
-        T, K = len(frames), len(ids)
+        T, K = len(frames[0]), len(ids)
+        self.T = T
         n_seg, n_pts = len(body.segments), len(body.local_points)
         self.n_seg = n_seg
         self._tau = tracker.min_inlier
+        self._noise: float | None = None  # typical robust scale of the residuals of good frames
         # DOFs that share their deciding segments form one group; a group is tracked or predicted
         groups: dict[tuple, list[int]] = {}
         for k, segs in enumerate(tracker._dof_segments):
@@ -394,8 +375,8 @@ class _Run:
     # -- frame 0 ---------------------------------------------------------------------------
     def _start(self, q: np.ndarray) -> None:
         tr, body = self.tr, self.body
-        pyramids = [build_pyramid(self.frames[0], cam, tr.levels, tr.sigma) for cam in tr.cameras]
-        visible = [tr._visible(q, cam, self.shape) for cam in tr.cameras]
+        pyramids = self._pyramids_at(0)
+        visible = [tr._visible(q, cam, video.shape[1:3]) for cam, video in zip(tr.cameras, self.videos)]
         seen = sum(int((vis & tr._point_moves).sum()) for vis in visible)
         if seen == 0:
             raise ArkitValueError("no sample point of the tracked segments is visible in the first frame; "
@@ -414,9 +395,8 @@ class _Run:
         for g in np.flatnonzero(self.occluded):
             for k in self.groups[g][1]:
                 guess[ids[k]] = self._forecast_value(k, t)[0]
-        pyramids = [build_pyramid(self.frames[t], cam, tr.levels, tr.sigma) for cam in tr.cameras]
-        self._pyramids = pyramids
-        visible = [tr._visible(guess, cam, self.shape) for cam in tr.cameras]
+        pyramids = self._pyramids_at(t)
+        visible = [tr._visible(guess, cam, video.shape[1:3]) for cam, video in zip(tr.cameras, self.videos)]
         counts = sum(np.bincount(body.point_segment_index[vis], minlength=self.n_seg) for vis in visible)
         normals = body.points(guess, normals=True)[1]
         shade_now = 1.0 + normals @ self.light
@@ -489,6 +469,11 @@ class _Run:
         self._remember(t, q, pyramids, visible)
         return q
 
+    def _pyramids_at(self, t: int) -> list[Pyramid]:
+        tr = self.tr
+        self._pyramids = [build_pyramid(video[t], cam, tr.levels, tr.sigma) for cam, video in zip(tr.cameras, self.videos)]
+        return self._pyramids
+
     def _hidden_segments(self) -> np.ndarray:
         hidden = np.zeros(self.n_seg, dtype=bool)
         for g in np.flatnonzero(self.occluded):
@@ -496,16 +481,23 @@ class _Run:
         return hidden
 
     def _remember(self, t: int, q: np.ndarray, pyramids, visible) -> None:
-        """Store the points' grey levels as the next frame's template, and as a keyframe."""
+        """Store the points' grey levels as the next frame's template, and as a keyframe.
+
+        Keyframes keep only segments that fitted well in this frame, so that an
+        occluder never becomes a limb's remembered appearance.
+        """
         tr, body = self.tr, self.body
         hidden = self._hidden_segments()
+        self.prev_normals = body.points(q, normals=True)[1]
+        doubtful = ~(np.nan_to_num(self.support[t], nan=1.0) >= tr.regain_support)
         for v, pyr in enumerate(pyramids):
             idx = np.flatnonzero(visible[v] & ~hidden[body.point_segment_index])
             self.previous[v][:] = np.nan
             self.previous[v][idx] = tr._sample_levels(q, pyr, idx)
-            self.prev_normals = body.points(q, normals=True)[1]
             if t % tr.keyframe_every == 0:
-                self.banks[v].add(tr._orientations(q, tr.cameras[v]), self.previous[v][:, 0].copy())
+                values = self.previous[v][:, 0].copy()
+                values[doubtful[body.point_segment_index]] = np.nan
+                self.banks[v].add(tr._orientations(q, tr.cameras[v]), values)
 
     def _update_light(self, q, result, visible, hidden) -> None:
         """Refine the shading model from the tracked points' brightness changes.
@@ -568,18 +560,23 @@ class _Run:
         views = self._views(act_ids, visible, keep, pyramids, memory)
         iterations = (0,) * (tr.levels - 1) + (2,) if final_only else tr.iterations
         result = gauss_newton(self.body, q0, act_ids, views, iterations=iterations, loss=tr.loss,
-                              min_radius=tr.min_radius)
-        if segments is None:  # the main solve sets the noise level that inliers are judged by
-            self._tau = max(tr.inlier * result.scale, tr.min_inlier)
+                              min_radius=tr.min_radius,
+                              max_scale=None if self._noise is None else 2.0 * self._noise)
+        if segments is None:  # the main solve updates the noise level that inliers are judged by
+            if self._noise is None:
+                self._noise = result.scale
+            self._tau = max(tr.inlier * self._noise, tr.min_inlier)
+            self._noise = 0.9 * self._noise + 0.1 * min(result.scale, 1.5 * self._noise)
         sup, cnt = self._support(result, views)
         return result.q, result, sup, cnt
 
     def _support(self, result, views):
         """Per segment: the fraction of its visible points that are inliers, and their count.
 
-        A point's residual is taken against the previous frame where the point was
-        seen there (consecutive frames differ little, so an occluder shows at once),
-        else against its remembered appearance (when a hidden segment comes back).
+        A point is an inlier when its grey level matches both the previous frame
+        (consecutive frames differ little, so an occluder shows at once) and its
+        remembered appearance (so that an occluder that slipped in is not taken for
+        the limb), whichever of the two is known.
         """
         body, tr, n_seg = self.body, self.tr, self.n_seg
         inl = np.zeros(n_seg)
@@ -589,11 +586,11 @@ class _Run:
             if view.points.size == 0:
                 continue
             r_prev, r_mem = res
-            r = np.where(np.isfinite(r_prev), r_prev, r_mem)
+            known = np.isfinite(r_prev) | np.isfinite(r_mem)
+            good = known & ~(np.abs(np.nan_to_num(r_prev)) >= tau) & ~(np.abs(np.nan_to_num(r_mem)) >= tr.memory_slack * tau)
             seg = body.point_segment_index[view.points]
-            ok = np.isfinite(r)
-            cnt += np.bincount(seg[ok], minlength=n_seg)
-            inl += np.bincount(seg[ok & (np.abs(np.nan_to_num(r)) < tau)], minlength=n_seg)
+            cnt += np.bincount(seg[known], minlength=n_seg)
+            inl += np.bincount(seg[good], minlength=n_seg)
         with np.errstate(invalid="ignore", divide="ignore"):
             sup = np.where(cnt > 0, inl / np.maximum(cnt, 1), np.nan)
         return sup, cnt
@@ -657,7 +654,7 @@ class _Run:
 
     def result(self) -> TrackResult:
         tr = self.tr
-        T = len(self.frames)
+        T = self.T
         index = pd.timedelta_range(0, periods=T, freq=pd.Timedelta(seconds=1.0 / self.rate), name="time")
         columns = pd.MultiIndex.from_tuples(tr.dofs, names=["joint", "channel"])
         angles = pd.DataFrame(self.angles, index=index, columns=columns)

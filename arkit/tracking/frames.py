@@ -1,0 +1,77 @@
+"""Reading video frames (``cv2.VideoCapture``) for the tracker."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from .._validate import check_order
+from ..errors import DataFormatError, ShapeError
+
+__all__ = ["read_frames"]
+
+
+def read_frames(source, *, size: tuple[int, int] | None = None, start: int = 0,
+                stop: int | None = None) -> tuple[np.ndarray, float]:
+    """Greyscale frames of a video file, read with ``cv2.VideoCapture``, and its frame rate.
+
+    Parameters
+    ----------
+    source : str or Path
+        The video file.
+    size : (width, height), optional
+        Resize every frame to this size (``cv2.INTER_AREA``).
+    start, stop : int
+        Keep frames ``start .. stop - 1`` (default all).
+
+    Returns
+    -------
+    frames : (T, H, W) uint8 array
+    rate : float
+        Frames per second as the file states it (30 if it does not).
+
+    Examples
+    --------
+    >>> read_frames("no-such-video.mp4")
+    Traceback (most recent call last):
+    ...
+    arkit.errors.DataFormatError: video 'no-such-video.mp4' does not exist
+    """
+    import cv2  # noqa: PLC0415
+
+    start = check_order(start, "start")
+    if stop is not None:
+        stop = check_order(stop, "stop")
+        if stop <= start:
+            raise ShapeError(f"stop ({stop}) must be after start ({start})")
+    if size is not None:
+        size = tuple(int(s) for s in size)
+        if len(size) != 2 or min(size) <= 0:
+            raise ShapeError(f"size must be (width, height) with positive entries, got {size!r}")
+    path = Path(source)
+    if not path.is_file():
+        raise DataFormatError(f"video {str(path)!r} does not exist")
+    cap = cv2.VideoCapture(str(path))
+    try:
+        if not cap.isOpened():
+            raise DataFormatError(f"video {str(path)!r} could not be opened by OpenCV")
+        rate = float(cap.get(cv2.CAP_PROP_FPS)) or 30.0
+        frames = []
+        i = 0
+        while stop is None or i < stop:
+            ok, image = cap.read()
+            if not ok:
+                break
+            if i >= start:
+                grey = cv2.cvtColor(image, cv2.COLOR_BGR2GRAY) if image.ndim == 3 else image
+                if size is not None:
+                    grey = cv2.resize(grey, size, interpolation=cv2.INTER_AREA)
+                frames.append(grey)
+            i += 1
+    finally:
+        cap.release()
+    if not frames:
+        raise DataFormatError(f"video {str(path)!r} has no readable frames (not a video OpenCV can decode, "
+                              "or start is past its end)")
+    return np.stack(frames), rate
