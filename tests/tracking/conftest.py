@@ -26,3 +26,8 @@ def walk_body(walk_angles):
 @pytest.fixture(scope="session")
 def side_camera(walk_body, walk_angles):
     return Camera.side_view(walk_body, (320, 240), pose=walk_angles)
+
+
+@pytest.fixture(scope="session")
+def side_dofs():
+    return list(SIDE_DOFS)
