@@ -192,7 +192,8 @@ def gauss_newton(body: Body, q0: np.ndarray, channel_ids, views: list[ViewTerms]
     loss : {"huber", "tukey", "l2"}
         The robust loss of the IRLS weights.
     damping : float
-        Levenberg-Marquardt damping, relative to the mean diagonal of the normal matrix.
+        Levenberg-Marquardt damping, relative to each DOF's diagonal of the normal
+        matrix (so degrees and length units mix freely).
     max_step : float
         Largest change of one DOF per iteration (degrees or length units).
     min_radius : float
@@ -216,8 +217,8 @@ def gauss_newton(body: Body, q0: np.ndarray, channel_ids, views: list[ViewTerms]
                                             max_scale)
             if H is None:
                 break
-            lam = damping * max(float(np.trace(H)) / K, 1e-12)
-            step = np.linalg.solve(H + lam * np.eye(K), -g)
+            d = np.diag(H)
+            step = np.linalg.solve(H + np.diag(damping * d + 1e-9 * max(float(d.max()), 1e-12)), -g)
             step = np.clip(step, -max_step, max_step)
             q[ids] += step
             hessian = H
