@@ -313,7 +313,7 @@ class Body:
         self._slots = remap[slots]  # into M, whose last entry is the identity
         self._M = np.zeros((nr + 1, 3, 3))
         self._M[-1] = np.eye(3)
-        self._fk_key, self._fk_value = None, None
+        self._fk_cache: dict = {}
         self._mask_key, self._mask_value = None, None
         depth = np.zeros(J, dtype=int)
         for j in range(1, J):
@@ -447,12 +447,13 @@ class Body:
     def _forward(self, q: np.ndarray):
         """Global rotations (J,3,3), joint positions (J,3) and world axes of every channel (n,3).
 
-        The last result is memoised: a Gauss-Newton iteration asks for the same pose
-        several times (points, normals, Jacobian).
+        The last few results are memoised: a frame asks for the same poses several
+        times (points, normals, Jacobian, keyframe lookup).
         """
         key = q.tobytes()
-        if self._fk_key == key:
-            return self._fk_value
+        hit = self._fk_cache.get(key)
+        if hit is not None:
+            return hit
         theta = np.deg2rad(q[self._rot_ids])
         M = self._M
         M[:-1] = self._P0 + np.cos(theta)[:, None, None] * self._Pc + np.sin(theta)[:, None, None] * self._Ps
@@ -482,7 +483,9 @@ class Body:
         prefix = np.stack([np.broadcast_to(np.eye(3), pre1.shape), pre1, pre2], axis=1)[cj[rot], slot]
         frames[rot] = frames[rot] @ prefix
         axes = frames[np.arange(len(cj)), :, self.channel_axis]
-        self._fk_key, self._fk_value = key, (Rg, pg, axes)
+        if len(self._fk_cache) >= 6:
+            self._fk_cache.pop(next(iter(self._fk_cache)))
+        self._fk_cache[key] = (Rg, pg, axes)
         return Rg, pg, axes
 
     def joint_positions(self, pose) -> pd.DataFrame:

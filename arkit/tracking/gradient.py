@@ -174,7 +174,8 @@ class SolveResult:
 
 def gauss_newton(body: Body, q0: np.ndarray, channel_ids, views: list[ViewTerms], *, iterations=(2, 2, 3),
                  loss: str = "huber", damping: float = 1e-3, max_step: float = 15.0,
-                 min_scale: float = 1.0, min_radius: float = 2.0, max_scale: float | None = None) -> SolveResult:
+                 min_scale: float = 1.0, min_radius: float = 2.0, max_scale: float | None = None,
+                 tol: float = 0.01) -> SolveResult:
     """Solve eq. (1) for the active DOFs, robustly, coarse to fine, with re-warping.
 
     Parameters
@@ -201,6 +202,8 @@ def gauss_newton(body: Body, q0: np.ndarray, channel_ids, views: list[ViewTerms]
     max_scale : float, optional
         Cap on the robust scale at level 0 (halved per level up), for when many
         points may be outliers at once (an occluder), which would inflate the MAD.
+    tol : float
+        A level's iterations stop once no DOF changes by more than this.
     """
     ids = np.asarray(channel_ids, dtype=int)
     if ids.size == 0:
@@ -223,13 +226,10 @@ def gauss_newton(body: Body, q0: np.ndarray, channel_ids, views: list[ViewTerms]
             q[ids] += step
             hessian = H
             done += 1
-            if np.max(np.abs(step)) < 1e-3:
+            if np.max(np.abs(step)) < tol:
                 break
-    # final level-0 residuals for the tracker's inlier support
+    # final level-0 residuals for the tracker's inlier support (the Hessian is the last iteration's)
     residuals, intensity = _final_residuals(body, q, views)
-    H, _, scale = _normal_equations(body, q, ids, views, 0, loss, min_scale, 0.0, max_scale)
-    if H is not None:
-        hessian = H
     return SolveResult(q, residuals, intensity, scale, hessian, done)
 
 

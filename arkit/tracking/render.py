@@ -392,10 +392,13 @@ def segment_map(body: Body, q: np.ndarray, camera: Camera, size) -> np.ndarray:
     depth = camera.to_camera(centres)[:, 2]
     labels = np.full((h, w), -1, dtype=np.int16)
     lam, vec = np.linalg.eigh(S)
+    axes_all = np.sqrt(np.clip(lam, 0, None))
+    inside = (x0[:, 0] + axes_all[:, 1] >= 0) & (x0[:, 0] - axes_all[:, 1] < w) \
+        & (x0[:, 1] + axes_all[:, 1] >= 0) & (x0[:, 1] - axes_all[:, 1] < h)
     for s in np.argsort(-depth):
-        if not valid[s]:
+        if not valid[s] or not inside[s] or axes_all[s, 1] < 0.5:
             continue
-        axes = np.sqrt(np.clip(lam[s], 0, None))
+        axes = axes_all[s]
         angle = np.degrees(np.arctan2(vec[s][1, 1], vec[s][0, 1]))
         centre = (float(x0[s, 0]), float(x0[s, 1]))
         cv2.ellipse(labels, (centre, (2 * float(axes[1]), 2 * float(axes[0])), float(angle)),

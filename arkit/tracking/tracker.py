@@ -123,8 +123,8 @@ class GradientTracker:
     (('RightLeg', 'Xrotation'),)
     """
 
-    def __init__(self, body: Body, camera: Camera, dofs=None, predictor="burg", *, levels: int = 3,
-                 iterations=(2, 2, 3), loss: str = "huber", lose_support: float = 0.5,
+    def __init__(self, body: Body, camera: Camera, dofs=None, predictor="burg", *, levels: int = 2,
+                 iterations=(2, 3), loss: str = "huber", lose_support: float = 0.5,
                  regain_support: float = 0.75, min_points: int = 10, inlier: float = 3.0,
                  min_inlier: float = 12.0, previous_weight: float = 1.0, memory_weight: float = 1.0,
                  keyframe_every: int = 2, keyframes: int = 240, velocity: float = 0.8, sigma: float = 0.0,
@@ -416,7 +416,7 @@ class _Run:
         hidden = self._hidden_segments()
         tracked = [k for g in np.flatnonzero(~self.occluded) for k in self.groups[g][1]]
         q, result, sup, cnt = self._solve(guess, tracked, visible, hidden, pyramids, memory)
-        if tr.shading and result is not None:
+        if tr.shading and result is not None and t % 2 == 1:
             self._update_light(q, result, visible, hidden)
         # groups that are lost now
         lost = []
@@ -550,7 +550,8 @@ class _Run:
                                    radius=body.shape_radius[body.point_shape[idx]]))
         return views
 
-    def _solve(self, q0, dofs, visible, hidden, pyramids, memory, final_only=False, segments=None):
+    def _solve(self, q0, dofs, visible, hidden, pyramids, memory, final_only=False, segments=None,
+               iterations=None):
         """Gauss-Newton over ``dofs`` (indices into the tracked DOFs); support per segment."""
         tr = self.tr
         if not dofs:
@@ -558,7 +559,8 @@ class _Run:
         act_ids = self.ids[np.asarray(sorted(dofs))]
         keep = ~hidden if segments is None else segments
         views = self._views(act_ids, visible, keep, pyramids, memory)
-        iterations = (0,) * (tr.levels - 1) + (2,) if final_only else tr.iterations
+        if iterations is None:
+            iterations = (0,) * (tr.levels - 1) + (2,) if final_only else tr.iterations
         result = gauss_newton(self.body, q0, act_ids, views, iterations=iterations, loss=tr.loss,
                               min_radius=tr.min_radius,
                               max_scale=None if self._noise is None else 2.0 * self._noise)
@@ -609,7 +611,8 @@ class _Run:
         for s0 in starts:
             q0 = q.copy()
             q0[ids[ks]] = s0
-            q1, result, s1, c1 = self._solve(q0, list(ks), visible, None, pyramids, memory, segments=only)
+            q1, result, s1, c1 = self._solve(q0, list(ks), visible, None, pyramids, memory, segments=only,
+                                             iterations=tuple(max(1, i - 1) for i in tr.iterations))
             if result is None:
                 continue
             score = min(float(np.nan_to_num(s1[s])) if c1[s] >= tr.min_points else 0.0 for s in segs)
