@@ -37,5 +37,15 @@ __all__ = [
     "read_expmap",
     "resample",
     "select_order",
+    "tracking",
     "unwrap_angles",
 ]
+
+
+def __getattr__(name: str):
+    """``arkit.tracking`` loads on first use, so that ``import arkit`` does not import OpenCV."""
+    if name == "tracking":
+        import importlib
+
+        return importlib.import_module(".tracking", __name__)
+    raise AttributeError(f"module 'arkit' has no attribute {name!r}")

@@ -494,7 +494,7 @@ class Body:
         Examples
         --------
         >>> Body.human().joint_positions(Body.human().rest_pose()).loc["Head"].round(2).tolist()
-        [0.0, 1.49, 0.0]
+        [0.0, 1.57, 0.0]
         """
         _, pg, _ = self._forward(self.vector(pose))
         return pd.DataFrame(pg, index=pd.Index(self.names, name="joint"), columns=["x", "y", "z"])

@@ -51,8 +51,8 @@ class Camera:
     >>> cam = Camera(100.0, 160.0, 120.0, t=[0.0, 0.0, 10.0], size=(320, 240))
     >>> cam.project([[1.0, -2.0, 0.0]]).round(3).tolist()
     [[170.0, 100.0]]
-    >>> cam.center.tolist()
-    [-0.0, -0.0, -10.0]
+    >>> (cam.center + 0.0).tolist()
+    [0.0, 0.0, -10.0]
     """
 
     f: float

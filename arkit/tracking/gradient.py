@@ -109,7 +109,7 @@ def robust_weights(r: np.ndarray, loss: str = "huber", scale: float | None = Non
     --------
     >>> w, s = robust_weights(np.array([0.0, 1.0, -1.0, 100.0]), "tukey", scale=2.0)
     >>> w.round(3).tolist(), s
-    ([1.0, 0.989, 0.989, 0.0], 2.0)
+    ([1.0, 0.977, 0.977, 0.0], 2.0)
     """
     loss = check_option(loss, "loss", LOSSES)
     if scale is None:

@@ -81,37 +81,74 @@ class TrackResult:
 class GradientTracker:
     """Track an articulated body through video by the spatio-temporal gradient method.
 
+    Per frame the tracked DOFs are solved from eq. (1) written for every visible
+    sample point (:func:`arkit.tracking.gradient.gauss_newton`), starting from the
+    previous pose extrapolated at constant velocity. The grey levels each point is
+    matched to are its grey level in the previous frame and in a keyframe where its
+    segment was seen at a similar orientation, both corrected for shading by a
+    Lambertian light fitted along the way. A segment whose visible inlier support
+    falls below ``lose_support`` is declared occluded and the DOFs of its joint
+    switch to prediction (``predictor``, causal, from the track so far); every
+    frame the tracker tries to regain it from the prediction.
+
     Parameters
     ----------
     body : Body
         The body model (shapes and kinematics).
-    camera : Camera
-        The calibrated camera of the frames.
+    camera : Camera or list of Camera
+        The calibrated camera(s). With several, ``track`` takes one video per camera
+        and every view's rows enter the same least squares.
     dofs : list of (joint, channel), optional
-        The DOFs to track; default ``body.dofs``.
+        The DOFs to track; default ``body.dofs``. The others are held at the
+        initial pose unless ``known=`` gives them per frame.
     predictor : {"burg", "levinson", "lsq"} or callable
         How occluded DOFs are predicted: ``arkit.predict_gaps`` with that AR
-        estimator (causal, from the track so far), or a function
-        ``predictor(history, horizon) -> (values, variance)``.
+        estimator (causal, on the track so far), or a function
+        ``predictor(history, horizon) -> (values, variance)`` taking a DataFrame of
+        the DOFs' values so far and returning two (horizon, k) arrays.
     levels : int
-        Pyramid levels (coarse to fine).
-    iterations : int or sequence
-        Gauss-Newton iterations per level (coarsest first).
+        Gaussian pyramid levels (coarse to fine).
+    iterations : int or sequence of int
+        Gauss-Newton iterations per level, coarsest first.
     loss : {"huber", "tukey", "l2"}
-        Robust loss of the least squares.
+        Robust loss of the iteratively reweighted least squares.
     lose_support, regain_support : float
-        A segment is declared occluded when the inlier fraction of its visible
-        points falls below ``lose_support``, and tracked again once it reaches
-        ``regain_support``.
+        A segment is declared occluded when the fraction of its visible points that
+        are inliers falls below ``lose_support``; an occluded one is tracked again
+        once a trial solve reaches ``regain_support``.
     min_points : int
-        A segment with fewer visible (or inlier) sample points than this is occluded.
-    inlier : float
-        A point is an inlier when its residual is within ``inlier`` times the robust
-        scale (but at least ``min_inlier`` grey levels).
+        A segment with fewer visible sample points than this counts as occluded.
+    inlier, min_inlier : float
+        A point is an inlier when its residual is within ``inlier`` times the typical
+        noise level of the track (but at least ``min_inlier`` grey levels).
+    previous_weight, memory_weight : float
+        Weights of the rows against the previous frame and against the keyframes.
     keyframe_every, keyframes : int
-        Every ``keyframe_every`` frames the points' grey levels are stored as a
-        keyframe (at most ``keyframes`` are kept); each segment is compared with the
-        keyframe where it had the closest orientation (see :mod:`.appearance`).
+        Every ``keyframe_every`` frames the points' grey levels are kept as a keyframe
+        (at most ``keyframes`` of them; see :mod:`arkit.tracking.appearance`).
+    velocity : float
+        Share of the last frame's change used to extrapolate the starting pose.
+    sigma : float
+        Gaussian smoothing (pixels) of the finest pyramid level.
+    min_radius : float
+        A segment's points give rows on a pyramid level only if its radius spans at
+        least this many pixels there.
+    min_facing : float
+        Points whose normal makes a cosine below this with the line of sight (the
+        rims of the limbs) are not used.
+    min_history : int
+        With fewer tracked frames than this, an occluded DOF is extrapolated at its
+        last velocity instead of asking ``predictor``.
+    regain_step : float
+        The trial solves to regain a segment start from the prediction, the last
+        tracked value, and the prediction plus and minus this.
+    shading : bool
+        Correct the templates for Lambertian shading with a light fitted to the
+        tracked points' brightness changes.
+    light_memory : float
+        Forgetting factor per frame of that fit.
+    memory_slack : float
+        Keyframe residuals are inliers within ``memory_slack`` times the threshold.
 
     Examples
     --------
