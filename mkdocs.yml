@@ -13,10 +13,12 @@ nav:
   - Conventions: conventions.md
   - Vector AR: var.md
   - Reading motion: io.md
+  - The gradient tracker: tracker.md
   - API reference:
       - AR models: api/ar.md
       - Vector AR models: api/var.md
       - Reading motion: api/io.md
+      - Tracking: api/tracking.md
       - State space: api/statespace.md
       - Plots: api/plot.md
       - Data: api/datasets.md

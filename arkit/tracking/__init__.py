@@ -15,6 +15,8 @@ from .camera import Camera
 from .frames import read_frames
 from .render import Occluder, SyntheticVideo, draw_overlay, render_motion
 from .tracker import GradientTracker, TrackResult
+from .video import full_poses, track_video, write_overlays
 
 __all__ = ["Body", "Camera", "GradientTracker", "KeyframeBank", "Occluder", "Shape", "SyntheticVideo",
-           "TrackResult", "draw_overlay", "read_frames", "render_motion"]
+           "TrackResult", "draw_overlay", "full_poses", "read_frames", "render_motion", "track_video",
+           "write_overlays"]

@@ -175,7 +175,7 @@ class SolveResult:
 def gauss_newton(body: Body, q0: np.ndarray, channel_ids, views: list[ViewTerms], *, iterations=(2, 2, 3),
                  loss: str = "huber", damping: float = 1e-3, max_step: float = 15.0,
                  min_scale: float = 1.0, min_radius: float = 2.0, max_scale: float | None = None,
-                 tol: float = 0.01) -> SolveResult:
+                 tol: float = 0.01, bounds: tuple[np.ndarray, np.ndarray] | None = None) -> SolveResult:
     """Solve eq. (1) for the active DOFs, robustly, coarse to fine, with re-warping.
 
     Parameters
@@ -204,6 +204,8 @@ def gauss_newton(body: Body, q0: np.ndarray, channel_ids, views: list[ViewTerms]
         points may be outliers at once (an occluder), which would inflate the MAD.
     tol : float
         A level's iterations stop once no DOF changes by more than this.
+    bounds : (low, high) arrays, optional
+        Limits of the active DOFs, enforced after every step.
     """
     ids = np.asarray(channel_ids, dtype=int)
     if ids.size == 0:
@@ -224,6 +226,8 @@ def gauss_newton(body: Body, q0: np.ndarray, channel_ids, views: list[ViewTerms]
             step = np.linalg.solve(H + np.diag(damping * d + 1e-9 * max(float(d.max()), 1e-12)), -g)
             step = np.clip(step, -max_step, max_step)
             q[ids] += step
+            if bounds is not None:
+                q[ids] = np.clip(q[ids], bounds[0], bounds[1])
             hessian = H
             done += 1
             if np.max(np.abs(step)) < tol:

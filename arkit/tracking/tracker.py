@@ -149,6 +149,9 @@ class GradientTracker:
         Forgetting factor per frame of that fit.
     memory_slack : float
         Keyframe residuals are inliers within ``memory_slack`` times the threshold.
+    limits : dict, optional
+        ``{(joint, channel): (low, high)}``: joint limits of tracked DOFs (the
+        estimates are clipped to them after every Gauss-Newton step).
 
     Examples
     --------
@@ -167,7 +170,7 @@ class GradientTracker:
                  keyframe_every: int = 2, keyframes: int = 240, velocity: float = 0.8, sigma: float = 0.0,
                  min_radius: float = 2.0, min_facing: float = 0.3, min_history: int = 30,
                  regain_step: float = 8.0, shading: bool = True, light_memory: float = 0.97,
-                 memory_slack: float = 2.0) -> None:
+                 memory_slack: float = 2.0, limits: dict | None = None) -> None:
         if not isinstance(body, Body):
             raise ArkitTypeError(f"body must be an arkit.tracking.Body, got {type(body).__name__}")
         cameras = [camera] if isinstance(camera, Camera) else list(camera) if isinstance(camera, (list, tuple)) \
@@ -210,6 +213,7 @@ class GradientTracker:
         self.shading = bool(shading)
         self.light_memory = check_positive(light_memory, "light_memory")
         self.memory_slack = check_positive(memory_slack, "memory_slack", strict=True)
+        self.limits = self._check_limits(limits)
         # segments that decide each DOF's status, and the DOF groups per segment
         self._dof_segments = []
         for dof in self.dofs:
@@ -221,6 +225,25 @@ class GradientTracker:
         self._segment_joint = np.array([body._index[s] for s in body.segments])
         jmask = body._descendants[body.channel_joint[self.channel_ids]]  # (K, J)
         self._point_moves = jmask[:, body.point_joint].any(axis=0)
+
+    def _check_limits(self, limits) -> tuple[np.ndarray, np.ndarray] | None:
+        """Per tracked DOF (low, high) bounds from a {(joint, channel): (low, high)} dict."""
+        if limits is None:
+            return None
+        if not isinstance(limits, dict):
+            raise ArkitTypeError("limits must be a dict {(joint, channel): (low, high)}")
+        low = np.full(len(self.dofs), -np.inf)
+        high = np.full(len(self.dofs), np.inf)
+        for key, bounds in limits.items():
+            key = tuple(key)
+            if key not in self.dofs:
+                raise ArkitValueError(f"limits: {key} is not a tracked DOF")
+            lo, hi = (float(b) for b in bounds)
+            if not lo < hi:
+                raise ArkitValueError(f"limits for {key}: low ({lo}) must be below high ({hi})")
+            k = self.dofs.index(key)
+            low[k], high[k] = lo, hi
+        return low, high
 
     # -- input handling --------------------------------------------------------------------
     def _frames(self, frames, frame_rate) -> tuple[list[np.ndarray], float]:
@@ -598,8 +621,12 @@ class _Run:
         views = self._views(act_ids, visible, keep, pyramids, memory)
         if iterations is None:
             iterations = (0,) * (tr.levels - 1) + (2,) if final_only else tr.iterations
+        bounds = None
+        if tr.limits is not None:
+            order = np.asarray(sorted(dofs))
+            bounds = (tr.limits[0][order], tr.limits[1][order])
         result = gauss_newton(self.body, q0, act_ids, views, iterations=iterations, loss=tr.loss,
-                              min_radius=tr.min_radius,
+                              min_radius=tr.min_radius, bounds=bounds,
                               max_scale=None if self._noise is None else 2.0 * self._noise)
         if segments is None:  # the main solve updates the noise level that inliers are judged by
             if self._noise is None:

@@ -1,0 +1,122 @@
+"""Tracking a video file, and drawing the tracked model over its frames."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from .._validate import check_order
+from ..errors import ArkitTypeError, ShapeError
+from .body import Body
+from .camera import Camera
+from .frames import read_frames
+from .render import draw_overlay
+from .tracker import GradientTracker, TrackResult
+
+__all__ = ["track_video", "full_poses", "write_overlays"]
+
+
+def track_video(path, body: Body, camera: Camera, initial, *, dofs=None, known: pd.DataFrame | None = None,
+                start: int = 0, stop: int | None = None, overlay_dir=None, overlay_every: int = 30,
+                **options) -> TrackResult:
+    """Track the body through a video file.
+
+    The frames are read with ``cv2.VideoCapture``, turned grey and resized to the
+    camera's ``size`` (so a 1768x994 video can be tracked at 640x360 with a camera
+    made for that size); the aspect ratio must match.
+
+    Parameters
+    ----------
+    path : str or Path
+        The video file.
+    body, camera
+        The body model and the camera, calibrated for ``camera.size``.
+    initial : Series
+        The pose in frame ``start`` (see :meth:`GradientTracker.track`).
+    dofs : list of (joint, channel), optional
+        The tracked DOFs (default ``body.dofs``).
+    known : DataFrame, optional
+        Per-frame values of untracked DOFs, one row per frame from ``start``.
+    start, stop : int
+        The frames to track (``start .. stop - 1``).
+    overlay_dir : str or Path, optional
+        If given, every ``overlay_every``-th frame is written there as a PNG with
+        the model drawn over it (green: tracked segments, red: predicted).
+    **options
+        Passed on to :class:`GradientTracker`.
+
+    Returns
+    -------
+    TrackResult
+        Its index starts at zero at frame ``start``.
+    """
+    if not isinstance(camera, Camera):
+        raise ArkitTypeError(f"camera must be an arkit.tracking.Camera, got {type(camera).__name__}")
+    frames, rate = read_frames(path, start=start, stop=stop)
+    if camera.size is not None and frames.shape[1:] != (camera.size[1], camera.size[0]):
+        h, w = frames.shape[1:]
+        cw, ch = camera.size
+        if abs(w / h - cw / ch) > 0.01 * (w / h):
+            raise ShapeError(f"the video is {w}x{h} but the camera is for {cw}x{ch}, another aspect ratio; "
+                             "make the camera for the video's shape")
+        frames, rate = read_frames(path, size=camera.size, start=start, stop=stop)
+    tracker = GradientTracker(body, camera, dofs=dofs, **options)
+    result = tracker.track(frames, initial, known=known, frame_rate=rate)
+    if overlay_dir is not None:
+        poses = full_poses(body, initial, known, result)
+        write_overlays(frames, body, poses, camera, overlay_dir, every=overlay_every, result=result,
+                       first_frame=start)
+    return result
+
+
+def full_poses(body: Body, initial, known: pd.DataFrame | None, result: TrackResult) -> pd.DataFrame:
+    """Every channel per frame: ``initial``, overridden by ``known``, and by the tracked DOFs.
+
+    Examples
+    --------
+    >>> body = Body.human()
+    >>> angles = pd.DataFrame({("RightLeg", "Xrotation"): [10.0, 12.0]})
+    >>> status = pd.DataFrame({("RightLeg", "Xrotation"): ["tracked", "tracked"]})
+    >>> result = TrackResult(angles, status, angles * 0, pd.DataFrame(index=angles.index))
+    >>> full_poses(body, body.rest_pose(), None, result)[("RightLeg", "Xrotation")].tolist()
+    [10.0, 12.0]
+    """
+    base = pd.DataFrame([body.vector(initial, "initial")] * len(result.angles), index=result.angles.index,
+                        columns=pd.MultiIndex.from_tuples(body.channels, names=["joint", "channel"]))
+    if known is not None:
+        for col in known.columns:
+            if tuple(col) in base.columns:
+                base[tuple(col)] = known[col].to_numpy(dtype=float)[:len(base)]
+    for col in result.angles.columns:
+        base[tuple(col)] = result.angles[col].to_numpy()
+    return base
+
+
+def write_overlays(frames: np.ndarray, body: Body, poses: pd.DataFrame, camera: Camera, directory, *,
+                   every: int = 30, result: TrackResult | None = None, first_frame: int = 0,
+                   prefix: str = "frame") -> list[Path]:
+    """Write every ``every``-th frame with the model's outline drawn over it, as PNG files.
+
+    Segments whose DOFs are predicted in that frame (per ``result.status``) are
+    drawn in red, the others in green. Returns the paths written.
+    """
+    import cv2  # noqa: PLC0415
+
+    every = check_order(every, "every", minimum=1)
+    out = Path(directory)
+    out.mkdir(parents=True, exist_ok=True)
+    written = []
+    for i in range(0, len(frames), every):
+        pose = poses.iloc[i]
+        image = draw_overlay(frames[i], body, pose, camera)
+        if result is not None:
+            hidden = {d[0] for d in result.status.columns if result.status[d].iloc[i] == "predicted"}
+            segs = [s for s in body.segments if s in hidden]
+            if segs:
+                image = draw_overlay(image, body, pose, camera, segments=segs, color=(0, 0, 255))
+        path = out / f"{prefix}_{first_frame + i:04d}.png"
+        cv2.imwrite(str(path), image)
+        written.append(path)
+    return written
