@@ -151,7 +151,7 @@ class GradientTracker:
         Keyframe residuals are inliers within ``memory_slack`` times the threshold.
     limits : dict, optional
         ``{(joint, channel): (low, high)}``: joint limits of tracked DOFs (the
-        estimates are clipped to them after every Gauss-Newton step).
+        estimates and the predictions are clipped to them).
 
     Examples
     --------
@@ -714,6 +714,8 @@ class _Run:
                     values = None
             if values is None:
                 values, var = _extrapolate(past, horizon)
+            if tr.limits is not None:
+                values = np.clip(values, tr.limits[0][k], tr.limits[1][k])
             entry = (start, values, var)
             self.forecast[k] = entry
         start, values, var = entry

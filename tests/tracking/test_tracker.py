@@ -107,3 +107,34 @@ def test_bad_input(tmp_path, walk_body, side_camera, clip):
         GradientTracker(walk_body, away, dofs=LEG).track(clip.frames[:3], initial)
     with pytest.raises(ArkitValueError, match="unknown joint"):
         GradientTracker(walk_body, side_camera, dofs=[("Tail", "Xrotation")])
+
+
+def test_track_video_resizes_and_draws(tmp_path, walk_body, side_camera, clip):
+    from arkit.tracking import track_video
+
+    path = tmp_path / "big.avi"
+    writer = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*"MJPG"), 30.0, (640, 480), isColor=False)
+    for frame in clip.frames[:10]:
+        writer.write(cv2.resize(frame, (640, 480), interpolation=cv2.INTER_CUBIC))
+    writer.release()
+    result = track_video(path, walk_body, side_camera, clip.angles.iloc[0], dofs=LEG, known=clip.angles,
+                         overlay_dir=tmp_path / "overlay", overlay_every=4)
+    assert len(result.angles) == 10
+    assert (rmse(result, clip.angles.iloc[:10], LEG) < 2.0).all()
+    written = sorted(p.name for p in (tmp_path / "overlay").glob("*.png"))
+    assert written == ["frame_0000.png", "frame_0004.png", "frame_0008.png"]
+    wide = Camera(side_camera.f, 239.5, 119.5, R=side_camera.R, t=side_camera.t, size=(480, 240))
+    with pytest.raises(ShapeError, match="aspect ratio"):
+        track_video(path, walk_body, wide, clip.angles.iloc[0], dofs=LEG)
+
+
+def test_joint_limits_are_enforced(walk_body, side_camera, clip):
+    knee = ("RightLeg", "Xrotation")
+    top = float(clip.angles[knee].iloc[:20].max()) - 10.0
+    tracker = GradientTracker(walk_body, side_camera, dofs=LEG, limits={knee: (-180.0, top)})
+    result = tracker.track(clip.frames[:20], clip.angles.iloc[0], known=clip.angles)
+    assert result.angles[knee].max() <= top + 1e-9
+    with pytest.raises(ArkitValueError, match="not a tracked DOF"):
+        GradientTracker(walk_body, side_camera, dofs=LEG, limits={("LeftArm", "Xrotation"): (0, 1)})
+    with pytest.raises(ShapeError, match="one per camera"):
+        GradientTracker(walk_body, [side_camera, side_camera], dofs=LEG).track(clip.frames[:3], clip.angles.iloc[0])
