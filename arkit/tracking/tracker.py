@@ -21,7 +21,7 @@ import numpy as np
 import pandas as pd
 
 from .._validate import check_option, check_order, check_positive
-from ..errors import ArkitError, ArkitTypeError, ArkitValueError, DataFormatError, ShapeError
+from ..errors import ArkitError, ArkitTypeError, ArkitValueError, ShapeError
 from .body import Body
 from .camera import Camera
 from .frames import read_frames
@@ -354,7 +354,7 @@ class GradientTracker:
         frames, rate = self._frames(frames, frame_rate)
         rate = check_positive(float(rate), "frame_rate", strict=True)
         self._check_size(frames)
-        run = _Run(self, frames, self._poses(initial, known, len(frames[0])), initial, rate)
+        run = _Run(self, frames, self._poses(initial, known, len(frames[0])), rate)
         return run.result()
 
     # -- pieces ----------------------------------------------------------------------------
@@ -393,7 +393,7 @@ class GradientTracker:
 class _Run:
     """The state of one :meth:`GradientTracker.track` call, frame by frame."""
 
-    def __init__(self, tracker: GradientTracker, frames: np.ndarray, base: np.ndarray, initial, rate: float):
+    def __init__(self, tracker: GradientTracker, frames: list[np.ndarray], base: np.ndarray, rate: float):
         self.tr = tracker
         self.body = body = tracker.body
         self.videos = frames
@@ -426,8 +426,7 @@ class _Run:
         self._light_H = np.zeros((3, 3))
         self._light_g = np.zeros(3)
         self.prev_normals = np.zeros((n_pts, 3))
-        q = base[0].copy()
-        q[ids] = [float(initial[d]) for d in tracker.dofs]
+        q = base[0].copy()  # the initial pose, with known= applied
         self._start(q)
         for t in range(1, T):
             q = self._step(t, q)
@@ -531,7 +530,8 @@ class _Run:
 
     def _pyramids_at(self, t: int) -> list[Pyramid]:
         tr = self.tr
-        self._pyramids = [build_pyramid(video[t], cam, tr.levels, tr.sigma) for cam, video in zip(tr.cameras, self.videos)]
+        self._pyramids = [build_pyramid(video[t], cam, tr.levels, tr.sigma)
+                          for cam, video in zip(tr.cameras, self.videos)]
         return self._pyramids
 
     def _hidden_segments(self) -> np.ndarray:
@@ -653,7 +653,8 @@ class _Run:
                 continue
             r_prev, r_mem = res
             known = np.isfinite(r_prev) | np.isfinite(r_mem)
-            good = known & ~(np.abs(np.nan_to_num(r_prev)) >= tau) & ~(np.abs(np.nan_to_num(r_mem)) >= tr.memory_slack * tau)
+            good = (known & ~(np.abs(np.nan_to_num(r_prev)) >= tau)
+                    & ~(np.abs(np.nan_to_num(r_mem)) >= tr.memory_slack * tau))
             seg = body.point_segment_index[view.points]
             cnt += np.bincount(seg[known], minlength=n_seg)
             inl += np.bincount(seg[good], minlength=n_seg)
@@ -769,7 +770,7 @@ def _ar_predictor(method: str) -> Predictor:
     def predict(history: pd.DataFrame, horizon: int) -> tuple[np.ndarray, np.ndarray]:
         try:
             from ..gaps import predict_gaps  # noqa: PLC0415
-        except ImportError:
+        except ImportError:  # until arkit.gaps lands on main
             return _ar_forecast(history, horizon, method)
         step = history.index[1] - history.index[0] if len(history) > 1 else pd.Timedelta(seconds=1 / 30)
         future = pd.timedelta_range(history.index[-1] + step, periods=horizon, freq=step, name=history.index.name)
