@@ -768,20 +768,30 @@ def _ar_predictor(method: str) -> Predictor:
     """
 
     def predict(history: pd.DataFrame, horizon: int) -> tuple[np.ndarray, np.ndarray]:
-        try:
-            from ..gaps import predict_gaps  # noqa: PLC0415
-        except ImportError:  # until arkit.gaps lands on main
+        predict_gaps = _find_predict_gaps()
+        if predict_gaps is None:  # until arkit.predict_gaps lands on main
             return _ar_forecast(history, horizon, method)
         step = history.index[1] - history.index[0] if len(history) > 1 else pd.Timedelta(seconds=1 / 30)
         future = pd.timedelta_range(history.index[-1] + step, periods=horizon, freq=step, name=history.index.name)
         frame = pd.concat([history, pd.DataFrame(np.nan, index=future, columns=history.columns)])
         result = predict_gaps(frame, method=method, causal=True)
-        values = np.asarray(result.values.iloc[-horizon:], dtype=float)
-        variance = np.asarray(result.variance.iloc[-horizon:], dtype=float)
+        values = np.asarray(result.values, dtype=float).reshape(len(frame), -1)[-horizon:]
+        variance = np.asarray(result.variance, dtype=float).reshape(len(frame), -1)[-horizon:]
         return values, variance
 
     predict.__name__ = method
     return predict
+
+
+def _find_predict_gaps():
+    """``arkit.predict_gaps`` if this installation has it, else None."""
+    try:
+        from ..gaps import predict_gaps  # noqa: PLC0415
+    except ImportError:
+        import arkit  # noqa: PLC0415
+
+        return getattr(arkit, "predict_gaps", None)
+    return predict_gaps
 
 
 def _ar_forecast(history: pd.DataFrame, horizon: int, method: str) -> tuple[np.ndarray, np.ndarray]:
