@@ -265,32 +265,44 @@ def _project_rows(body: Body, q: np.ndarray, ids: np.ndarray, view: ViewTerms, l
 
 
 def _normal_equations(body, q, ids, views, level, loss, min_scale, min_radius, max_scale=None):
-    Gs, rs, ws = [], [], []
+    """``G^T W G`` and ``G^T W r`` over every view and template (a point's row ``G`` is shared by
+    its templates, so their weights add up on one row)."""
+    rows = []  # (G, [(residual, weight, mask)]) per view
+    residuals = []
     for view in views:
         if view.points.size == 0:
             continue
         vals, ok, G = _project_rows(body, q, ids, view, level, True, min_radius)
+        terms = []
         for template, weight in zip(view.templates, view.template_weights):
             target = template[:, level]
             use = ok & np.isfinite(target)
-            if not use.any():
-                continue
-            Gs.append(G[use])
-            rs.append(vals[use, 0] - target[use])
-            ws.append(np.full(int(use.sum()), float(weight)))
-    if not Gs:
+            if use.any():
+                r = np.where(use, vals[:, 0] - np.where(use, target, 0.0), 0.0)
+                terms.append((r, float(weight), use))
+                residuals.append(r[use])
+        if terms:
+            rows.append((G, terms))
+    if not rows:
         return None, None, min_scale
-    G = np.vstack(Gs)
-    r = np.concatenate(rs)
-    w0 = np.concatenate(ws)
-    scale = None
-    if max_scale is not None:
-        scale = min(1.4826 * float(np.median(np.abs(r))), max_scale * 2.0 ** (-level))
-    w, scale = robust_weights(r, loss, scale=scale, min_scale=min_scale * 2.0 ** (-level))
-    w = w * w0
-    Gw = G * w[:, None]
-    H = Gw.T @ G
-    g = Gw.T @ r
+    r_all = np.concatenate(residuals)
+    level_min = min_scale * 2.0 ** (-level)
+    mad = 1.4826 * float(np.median(np.abs(r_all)))
+    scale = max(mad if max_scale is None else min(mad, max_scale * 2.0 ** (-level)), level_min)
+    H = 0.0
+    g = 0.0
+    for G, terms in rows:
+        wsum = np.zeros(len(G))
+        wr = np.zeros(len(G))
+        for r, weight, use in terms:
+            w, _ = robust_weights(r, loss, scale=scale, min_scale=level_min)
+            w = np.where(use, w * weight, 0.0)
+            wsum += w
+            wr += w * r
+        keep = wsum > 0
+        Gk = G[keep]
+        H = H + (Gk * wsum[keep, None]).T @ Gk
+        g = g + Gk.T @ wr[keep]
     if not np.all(np.isfinite(H)) or np.trace(H) <= 0:
         return None, None, scale
     return H, g, scale
