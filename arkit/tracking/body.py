@@ -314,6 +314,7 @@ class Body:
         self._M = np.zeros((nr + 1, 3, 3))
         self._M[-1] = np.eye(3)
         self._fk_cache: dict = {}
+        self._surface_cache: dict = {}
         self._mask_key, self._mask_value = None, None
         depth = np.zeros(J, dtype=int)
         for j in range(1, J):
@@ -518,8 +519,22 @@ class Body:
         """
         q = pose if isinstance(pose, np.ndarray) and pose.ndim == 1 and pose.dtype == float \
             and pose.size == self.n_channels else self.vector(pose)
-        Rg, pg, _ = self._forward(q)
-        return self._points(Rg, pg, None, normals)
+        p, n = self._surface(q)
+        return (p.copy(), n.copy()) if normals else p.copy()
+
+    def _surface(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """All sample points and normals at ``q`` (memoised for the last two poses; read-only)."""
+        key = q.tobytes()
+        hit = self._surface_cache.get(key)
+        if hit is None:
+            Rg, pg, _ = self._forward(q)
+            hit = self._points(Rg, pg, None, True)
+            for a in hit:
+                a.flags.writeable = False
+            if len(self._surface_cache) >= 2:
+                self._surface_cache.pop(next(iter(self._surface_cache)))
+            self._surface_cache[key] = hit
+        return hit
 
     def _points(self, Rg, pg, subset=None, normals: bool = False):
         pj = self.point_joint if subset is None else self.point_joint[subset]
@@ -571,8 +586,8 @@ class Body:
         cj = self.channel_joint[ids]
         A = axes[ids]
         rot = self.channel_is_rotation[ids]
-        pw = np.cross(p, w)
-        ao = np.cross(A, pg[cj])
+        pw = _cross(p, w)
+        ao = _cross(A, pg[cj])
         G = np.where(rot[None, :], (pw @ A.T - w @ ao.T) * (np.pi / 180.0), w @ A.T)
         mask = self._point_dof_mask(subset, ids)
         return G * mask
@@ -620,6 +635,15 @@ class Body:
     def __repr__(self) -> str:
         return (f"Body({len(self.names)} joints, {len(self.segments)} segments, "
                 f"{len(self.local_points)} sample points, {len(self.dofs)} dofs)")
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Row-wise cross product of (n, 3) arrays (``np.cross`` without its axis handling)."""
+    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
+    out[:, 0] = a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1]
+    out[:, 1] = a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2]
+    out[:, 2] = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
+    return out
 
 
 def _sphere_grid(E: np.ndarray, spacing: float) -> np.ndarray:

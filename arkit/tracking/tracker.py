@@ -363,7 +363,9 @@ class GradientTracker:
         body = self.body
         h, w = shape
         labels = segment_map(body, q, camera, (w, h))
-        p, n = body.points(q, normals=True)
+        idx = np.flatnonzero(self._point_moves)  # only points that a tracked DOF moves are ever used
+        p_all, n_all = body._surface(q)
+        p, n = p_all[idx], n_all[idx]
         view = camera.center - p
         facing = np.einsum("ij,ij->i", n, view) > self.min_facing * np.linalg.norm(view, axis=1)
         uv = camera.project(p)
@@ -372,7 +374,9 @@ class GradientTracker:
         inside = np.isfinite(u) & (u >= 0) & (u < w) & (v >= 0) & (v < h)
         lab = np.full(len(p), -2)
         lab[inside] = labels[v[inside].astype(int), u[inside].astype(int)]
-        return facing & inside & (lab == body.point_segment_index)
+        out = np.zeros(len(p_all), dtype=bool)
+        out[idx] = facing & inside & (lab == body.point_segment_index[idx])
+        return out
 
     def _orientations(self, q: np.ndarray, camera: Camera) -> np.ndarray:
         """Every segment's rotation in camera coordinates (S, 3, 3)."""
@@ -380,9 +384,7 @@ class GradientTracker:
         return camera.R @ Rg[self._segment_joint]
 
     def _sample_levels(self, q: np.ndarray, pyr: Pyramid, idx: np.ndarray) -> np.ndarray:
-        body = self.body
-        Rg, pg = body.transforms(q)
-        p = body._points(Rg, pg, idx)
+        p = self.body._surface(q)[0][idx]
         out = np.full((len(idx), pyr.levels), np.nan)
         for level, (image, cam) in enumerate(zip(pyr.images, pyr.cameras)):
             vals, inside = sample(image, cam.project(p))
@@ -457,7 +459,7 @@ class _Run:
         pyramids = self._pyramids_at(t)
         visible = [tr._visible(guess, cam, video.shape[1:3]) for cam, video in zip(tr.cameras, self.videos)]
         counts = sum(np.bincount(body.point_segment_index[vis], minlength=self.n_seg) for vis in visible)
-        normals = body.points(guess, normals=True)[1]
+        normals = body._surface(guess)[1]
         shade_now = 1.0 + normals @ self.light
         memory, previous = [], []
         for v, cam in enumerate(tr.cameras):
@@ -548,7 +550,7 @@ class _Run:
         """
         tr, body = self.tr, self.body
         hidden = self._hidden_segments()
-        self.prev_normals = body.points(q, normals=True)[1]
+        self.prev_normals = body._surface(q)[1]
         doubtful = ~(np.nan_to_num(self.support[t], nan=1.0) >= tr.regain_support)
         for v, pyr in enumerate(pyramids):
             idx = np.flatnonzero(visible[v] & ~hidden[body.point_segment_index])
@@ -569,13 +571,12 @@ class _Run:
         frames' samples (running normal equations, forgetting ``light_memory`` per frame).
         """
         body, tr = self.body, self.tr
-        n1 = body.points(q, normals=True)[1]
-        Rg, pg = body.transforms(q)
+        p1, n1 = body._surface(q)
         rng = np.random.default_rng(int(self._light_H[0, 0] * 1000) % 1000)
         for v, cam in enumerate(tr.cameras):
             idx = np.flatnonzero(visible[v] & ~hidden[body.point_segment_index] & tr._point_moves)
             T = self.previous[v][idx, 0]
-            vals, inside = sample(self._pyramids[v].images[0], cam.project(body._points(Rg, pg, idx)))
+            vals, inside = sample(self._pyramids[v].images[0], cam.project(p1[idx]))
             I = np.where(inside, vals[:, 0], np.nan)
             ok = np.isfinite(T) & np.isfinite(I) & (T > 5.0) & (I > 5.0)
             if ok.sum() < 30:
@@ -671,7 +672,7 @@ class _Run:
         forecast = np.array([self._forecast_value(k, t)[0] for k in ks])
         start = self.forecast[ks[0]][0]
         held = self.angles[start - 1, ks] if start > 0 else forecast
-        starts = [forecast, held] + [forecast + d for d in (-tr.regain_step, tr.regain_step)]
+        starts = [forecast, held] + ([forecast + d for d in (-tr.regain_step, tr.regain_step)] if tr.regain_step > 0 else [])
         best = None
         for s0 in starts:
             q0 = q.copy()
