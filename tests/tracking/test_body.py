@@ -145,3 +145,20 @@ def test_dof_and_pose_validation():
         body.points(partial)
     with pytest.raises(ArkitValueError, match="no segments"):
         Body([("Root", None, (0.0, 0.0, 0.0), ("Xrotation",))])
+
+
+def test_3dsmax_release_names_the_forearm_right_elbow():
+    """CMU's 3dsMax release: the forearm is RightElbow and the arms rotate Z, X, Y."""
+    import arkit
+    from arkit.datasets import data_dir
+
+    angles = arkit.read_bvh(data_dir() / "cmu" / "131_01.bvh").iloc[::200]
+    sk = angles.attrs["skeleton"]
+    body = Body.from_bvh(sk)
+    assert "RightElbow" in body.segments and "RightForeArm" not in body.segments
+    assert body.joint_channels[body.names.index("RightElbow")] == ("Zrotation", "Xrotation", "Yrotation")
+    for _, pose in angles.iterrows():
+        got = body.joint_positions(pose)
+        ref = reference_positions(sk, pose)
+        for name in ("RightWrist", "LeftAnkle", "Head"):
+            np.testing.assert_allclose(got.loc[name].to_numpy(), ref[name], atol=1e-9)
