@@ -20,6 +20,8 @@ nav:
       - Reading motion: api/io.md
       - Tracking: api/tracking.md
       - State space: api/statespace.md
+      - Kalman filter: api/kalman.md
+      - Prediction through gaps: api/gaps.md
       - Plots: api/plot.md
       - Data: api/datasets.md
       - Errors: api/errors.md

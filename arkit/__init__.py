@@ -10,9 +10,15 @@ from .ar import ARFit, ARModel, fit_ar, select_order
 from .io import Skeleton, read_bvh, read_expmap, resample, unwrap_angles
 from .statespace import StateSpace
 from .var import VARFit, VARModel, fit_var
+from . import kalman
+from .forecast import Forecast
+from .kalman import KalmanFilter, KalmanResult
+from .smoother import SmootherResult
+from .gaps import GapPrediction, predict_gaps
 from .errors import (
     ArkitError,
     BVHFormatError,
+    GapWarning,
     IllConditionedWarning,
     UnstableModelWarning,
 )
@@ -24,7 +30,15 @@ __all__ = [
     "ARModel",
     "ArkitError",
     "StateSpace",
+    "Forecast",
+    "KalmanFilter",
+    "KalmanResult",
+    "SmootherResult",
+    "kalman",
+    "GapPrediction",
+    "predict_gaps",
     "BVHFormatError",
+    "GapWarning",
     "IllConditionedWarning",
     "Skeleton",
     "UnstableModelWarning",

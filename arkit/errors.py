@@ -24,6 +24,7 @@ __all__ = [
     "ArkitWarning",
     "IllConditionedWarning",
     "UnstableModelWarning",
+    "GapWarning",
 ]
 
 
@@ -90,3 +91,7 @@ class IllConditionedWarning(ArkitWarning):
 
 class UnstableModelWarning(ArkitWarning):
     """A fitted model has a root on or outside the unit circle."""
+
+
+class GapWarning(ArkitWarning):
+    """A gap could not be predicted (for example, nothing was observed before it); it stays NaN."""
