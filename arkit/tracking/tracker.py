@@ -22,6 +22,7 @@ import pandas as pd
 
 from .._validate import check_option, check_order, check_positive
 from ..errors import ArkitError, ArkitTypeError, ArkitValueError, ShapeError
+from ..gaps import predict_gaps
 from .body import Body
 from .camera import Camera
 from .frames import read_frames
@@ -760,18 +761,10 @@ def _covariance_diag(result) -> np.ndarray:
 
 
 def _ar_predictor(method: str) -> Predictor:
-    """The default predictor: causal prediction from AR models fitted on the track so far.
-
-    Uses ``arkit.predict_gaps`` (the Kalman filter of the paper) when it is
-    available; otherwise (until that module lands) the equivalent forecast of the
-    fitted AR model from the last ``p`` values, whose variance is
-    ``sigma2 * sum(psi_j^2)`` with the model's impulse response ``psi``.
-    """
+    """The default predictor: :func:`arkit.predict_gaps` (causal; an AR model fitted on the
+    track so far and the Kalman filter through the gap), asked for the next ``horizon`` frames."""
 
     def predict(history: pd.DataFrame, horizon: int) -> tuple[np.ndarray, np.ndarray]:
-        predict_gaps = _find_predict_gaps()
-        if predict_gaps is None:  # until arkit.predict_gaps lands on main
-            return _ar_forecast(history, horizon, method)
         step = history.index[1] - history.index[0] if len(history) > 1 else pd.Timedelta(seconds=1 / 30)
         future = pd.timedelta_range(history.index[-1] + step, periods=horizon, freq=step, name=history.index.name)
         frame = pd.concat([history, pd.DataFrame(np.nan, index=future, columns=history.columns)])
@@ -782,40 +775,3 @@ def _ar_predictor(method: str) -> Predictor:
 
     predict.__name__ = method
     return predict
-
-
-def _find_predict_gaps():
-    """``arkit.predict_gaps`` if this installation has it, else None."""
-    try:
-        from ..gaps import predict_gaps  # noqa: PLC0415
-    except ImportError:
-        import arkit  # noqa: PLC0415
-
-        return getattr(arkit, "predict_gaps", None)
-    return predict_gaps
-
-
-def _ar_forecast(history: pd.DataFrame, horizon: int, method: str) -> tuple[np.ndarray, np.ndarray]:
-    """Forecast each column with its AIC-selected AR model (paper's sign, ``y_n = sum a_i y_{n-i} + v_n``)."""
-    from ..ar import fit_ar  # noqa: PLC0415
-
-    values = np.empty((horizon, history.shape[1]))
-    variance = np.empty((horizon, history.shape[1]))
-    for j, col in enumerate(history.columns):
-        y = history[col].to_numpy(dtype=float)
-        fit = fit_ar(y, method=method)
-        a, mu = np.asarray(fit.coef, float), float(fit.mean)
-        p = a.size
-        buf = list(y[-p:] - mu) if p else []
-        out = np.empty(horizon)
-        for h in range(horizon):
-            nxt = float(np.dot(a, buf[::-1][:p])) if p else 0.0
-            buf.append(nxt)
-            out[h] = nxt + mu
-        psi = np.zeros(horizon)
-        psi[0] = 1.0
-        for h in range(1, horizon):
-            psi[h] = sum(a[i] * psi[h - 1 - i] for i in range(min(p, h)))
-        values[:, j] = out
-        variance[:, j] = fit.sigma2 * np.cumsum(psi ** 2)
-    return values, variance

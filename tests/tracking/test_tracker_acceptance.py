@@ -11,6 +11,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from arkit import predict_gaps
 from arkit.tracking import GradientTracker, Occluder, render_motion
 from arkit.tracking.render import SyntheticVideo
 
@@ -57,17 +58,8 @@ def _reference_gap_error(truth: pd.Series) -> float:
     """predict_gaps (causal, Burg) on the ground truth with the same gap."""
     masked = truth.copy()
     masked.iloc[GAP[0]:GAP[1]] = np.nan
-    try:
-        from arkit import predict_gaps
-    except ImportError:  # until arkit.predict_gaps lands: the tracker's own AR forecast of the truth
-        from arkit.tracking.tracker import _ar_forecast
-
-        values, _ = _ar_forecast(truth.iloc[:GAP[0]].to_frame(), GAP[1] - GAP[0], "burg")
-        predicted = values[:, 0]
-    else:
-        predicted = np.asarray(predict_gaps(masked.to_frame(), method="burg", causal=True)
-                               .values.iloc[GAP[0]:GAP[1], 0])
-    return float(np.sqrt(np.mean((predicted - truth.iloc[GAP[0]:GAP[1]].to_numpy()) ** 2)))
+    predicted = predict_gaps(masked.to_frame(), method="burg", causal=True).values.iloc[GAP[0]:GAP[1], 0]
+    return float(np.sqrt(np.mean((predicted.to_numpy() - truth.iloc[GAP[0]:GAP[1]].to_numpy()) ** 2)))
 
 
 def test_hidden_forearm_is_predicted_and_regained(videos, walk_body, side_camera, side_dofs):
