@@ -4,20 +4,8 @@ import sys
 from arkit.cli import main
 
 
-def test_demo_prints_aic_table(capsys):
-    assert main(["demo"]) == 0
-    out = capsys.readouterr().out
-    for word in ("levinson", "lsq", "burg", "AIC"):
-        assert word in out
-
-
 def test_no_command_is_usage_error(capsys):
     assert main([]) == 2
-
-
-def test_bad_channel_is_data_error(capsys):
-    assert main(["demo", "--channel", "Nope"]) == 1
-    assert "unknown channel" in capsys.readouterr().err
 
 
 def test_console_script_help():
@@ -66,3 +54,20 @@ def test_batch_writes_once_and_refuses_to_overwrite(capsys, tmp_path):
     before = out.read_bytes()
     assert main(["batch", str(src), "--out", str(out), "--method", "burg", "--jobs", "1"]) == 1
     assert "exists" in capsys.readouterr().err and out.read_bytes() == before
+
+
+def test_demo_writes_report_and_refuses_to_overwrite(capsys, tmp_path):
+    out = tmp_path / "demo"
+    assert main(["demo", "--out", str(out)]) == 0
+    text = capsys.readouterr().out
+    for word in ("levinson", "lsq", "burg", "zero velocity", "constant velocity", "VAR"):
+        assert word in text
+    report = (out / "report.md").read_text()
+    assert "RMSE" in report and "![" in report
+    pngs = sorted(p.name for p in out.glob("*.png"))
+    assert "aic.png" in pngs and len(pngs) == 4
+    stamp = (out / "report.md").stat().st_mtime_ns
+    assert main(["demo", "--out", str(out)]) == 1
+    assert "not empty" in capsys.readouterr().err
+    assert (out / "report.md").stat().st_mtime_ns == stamp
+    assert main(["demo", "--out", str(out), "--force"]) == 0
