@@ -505,6 +505,84 @@ class Body:
         Rg, pg, _ = self._forward(self.vector(pose) if not isinstance(pose, np.ndarray) else pose)
         return Rg, pg
 
+    @property
+    def bones(self) -> tuple[tuple[str, str], ...]:
+        """The (parent, child) joint pairs of the tree, for drawing a stick figure.
+
+        Examples
+        --------
+        >>> Body.human().bones[:2]
+        (('Hips', 'LeftUpLeg'), ('LeftUpLeg', 'LeftLeg'))
+        """
+        return tuple((self.names[p], self.names[j]) for j, p in enumerate(self.parents) if p >= 0)
+
+    def _ellipsoids(self, Rg: np.ndarray, pg: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        R = Rg[self.shape_joint]
+        c = pg[self.shape_joint] + np.einsum("sij,sj->si", R, self.shape_centre)
+        return c, R @ self.shape_E
+
+    def ellipsoids(self, pose) -> tuple[np.ndarray, np.ndarray]:
+        """Every shape's ellipsoid ``{c + E y : |y| = 1}`` in world coordinates at ``pose``.
+
+        Returns
+        -------
+        centres : (S, 3) array
+        E : (S, 3, 3) array
+            One row per shape (``body.shapes``); shape ``s`` belongs to segment
+            ``body.segments[body.shape_segment[s]]``.
+        """
+        Rg, pg = self.transforms(pose)
+        return self._ellipsoids(Rg, pg)
+
+    def outlines(self, pose, camera, *, segments=None) -> pd.DataFrame:
+        """The image outlines of the segments' ellipsoids as seen by ``camera`` (exact ellipses).
+
+        This is what the overlays draw (:func:`arkit.tracking.draw_overlay`,
+        :func:`arkit.plot.plot_overlay`).
+
+        Parameters
+        ----------
+        pose : Series or array
+            The pose (see :meth:`vector`).
+        camera : Camera
+            The camera (its :meth:`~arkit.tracking.Camera.project_ellipsoids`).
+        segments : list of str, optional
+            Only these segments (default all).
+
+        Returns
+        -------
+        DataFrame
+            One row per visible shape: ``segment``, the centre ``u``, ``v`` (pixels),
+            the semi-axes ``major``, ``minor`` (pixels), ``angle`` of the major axis
+            (degrees from the image x axis towards y, i.e. clockwise on screen) and
+            ``depth`` (camera z of the shape's centre). Shapes behind the camera are left out.
+
+        Examples
+        --------
+        >>> from arkit.tracking import Camera
+        >>> body = Body.human()
+        >>> cam = Camera.side_view(body, (320, 240))
+        >>> table = body.outlines(body.rest_pose(), cam, segments=["RightLeg"])
+        >>> table["segment"].tolist(), bool(table["major"].iloc[0] > table["minor"].iloc[0])
+        (['RightLeg'], True)
+        """
+        centres, E = self.ellipsoids(pose if isinstance(pose, np.ndarray) else self.vector(pose))
+        x0, S, valid = camera.project_ellipsoids(centres, E)
+        lam, vec = np.linalg.eigh(S)
+        axes = np.sqrt(np.clip(lam, 0, None))
+        names = np.asarray(self.segments, dtype=object)[self.shape_segment]
+        keep = valid.copy()
+        if segments is not None:
+            unknown = [s for s in segments if s not in self.segments]
+            if unknown:
+                raise ArkitValueError(f"segments: {unknown} are not segments of the body "
+                                      f"(segments are named by their joint, e.g. {self.segments[:3]})")
+            keep &= np.isin(names, list(segments))
+        table = pd.DataFrame({"segment": names, "u": x0[:, 0], "v": x0[:, 1], "major": axes[:, 1],
+                              "minor": axes[:, 0], "angle": np.degrees(np.arctan2(vec[:, 1, 1], vec[:, 0, 1])),
+                              "depth": camera.to_camera(centres)[:, 2]})
+        return table[keep].reset_index(drop=True)
+
     def points(self, pose, *, normals: bool = False):
         """World positions (N, 3) of the surface sample points, ``p = f(q)`` (eq. (2)).
 

@@ -132,6 +132,60 @@ class Camera:
         A[:, 1, 2] = -self.f * y * inv
         return A @ self.R
 
+    def project_ellipsoids(self, centres, E) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The exact image outlines of ellipsoids ``{c + E y : |y| = 1}``.
+
+        The dual quadric ``Q* = [[E E^T - c c^T, -c], [-c^T, -1]]`` projects to the dual
+        conic ``C* = P Q* P^T`` (Hartley & Zisserman, result 8.9); written in the same
+        form, ``C* = [[S - x0 x0^T, -x0], [-x0^T, -1]]``, it gives the outline's centre
+        ``x0`` and shape ``S``: the outline is ``{x0 + S^{1/2} z : |z| = 1}``.
+
+        Parameters
+        ----------
+        centres : (n, 3) array
+            World centres of the ellipsoids.
+        E : (n, 3, 3) array
+            Their matrices (columns: the semi-axes in world coordinates).
+
+        Returns
+        -------
+        x0 : (n, 2) array
+            Outline centres in pixels.
+        S : (n, 2, 2) array
+            Outline shape matrices (pixels squared).
+        valid : (n,) bool array
+            False for an ellipsoid that contains the camera or lies behind it.
+
+        Examples
+        --------
+        >>> cam = Camera(100.0, 50.0, 50.0, t=[0.0, 0.0, 10.0])
+        >>> x0, S, valid = cam.project_ellipsoids([[0.0, 0.0, 0.0]], [np.eye(3)])
+        >>> x0.round(3).tolist(), bool(valid[0])
+        ([[50.0, 50.0]], True)
+        >>> round(float(np.sqrt(S[0, 0, 0])), 3)  # a unit sphere 10 m away: 100 / sqrt(99) pixels
+        10.05
+        """
+        centres = np.atleast_2d(np.asarray(centres, dtype=float))
+        E = np.asarray(E, dtype=float).reshape(len(centres), 3, 3)
+        n = len(centres)
+        Q = np.empty((n, 4, 4))
+        Q[:, :3, :3] = E @ np.transpose(E, (0, 2, 1)) - centres[:, :, None] * centres[:, None, :]
+        Q[:, :3, 3] = -centres
+        Q[:, 3, :3] = -centres
+        Q[:, 3, 3] = -1.0
+        P = self.P
+        C = np.einsum("ij,sjk,lk->sil", P, Q, P)
+        scale = -C[:, 2, 2]
+        depth = self.to_camera(centres)[:, 2]
+        valid = (scale > 1e-12) & (depth > 0)
+        scale = np.where(valid, scale, 1.0)
+        C = C / scale[:, None, None]
+        x0 = -C[:, :2, 2]
+        S = C[:, :2, :2] + x0[:, :, None] * x0[:, None, :]
+        det = S[:, 0, 0] * S[:, 1, 1] - S[:, 0, 1] ** 2
+        valid &= (S[:, 0, 0] > 0) & (det > 0)
+        return x0, S, valid
+
     def rays(self, u: np.ndarray, v: np.ndarray) -> np.ndarray:
         """World directions (n, 3) of the rays through pixels ``(u, v)``, scaled so that camera z is 1."""
         dc = np.column_stack([(np.asarray(u, float) - self.cx) / self.f,

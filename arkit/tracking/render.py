@@ -79,42 +79,12 @@ class SyntheticVideo:
 # -- geometry of the ellipsoids -------------------------------------------------------------
 def _world_ellipsoids(body: Body, Rg: np.ndarray, pg: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Centres (S, 3) and matrices E (S, 3, 3) of every shape in world coordinates."""
-    R = Rg[body.shape_joint]
-    c = pg[body.shape_joint] + np.einsum("sij,sj->si", R, body.shape_centre)
-    return c, R @ body.shape_E
+    return body._ellipsoids(Rg, pg)
 
 
 def ellipse_params(camera: Camera, centres: np.ndarray, E: np.ndarray):
-    """The exact image outlines of ellipsoids ``{c + E y : |y| = 1}``.
-
-    The dual quadric ``Q* = [[E E^T - c c^T, -c], [-c^T, -1]]`` projects to the dual
-    conic ``C* = P Q* P^T`` (Hartley & Zisserman, result 8.9); written in the same
-    form, ``C* = [[S - x0 x0^T, -x0], [-x0^T, -1]]``, it gives the outline's centre
-    ``x0`` and shape ``S``: the outline is ``{x0 + S^{1/2} z : |z| = 1}``.
-
-    Returns
-    -------
-    x0 : (S, 2) centres; S : (S, 2, 2) shape matrices; valid : (S,) bool
-        ``valid`` is False for an ellipsoid that contains the camera or lies behind it.
-    """
-    n = len(centres)
-    Q = np.empty((n, 4, 4))
-    Q[:, :3, :3] = E @ np.transpose(E, (0, 2, 1)) - centres[:, :, None] * centres[:, None, :]
-    Q[:, :3, 3] = -centres
-    Q[:, 3, :3] = -centres
-    Q[:, 3, 3] = -1.0
-    P = camera.P
-    C = np.einsum("ij,sjk,lk->sil", P, Q, P)
-    scale = -C[:, 2, 2]
-    depth = (camera.to_camera(centres))[:, 2]
-    valid = (scale > 1e-12) & (depth > 0)
-    scale = np.where(valid, scale, 1.0)
-    C = C / scale[:, None, None]
-    x0 = -C[:, :2, 2]
-    S = C[:, :2, :2] + x0[:, :, None] * x0[:, None, :]
-    det = S[:, 0, 0] * S[:, 1, 1] - S[:, 0, 1] ** 2
-    valid &= (S[:, 0, 0] > 0) & (det > 0)
-    return x0, S, valid
+    """The exact image outlines of ellipsoids: :meth:`Camera.project_ellipsoids`."""
+    return camera.project_ellipsoids(centres, E)
 
 
 def _bboxes(x0, S, valid, size, margin: float = 1.0) -> np.ndarray:
@@ -408,22 +378,12 @@ def segment_map(body: Body, q: np.ndarray, camera: Camera, size) -> np.ndarray:
 
 def draw_overlay(image: np.ndarray, body: Body, q, camera: Camera, *, segments=None,
                  color=(0, 255, 0)) -> np.ndarray:
-    """The model's ellipse outlines drawn over a frame (a BGR uint8 copy)."""
+    """The model's ellipse outlines (:meth:`Body.outlines`) drawn over a frame (a BGR uint8 copy)."""
     import cv2  # noqa: PLC0415
 
     out = cv2.cvtColor(np.asarray(image, dtype=np.uint8), cv2.COLOR_GRAY2BGR) if np.ndim(image) == 2 \
         else np.array(image, dtype=np.uint8, copy=True)
-    q = body.vector(q) if not isinstance(q, np.ndarray) else q
-    Rg, pg = body.transforms(q)
-    centres, E = _world_ellipsoids(body, Rg, pg)
-    x0, S, valid = ellipse_params(camera, centres, E)
-    lam, vec = np.linalg.eigh(S)
-    keep = None if segments is None else {body.segments.index(s) for s in segments}
-    for s in np.flatnonzero(valid):
-        if keep is not None and body.shape_segment[s] not in keep:
-            continue
-        axes = np.sqrt(np.clip(lam[s], 0, None))
-        angle = np.degrees(np.arctan2(vec[s][1, 1], vec[s][0, 1]))
-        cv2.ellipse(out, ((float(x0[s, 0]), float(x0[s, 1])), (2 * float(axes[1]), 2 * float(axes[0])),
-                          float(angle)), color, 1, cv2.LINE_AA)
+    for row in body.outlines(q, camera, segments=segments).itertuples():
+        cv2.ellipse(out, ((float(row.u), float(row.v)), (2 * float(row.major), 2 * float(row.minor)),
+                          float(row.angle)), color, 1, cv2.LINE_AA)
     return out
