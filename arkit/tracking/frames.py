@@ -9,7 +9,7 @@ import numpy as np
 from .._validate import check_order
 from ..errors import DataFormatError, ShapeError
 
-__all__ = ["read_frames"]
+__all__ = ["read_frames", "video_info"]
 
 
 def read_frames(source, *, size: tuple[int, int] | None = None, start: int = 0,
@@ -75,3 +75,35 @@ def read_frames(source, *, size: tuple[int, int] | None = None, start: int = 0,
         raise DataFormatError(f"video {str(path)!r} has no readable frames (not a video OpenCV can decode, "
                               "or start is past its end)")
     return np.stack(frames), rate
+
+
+def video_info(source) -> tuple[int, int, float, int]:
+    """The ``(width, height, rate, n_frames)`` of a video file, as ``cv2.VideoCapture`` reports them.
+
+    ``rate`` is 30 if the file does not state it; ``n_frames`` is the container's
+    count (it can be approximate for some formats).
+
+    Examples
+    --------
+    >>> video_info("no-such-video.mp4")
+    Traceback (most recent call last):
+    ...
+    arkit.errors.DataFormatError: video 'no-such-video.mp4' does not exist
+    """
+    import cv2  # noqa: PLC0415
+
+    path = Path(source)
+    if not path.is_file():
+        raise DataFormatError(f"video {str(path)!r} does not exist")
+    cap = cv2.VideoCapture(str(path))
+    try:
+        if not cap.isOpened():
+            raise DataFormatError(f"video {str(path)!r} could not be opened by OpenCV")
+        w, h = int(cap.get(cv2.CAP_PROP_FRAME_WIDTH)), int(cap.get(cv2.CAP_PROP_FRAME_HEIGHT))
+        rate = float(cap.get(cv2.CAP_PROP_FPS)) or 30.0
+        n = int(cap.get(cv2.CAP_PROP_FRAME_COUNT))
+    finally:
+        cap.release()
+    if w <= 0 or h <= 0:
+        raise DataFormatError(f"video {str(path)!r} has no readable frames (OpenCV reports size {w}x{h})")
+    return w, h, rate, max(n, 0)

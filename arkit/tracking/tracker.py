@@ -333,7 +333,7 @@ class GradientTracker:
 
     # -- tracking --------------------------------------------------------------------------
     def track(self, frames, initial, known: pd.DataFrame | None = None, *,
-              frame_rate: float | None = None) -> TrackResult:
+              frame_rate: float | None = None, progress: Callable[[int, int], None] | None = None) -> TrackResult:
         """Track ``frames`` from the pose ``initial``.
 
         Parameters
@@ -347,6 +347,8 @@ class GradientTracker:
             Per-frame values of DOFs that are not tracked (for example the root).
         frame_rate : float, optional
             Frames per second (default: the video's, else 30).
+        progress : callable, optional
+            Called as ``progress(done, total)`` after each frame (for a progress bar).
 
         Returns
         -------
@@ -355,7 +357,9 @@ class GradientTracker:
         frames, rate = self._frames(frames, frame_rate)
         rate = check_positive(float(rate), "frame_rate", strict=True)
         self._check_size(frames)
-        run = _Run(self, frames, self._poses(initial, known, len(frames[0])), rate)
+        if progress is not None and not callable(progress):
+            raise ArkitTypeError("progress must be a function progress(done, total)")
+        run = _Run(self, frames, self._poses(initial, known, len(frames[0])), rate, progress)
         return run.result()
 
     # -- pieces ----------------------------------------------------------------------------
@@ -396,7 +400,8 @@ class GradientTracker:
 class _Run:
     """The state of one :meth:`GradientTracker.track` call, frame by frame."""
 
-    def __init__(self, tracker: GradientTracker, frames: list[np.ndarray], base: np.ndarray, rate: float):
+    def __init__(self, tracker: GradientTracker, frames: list[np.ndarray], base: np.ndarray, rate: float,
+                 progress: Callable[[int, int], None] | None = None):
         self.tr = tracker
         self.body = body = tracker.body
         self.videos = frames
@@ -431,8 +436,12 @@ class _Run:
         self.prev_normals = np.zeros((n_pts, 3))
         q = base[0].copy()  # the initial pose, with known= applied
         self._start(q)
+        if progress is not None:
+            progress(1, T)
         for t in range(1, T):
             q = self._step(t, q)
+            if progress is not None:
+                progress(t + 1, T)
 
     # -- frame 0 ---------------------------------------------------------------------------
     def _start(self, q: np.ndarray) -> None:

@@ -8,19 +8,19 @@ import numpy as np
 import pandas as pd
 
 from .._validate import check_order
-from ..errors import ArkitTypeError, ShapeError
+from ..errors import ArkitTypeError, ArkitValueError, DataFormatError, ShapeError
 from .body import Body
 from .camera import Camera
-from .frames import read_frames
+from .frames import read_frames, video_info
 from .render import draw_overlay
 from .tracker import GradientTracker, TrackResult
 
-__all__ = ["track_video", "full_poses", "write_overlays"]
+__all__ = ["track_video", "read_video_for", "full_poses", "overlay_frame", "write_overlays", "write_overlay_video"]
 
 
 def track_video(path, body: Body, camera: Camera, initial, *, dofs=None, known: pd.DataFrame | None = None,
                 start: int = 0, stop: int | None = None, overlay_dir=None, overlay_every: int = 30,
-                **options) -> TrackResult:
+                progress=None, **options) -> TrackResult:
     """Track the body through a video file.
 
     The frames are read with ``cv2.VideoCapture``, turned grey and resized to the
@@ -44,6 +44,8 @@ def track_video(path, body: Body, camera: Camera, initial, *, dofs=None, known: 
     overlay_dir : str or Path, optional
         If given, every ``overlay_every``-th frame is written there as a PNG with
         the model drawn over it (green: tracked segments, red: predicted).
+    progress : callable, optional
+        ``progress(done, total)`` after each tracked frame (see :meth:`GradientTracker.track`).
     **options
         Passed on to :class:`GradientTracker`.
 
@@ -54,21 +56,28 @@ def track_video(path, body: Body, camera: Camera, initial, *, dofs=None, known: 
     """
     if not isinstance(camera, Camera):
         raise ArkitTypeError(f"camera must be an arkit.tracking.Camera, got {type(camera).__name__}")
-    frames, rate = read_frames(path, start=start, stop=stop)
-    if camera.size is not None and frames.shape[1:] != (camera.size[1], camera.size[0]):
-        h, w = frames.shape[1:]
-        cw, ch = camera.size
-        if abs(w / h - cw / ch) > 0.01 * (w / h):
-            raise ShapeError(f"the video is {w}x{h} but the camera is for {cw}x{ch}, another aspect ratio; "
-                             "make the camera for the video's shape")
-        frames, rate = read_frames(path, size=camera.size, start=start, stop=stop)
+    frames, rate = read_video_for(path, camera, start=start, stop=stop)
     tracker = GradientTracker(body, camera, dofs=dofs, **options)
-    result = tracker.track(frames, initial, known=known, frame_rate=rate)
+    result = tracker.track(frames, initial, known=known, frame_rate=rate, progress=progress)
     if overlay_dir is not None:
         poses = full_poses(body, initial, known, result)
         write_overlays(frames, body, poses, camera, overlay_dir, every=overlay_every, result=result,
                        first_frame=start)
     return result
+
+
+def read_video_for(path, camera: Camera, *, start: int = 0, stop: int | None = None) -> tuple[np.ndarray, float]:
+    """The frames of a video resized to ``camera.size`` (same aspect ratio required), and its rate."""
+    if not isinstance(camera, Camera):
+        raise ArkitTypeError(f"camera must be an arkit.tracking.Camera, got {type(camera).__name__}")
+    w, h, _, _ = video_info(path)
+    if camera.size is None or camera.size == (w, h):
+        return read_frames(path, start=start, stop=stop)
+    cw, ch = camera.size
+    if abs(w / h - cw / ch) > 0.01 * (w / h):
+        raise ShapeError(f"the video is {w}x{h} but the camera is for {cw}x{ch}, another aspect ratio; "
+                         "make the camera for the video's shape")
+    return read_frames(path, size=camera.size, start=start, stop=stop)
 
 
 def full_poses(body: Body, initial, known: pd.DataFrame | None, result: TrackResult) -> pd.DataFrame:
@@ -94,6 +103,30 @@ def full_poses(body: Body, initial, known: pd.DataFrame | None, result: TrackRes
     return base
 
 
+def _predicted_segments(body: Body, result: TrackResult | None, i: int) -> list[str]:
+    if result is None:
+        return []
+    hidden = {d[0] for d in result.status.columns if result.status[d].iloc[i] == "predicted"}
+    return [s for s in body.segments if s in hidden]
+
+
+def overlay_frame(frame: np.ndarray, body: Body, pose, camera: Camera, predicted=()) -> np.ndarray:
+    """One frame (BGR copy) with the model's outlines: green, and red for the ``predicted`` segments.
+
+    Examples
+    --------
+    >>> body = Body.human()
+    >>> cam = Camera.side_view(body, (160, 120))
+    >>> image = overlay_frame(np.zeros((120, 160), np.uint8), body, body.rest_pose(), cam, ["RightLeg"])
+    >>> image.shape, bool((image[..., 2] > 0).any()), bool((image[..., 1] > 0).any())
+    ((120, 160, 3), True, True)
+    """
+    image = draw_overlay(frame, body, pose, camera)
+    if len(predicted):
+        image = draw_overlay(image, body, pose, camera, segments=list(predicted), color=(0, 0, 255))
+    return image
+
+
 def write_overlays(frames: np.ndarray, body: Body, poses: pd.DataFrame, camera: Camera, directory, *,
                    every: int = 30, result: TrackResult | None = None, first_frame: int = 0,
                    prefix: str = "frame") -> list[Path]:
@@ -109,14 +142,34 @@ def write_overlays(frames: np.ndarray, body: Body, poses: pd.DataFrame, camera: 
     out.mkdir(parents=True, exist_ok=True)
     written = []
     for i in range(0, len(frames), every):
-        pose = poses.iloc[i]
-        image = draw_overlay(frames[i], body, pose, camera)
-        if result is not None:
-            hidden = {d[0] for d in result.status.columns if result.status[d].iloc[i] == "predicted"}
-            segs = [s for s in body.segments if s in hidden]
-            if segs:
-                image = draw_overlay(image, body, pose, camera, segments=segs, color=(0, 0, 255))
+        image = overlay_frame(frames[i], body, poses.iloc[i], camera, _predicted_segments(body, result, i))
         path = out / f"{prefix}_{first_frame + i:04d}.png"
         cv2.imwrite(str(path), image)
         written.append(path)
     return written
+
+
+def write_overlay_video(frames: np.ndarray, body: Body, poses: pd.DataFrame, camera: Camera, path, *,
+                        rate: float = 30.0, result: TrackResult | None = None) -> Path:
+    """Write every frame with the model drawn over it as a video (``cv2.VideoWriter``).
+
+    The codec follows the extension: ``.mp4`` is MPEG-4 part 2 (``mp4v``), ``.avi``
+    Motion JPEG. Colours as in :func:`write_overlays`.
+    """
+    import cv2  # noqa: PLC0415
+
+    path = Path(path)
+    codecs = {".mp4": "mp4v", ".avi": "MJPG"}
+    if path.suffix.lower() not in codecs:
+        raise ArkitValueError(f"overlay video {path.name!r}: the extension must be .mp4 or .avi")
+    h, w = frames.shape[1:3]
+    writer = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*codecs[path.suffix.lower()]), float(rate), (w, h))
+    try:
+        if not writer.isOpened():
+            raise DataFormatError(f"OpenCV cannot write the video {str(path)!r} (codec "
+                                  f"{codecs[path.suffix.lower()]})")
+        for i in range(len(frames)):
+            writer.write(overlay_frame(frames[i], body, poses.iloc[i], camera, _predicted_segments(body, result, i)))
+    finally:
+        writer.release()
+    return path
