@@ -77,3 +77,38 @@ def test_bad_cameras():
         Camera(0.0, 0.0, 0.0)
     with pytest.raises(ShapeError, match="t must have 3"):
         Camera(1.0, 0.0, 0.0, t=[1.0, 2.0])
+
+
+def test_sphere_outline_radius_is_f_r_over_sqrt_d2_minus_r2():
+    """A sphere of radius r at distance d on the optical axis: a circle of radius f tan(asin(r/d))."""
+    cam = Camera(300.0, 80.0, 60.0, t=[0.0, 0.0, 0.0])
+    r, d = 0.5, 4.0
+    x0, S, valid = cam.project_ellipsoids([[0.0, 0.0, d]], [r * np.eye(3)])
+    assert valid.all()
+    np.testing.assert_allclose(x0[0], [80.0, 60.0], atol=1e-9)
+    np.testing.assert_allclose(S[0], (300.0 * r / np.sqrt(d ** 2 - r ** 2)) ** 2 * np.eye(2), rtol=1e-9)
+    # behind the camera: not valid
+    assert not cam.project_ellipsoids([[0.0, 0.0, -d]], [r * np.eye(3)])[2][0]
+
+
+def test_body_outlines_are_the_projected_ellipses():
+    body = Body.human()
+    cam = Camera.side_view(body, (320, 240))
+    pose = body.rest_pose()
+    pose[("RightArm", "Xrotation")] = -50.0
+    table = body.outlines(pose, cam)
+    centres, E = body.ellipsoids(pose)
+    x0, S, valid = cam.project_ellipsoids(centres, E)
+    assert len(table) == valid.sum() == len(body.shapes)
+    assert list(table["segment"]) == [body.segments[s] for s in body.shape_segment]
+    a = np.radians(table["angle"].to_numpy())
+    rot = np.stack([np.stack([np.cos(a), -np.sin(a)], -1), np.stack([np.sin(a), np.cos(a)], -1)], -2)
+    D = np.zeros((len(a), 2, 2))
+    D[:, 0, 0], D[:, 1, 1] = table["major"] ** 2, table["minor"] ** 2
+    np.testing.assert_allclose(rot @ D @ np.transpose(rot, (0, 2, 1)), S, rtol=1e-7, atol=1e-7)
+    np.testing.assert_allclose(table[["u", "v"]].to_numpy(), x0)
+    arm = body.outlines(pose, cam, segments=["RightArm"])
+    assert arm["segment"].tolist() == ["RightArm"]
+    with pytest.raises(ArkitValueError, match="not segments"):
+        body.outlines(pose, cam, segments=["Tail"])
+    assert body.bones[0] == ("Hips", "LeftUpLeg") and len(body.bones) == len(body.names) - 1
