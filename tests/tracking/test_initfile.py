@@ -62,7 +62,7 @@ def test_a_bvh_body_is_found_beside_the_file(tmp_path):
     ({"camera": {"f": 1, "eye": [0, 0, 0], "target": [1, 0, 0]}, "initial": {"a/b": 0}}, "needs the image 'size'"),
     ({"camera": {"cx": 0, "cy": 0}, "initial": {"a/b": 0}}, "focal length 'f'"),
     ({"camera": {"f": -3, "cx": 0, "cy": 0}, "initial": {"a/b": 0}}, "camera:"),
-    ({"camera": {"f": 1, "cx": 0, "cy": 0, "R": [[1, 0], [0, 1]]}, "initial": {"a/b": 0}}, "camera R[0]"),
+    ({"camera": {"f": 1, "cx": 0, "cy": 0, "R": [[1, 0], [0, 1]]}, "initial": {"a/b": 0}}, "camera R must be 3 rows"),
     ({"camera": {"f": 1, "cx": 0, "cy": 0}, "initial": {"a/b": 0}, "dofs": "a/b"}, "dofs must be"),
     ({"camera": {"f": 1, "cx": 0, "cy": 0}, "initial": {"a/b": 0}, "limits": {"a/b": [1]}}, "limits a/b"),
     ({"camera": {"f": 1, "cx": 0, "cy": 0}, "initial": {"a/b": 0}, "known": {"a/b": [1, 2], "c/d": [1]}},
