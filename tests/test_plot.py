@@ -3,6 +3,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
 import pytest  # noqa: E402
 
 from arkit import ARModel, fit_ar, plot, select_order  # noqa: E402
@@ -55,3 +56,50 @@ def test_residual_plots(hip):
     ax = plot.plot_ljungbox(fit)
     pvals = ax.lines[0].get_ydata()
     assert len(pvals) == 20 and np.all((pvals >= 0) & (pvals <= 1))
+
+
+def test_overlay_draws_outlines_bones_and_joints_over_the_frame():
+    from arkit.tracking import Body, Camera
+
+    body = Body.human()
+    cam = Camera.side_view(body, (160, 120))
+    pose = body.rest_pose()
+    pose[("RightForeArm", "Xrotation")] = -60.0
+    frame = np.full((120, 160), 90, np.uint8)
+    status = pd.Series(["tracked", "predicted"], index=pd.MultiIndex.from_tuples(
+        [("RightLeg", "Xrotation"), ("RightForeArm", "Xrotation")]))
+    ax = plot.plot_overlay(frame, body, cam, pose, predicted=status)
+    assert len(ax.images) == 1 and ax.images[0].get_array().shape == (120, 160)
+    labels = [c.get_label() for c in ax.collections]
+    assert labels == ["segments (tracked)", "segments (predicted)", "bones", "joints"]
+    tracked, predicted, bones, joints = ax.collections
+    n_arm = sum(body.segments[s] == "RightForeArm" for s in body.shape_segment)
+    assert len(predicted.get_segments()) == n_arm and len(tracked.get_segments()) == len(body.shapes) - n_arm
+    assert len(joints.get_offsets()) == len(body.names)
+    assert len(bones.get_segments()) == len(body.bones)
+    # the drawn outline of the forearm is its projected ellipsoid: (x - x0)' S^-1 (x - x0) = 1
+    centres, E = body.ellipsoids(pose)
+    x0, S, _ = cam.project_ellipsoids(centres, E)
+    s = int(np.flatnonzero([body.segments[i] == "RightForeArm" for i in body.shape_segment])[0])
+    d = predicted.get_segments()[0] - x0[s]
+    np.testing.assert_allclose(np.einsum("ni,ij,nj->n", d, np.linalg.inv(S[s]), d), 1.0, rtol=1e-9)
+    np.testing.assert_allclose(joints.get_offsets(), cam.project(body.joint_positions(pose).to_numpy()))
+    assert ax.get_xlabel() == "u (pixels)" and ax.get_ylabel() == "v (pixels)"
+    assert ax.get_ylim() == (119.5, -0.5)  # image rows downwards
+    assert [t.get_text() for t in ax.get_legend().get_texts()] == labels
+
+
+def test_overlay_only_some_segments_and_a_bgr_frame():
+    from arkit.errors import ShapeError
+    from arkit.tracking import Body, Camera
+
+    body = Body.human()
+    cam = Camera.side_view(body, (160, 120))
+    frame = np.zeros((120, 160, 3), np.uint8)
+    frame[..., 0] = 255  # blue in BGR
+    ax = plot.plot_overlay(frame, body, cam, body.rest_pose(), segments=["RightLeg", "RightUpLeg"], title="leg")
+    assert [c.get_label() for c in ax.collections] == ["segments (tracked)", "bones", "joints"]
+    assert len(ax.collections[0].get_segments()) == 2 and ax.get_title() == "leg"
+    assert tuple(ax.images[0].get_array()[0, 0]) == (0, 0, 255)  # shown as RGB
+    with pytest.raises(ShapeError, match="frame_image"):
+        plot.plot_overlay(np.zeros((4, 4, 2)), body, cam, body.rest_pose())
