@@ -14,6 +14,7 @@ nav:
   - Vector AR: var.md
   - Reading motion: io.md
   - The gradient tracker: tracker.md
+  - Many sequences: batch.md
   - API reference:
       - AR models: api/ar.md
       - Vector AR models: api/var.md
