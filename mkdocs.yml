@@ -9,6 +9,8 @@ theme:
     - navigation.sections
 nav:
   - Getting started: index.md
+  - Tutorials:
+      - 4. The gradient tracker: tutorials/04_gradient_tracker.md
   - The method: method.md
   - Conventions: conventions.md
   - Vector AR: var.md
@@ -27,6 +29,12 @@ nav:
       - Data: api/datasets.md
       - Errors: api/errors.md
   - Benchmarks: benchmarks.md
+# the teaching notebooks are published with the site (tutorials link to them); scripts in docs/
+# (the hook, figure makers) are not pages
+hooks:
+  - docs/hooks/notebooks.py
+exclude_docs: |
+  *.py
 markdown_extensions:
   - admonition
   - tables
