@@ -105,20 +105,24 @@ def _check_out(out: Path, force: bool) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    import dataclasses
     import shutil
 
     from .._files import commit_dir, staged_dir
     from ..errors import ShapeError
-    from ..tracking import GradientTracker, make_body, read_init
+    from ..tracking import GradientTracker, make_body, read_init, video_info
     from ..tracking.video import full_poses, read_video_for, write_overlay_video, write_overlays
 
     out = Path(args.out)
     _check_out(out, args.force)
     init = read_init(args.init)
     body = make_body(args.body if args.body is not None else init.body)
-    camera = init.camera if args.scale == 1.0 else init.camera.scaled(args.scale)
-    if camera.size is None:
-        raise ShapeError(f"{init.source}: give the image 'size' [width, height] the camera is for")
+    camera = init.camera
+    if camera.size is None:  # a camera given by cx, cy without a size is for the video's own size
+        w, h, _, _ = video_info(args.video)
+        camera = dataclasses.replace(camera, size=(w, h))
+    if args.scale != 1.0:
+        camera = camera.scaled(args.scale)
     start, stop = init.start, init.stop
     if args.max_frames is not None:
         stop = start + args.max_frames if stop is None else min(stop, start + args.max_frames)

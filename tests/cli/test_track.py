@@ -186,3 +186,15 @@ def test_help_has_an_example(capsys):
     assert stop.value.code == 0
     text = capsys.readouterr().out
     assert "example:" in text and "arkit track" in text and "--init" in text and "--max-frames" in text
+
+
+def test_a_camera_without_size_is_for_the_video_size(clip, tmp_path, capsys):
+    video, init_path, _ = clip
+    spec = json.loads(init_path.read_text())
+    del spec["size"]
+    init = tmp_path / "nosize.json"
+    init.write_text(json.dumps(spec))
+    out = tmp_path / "out"
+    assert main(["track", str(video), "--init", str(init), "--out", str(out), "--max-frames", "5",
+                 "--scale", "0.5", "--overlay", "none"]) == 0
+    assert "tracked at 160x120" in capsys.readouterr().out
