@@ -57,10 +57,11 @@ def _scale(text: str) -> float:
 def add_parser(sub) -> None:
     p = sub.add_parser(
         "track", help="track joint angles through a video with the gradient tracker",
-        description="Track an articulated body through VIDEO by the spatio-temporal gradient method, from "
-                    "the camera and initial pose of --init; occluded limbs are predicted by AR models "
-                    "and the Kalman filter until they can be tracked again. Writes angles.csv, status.csv, "
-                    "variance.csv and overlay frames (or an overlay video) into --out.",
+        description="Track an articulated body through VIDEO by the spatio-temporal gradient method, from\n"
+                    "the camera and initial pose of --init; occluded limbs are predicted by AR models and\n"
+                    "the Kalman filter until they can be tracked again. Writes angles.csv (time in seconds,\n"
+                    "one column per tracked DOF, degrees), status.csv, variance.csv and overlay frames\n"
+                    "(or an overlay video) into --out.",
         epilog=EXAMPLE, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("video", help="the video file (anything OpenCV reads: .mp4, .avi, ...)")
     p.add_argument("--body", default=None, metavar="{human|BVH_PATH}",
