@@ -9,6 +9,10 @@ theme:
     - navigation.sections
 nav:
   - Getting started: index.md
+  - Tutorials:
+      - 1. AR models and order selection: tutorials/01_ar_models.md
+      - 2. State space and the Kalman filter: tutorials/02_state_space_kalman.md
+      - 3. Occlusion prediction on walking data: tutorials/03_occlusion_walking.md
   - The method: method.md
   - Conventions: conventions.md
   - Vector AR: var.md
@@ -21,9 +25,17 @@ nav:
       - Kalman filter: api/kalman.md
       - Prediction through gaps: api/gaps.md
       - Plots: api/plot.md
+      - Evaluation: api/evaluate.md
+      - Many sequences: api/batch.md
       - Data: api/datasets.md
       - Errors: api/errors.md
   - Benchmarks: benchmarks.md
+# the teaching notebooks are published with the site (tutorials link to them); scripts in docs/
+# (the hook, figure makers) are not pages
+hooks:
+  - docs/hooks/notebooks.py
+exclude_docs: |
+  *.py
 markdown_extensions:
   - admonition
   - tables
