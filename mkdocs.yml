@@ -29,7 +29,7 @@ nav:
       - Prediction through gaps: api/gaps.md
       - Plots: api/plot.md
       - Evaluation: api/evaluate.md
-      - Many sequences: api/batch.md
+      - Batch processing: api/batch.md
       - Data: api/datasets.md
       - Errors: api/errors.md
   - Benchmarks: benchmarks.md
