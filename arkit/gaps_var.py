@@ -114,7 +114,10 @@ def predict_gaps_var(frame, *, method: str = "burg", order: int | None = None, m
             continue
         ss = fit.model.to_statespace()
         start = max(a, s - max(fit.order, 1))
-        kf = KalmanFilter(ss, init="stationary" if ss.is_stable else "diffuse")
+        # p exact, complete frames before the episode pin the state down whatever the prior,
+        # so the (costly) stationary Lyapunov start is only needed when fewer are available
+        exact_start = s - start >= fit.order
+        kf = KalmanFilter(ss, init="stationary" if ss.is_stable and not exact_start else "diffuse")
         res = kf.filter(arr[start:e])
         rows = slice(s - start, e - start)
         pred = res.filtered_mean[rows, :k] + fit.mean
