@@ -10,6 +10,9 @@ theme:
 nav:
   - Getting started: index.md
   - Tutorials:
+      - 1. AR models and order selection: tutorials/01_ar_models.md
+      - 2. State space and the Kalman filter: tutorials/02_state_space_kalman.md
+      - 3. Occlusion prediction on walking data: tutorials/03_occlusion_walking.md
       - 4. The gradient tracker: tutorials/04_gradient_tracker.md
   - The method: method.md
   - Conventions: conventions.md
@@ -26,6 +29,8 @@ nav:
       - Kalman filter: api/kalman.md
       - Prediction through gaps: api/gaps.md
       - Plots: api/plot.md
+      - Evaluation: api/evaluate.md
+      - Batch processing: api/batch.md
       - Data: api/datasets.md
       - Errors: api/errors.md
   - Benchmarks: benchmarks.md
