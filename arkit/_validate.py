@@ -7,7 +7,9 @@ always gets the same kind of error, naming the argument and the problem.
 from __future__ import annotations
 
 import numbers
+import os
 from collections.abc import Iterable
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -16,6 +18,7 @@ from .errors import (
     ArkitTypeError,
     ArkitValueError,
     ConstantSeriesError,
+    DataFormatError,
     InsufficientDataError,
     NonFiniteError,
     OrderError,
@@ -28,6 +31,8 @@ def _numeric_array(values, name: str) -> np.ndarray:
     """Convert to a float64 array, refusing complex, string, object and boolean-free junk."""
     if isinstance(values, (str, bytes)):
         raise ArkitTypeError(f"{name} must be numeric array-like, got a string")
+    if values is None:
+        raise ArkitTypeError(f"{name} must be numeric array-like, got None")
     try:
         arr = np.asarray(values)
     except Exception as exc:  # ragged lists and the like
@@ -173,6 +178,42 @@ def check_option(value, name: str, choices: dict[str, str] | Iterable[str]) -> s
     if key not in mapping:
         raise UnknownOptionError(f"unknown {name} {value!r}; choose one of {sorted(set(mapping))}")
     return mapping[key]
+
+
+def check_flag(value, name: str) -> bool:
+    """A boolean switch: True or False (numpy bools too), never a string such as "no"."""
+    if not isinstance(value, (bool, np.bool_)):
+        raise ArkitTypeError(f"{name} must be True or False, got {value!r}")
+    return bool(value)
+
+
+def check_probability(value, name: str) -> float:
+    """A level strictly between 0 and 1 (an interval's alpha, say)."""
+    value = check_positive(value, name, strict=True)
+    if value >= 1.0:
+        raise ArkitValueError(f"{name} must lie strictly between 0 and 1, got {value:g}")
+    return value
+
+
+def make_rng(seed, name: str = "seed") -> np.random.Generator:
+    """``numpy.random.default_rng(seed)``, with a bad seed reported as an arkit error."""
+    if isinstance(seed, (bool, np.bool_, str, bytes, float)):
+        raise ArkitTypeError(f"{name} must be None, an integer or a numpy Generator, got {seed!r}")
+    try:
+        return np.random.default_rng(seed)
+    except (TypeError, ValueError) as exc:
+        raise ArkitTypeError(f"{name} must be None, a non-negative integer or a numpy Generator, "
+                             f"got {seed!r} ({exc})") from None
+
+
+def check_path(path, name: str = "path", *, must_exist: bool = True) -> Path:
+    """A str or path-like naming an existing regular file (with ``must_exist``)."""
+    if not isinstance(path, (str, os.PathLike)):
+        raise ArkitTypeError(f"{name} must be a str or path-like, got {type(path).__name__}")
+    path = Path(path)
+    if must_exist and not path.is_file():
+        raise DataFormatError(f"{path}: {'is a folder, not a file' if path.is_dir() else 'no such file'}")
+    return path
 
 
 def check_positive(value, name: str, *, strict: bool = False) -> float:

@@ -19,8 +19,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._validate import _numeric_array, check_finite
-from .errors import ArkitValueError, ShapeError
+from ._validate import _numeric_array, check_finite, check_positive
+from .errors import ArkitTypeError, ArkitValueError, ShapeError
 
 __all__ = ["StateSpace", "companion"]
 
@@ -38,9 +38,12 @@ def companion(blocks: np.ndarray) -> np.ndarray:
     array([[0.5, 0.2],
            [1. , 0. ]])
     """
-    A = np.asarray(blocks, dtype=float)
+    A = _numeric_array(blocks, "blocks")
     if A.ndim == 1:
         A = A[:, None, None]
+    if A.ndim != 3 or A.shape[1] != A.shape[2]:
+        raise ShapeError(f"blocks must have shape (p,) or (p, k, k), got {np.shape(blocks)}")
+    check_finite(A, "blocks")
     p, k = A.shape[0], A.shape[1]
     F = np.zeros((p * k, p * k))
     if p:
@@ -108,6 +111,8 @@ class StateSpace:
         if F.ndim != 2 or F.shape[0] != F.shape[1]:
             raise ShapeError(f"F must be a square matrix, got shape {F.shape}")
         m = F.shape[0]
+        if m == 0:
+            raise ShapeError("F must be at least 1 x 1 (a model needs a state)")
         F = _matrix(F, "F", (m, m))
         G = _numeric_array(self.G, "G")
         G = G[:, None] if G.ndim == 1 else G
@@ -117,15 +122,16 @@ class StateSpace:
         H = H[None, :] if H.ndim == 1 else H
         k = H.shape[0] if H.ndim == 2 else -1
         H = _matrix(H, "H", (k, m))
+        if r == 0 or k == 0:
+            raise ShapeError(f"{'G' if r == 0 else 'H'} must have at least one "
+                             f"{'noise input (column)' if r == 0 else 'observed channel (row)'}")
         Q = _covariance(np.atleast_2d(self.Q), "Q", r)
         R = _covariance(np.atleast_2d(self.R), "R", k)
         mean = _numeric_array(np.broadcast_to(self.mean, (k,)) if np.ndim(self.mean) == 0 else self.mean, "mean")
         if mean.shape != (k,):
             raise ShapeError(f"mean must have shape ({k},), got {mean.shape}")
         check_finite(mean, "mean")
-        dt = None if self.dt is None else float(self.dt)
-        if dt is not None and not (np.isfinite(dt) and dt > 0):
-            raise ArkitValueError(f"dt must be a positive sample period, got {self.dt}")
+        dt = None if self.dt is None else check_positive(self.dt, "dt (the sample period)", strict=True)
         for name, val in (("F", F), ("G", G), ("H", H), ("Q", Q), ("R", R), ("mean", mean.copy())):
             val.flags.writeable = False
             object.__setattr__(self, name, val)
@@ -163,6 +169,11 @@ class StateSpace:
         An AR(0) model gets a one-dimensional state with ``F = 0``, so that the
         filter still has a state to carry.
         """
+        from .ar.model import ARModel
+
+        if not isinstance(model, ARModel):
+            raise ArkitTypeError(f"model must be an ARModel, got {type(model).__name__}")
+        obs_var = check_positive(obs_var, "obs_var")
         coef = np.asarray(model.coef, dtype=float)
         a = coef if coef.size else np.zeros(1)
         m = a.size
@@ -192,5 +203,7 @@ class StateSpace:
         """
         import control
 
+        if dt is not None:
+            dt = check_positive(dt, "dt (the sample period)", strict=True)
         step = dt if dt is not None else (self.dt if self.dt is not None else 1)
         return control.ss(self.F, self.G, self.H @ self.F, self.H @ self.G, step)

@@ -4,13 +4,15 @@ from __future__ import annotations
 
 import logging
 import warnings
+from collections.abc import Iterable
 from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
 
-from .._validate import as_series_1d, check_not_constant, check_option, check_order, unit_scale
-from ..errors import InsufficientDataError, IllConditionedWarning, OrderError, UnstableModelWarning
+from .._validate import as_series_1d, check_flag, check_not_constant, check_option, check_order, unit_scale
+from ..errors import (InsufficientDataError, IllConditionedWarning, OrderError, UnknownOptionError,
+                      UnstableModelWarning)
 from ._path import OrderPath
 from .burg import burg_path
 from .criteria import CRITERIA, criteria_table, select
@@ -197,8 +199,10 @@ def fit_ar(y, order: int | None = None, *, method: str = "burg", max_order: int 
     criterion = check_option(criterion, "criterion", _CRITERIA)
     order = check_order(order, "order", allow_none=True)
     max_order = check_order(max_order, "max_order", allow_none=True)
-    if var_method not in (1, 2):
-        raise OrderError(f"var_method must be 1 or 2 (R's var.method), got {var_method!r}")
+    if isinstance(var_method, (bool, np.bool_)) or not isinstance(var_method, (int, np.integer)) \
+            or var_method not in (1, 2):
+        raise UnknownOptionError(f"var_method must be the integer 1 or 2 (R's var.method), got {var_method!r}")
+    demean = check_flag(demean, "demean")
     check_not_constant(x, "y")
     n = x.size
     M = _check_orders(n, method, order, max_order)
@@ -290,6 +294,9 @@ def select_order(y, max_order: int | None = None, methods=("levinson", "lsq", "b
     """
     if isinstance(methods, str):
         methods = (methods,)
+    if not isinstance(methods, Iterable):
+        raise UnknownOptionError(f"methods must be a method name or a sequence of them "
+                                 f"(levinson, lsq, burg), got {methods!r}")
     methods = tuple(dict.fromkeys(check_option(m, "method", METHODS) for m in methods))
     if not methods:
         raise OrderError("methods is empty; name at least one of levinson, lsq, burg")

@@ -6,7 +6,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .._validate import _numeric_array, check_finite, check_order, check_positive
+from .._validate import _numeric_array, check_finite, check_order, check_positive, make_rng
 from ..errors import ShapeError, UnstableModelError
 
 __all__ = ["ARModel"]
@@ -43,13 +43,17 @@ class ARModel:
     _roots: np.ndarray = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
-        coef = _numeric_array(self.coef, "coef").reshape(-1) if np.ndim(self.coef) else None
-        if coef is None:
-            raise ShapeError("coef must be a 1-D sequence of AR coefficients, got a scalar")
+        coef = _numeric_array(self.coef, "coef")
+        if coef.ndim != 1:
+            raise ShapeError(f"coef must be a 1-D sequence of AR coefficients a_1..a_p, got shape {coef.shape}"
+                             + (" (a scalar)" if coef.ndim == 0 else ""))
         check_finite(coef, "coef")
         sigma2 = check_positive(self.sigma2, "sigma2")
-        mean = float(self.mean)
-        check_finite(np.array([mean]), "mean")
+        mean = _numeric_array(self.mean, "mean")
+        if mean.ndim != 0:
+            raise ShapeError(f"mean must be a scalar, got shape {mean.shape}")
+        check_finite(mean.reshape(1), "mean")
+        mean = float(mean)
         coef = coef.copy()
         coef.flags.writeable = False
         object.__setattr__(self, "coef", coef)
@@ -134,13 +138,20 @@ class ARModel:
         """
         n = check_order(n, "n", minimum=1)
         burn = check_order(burn, "burn")
-        rng = np.random.default_rng(seed)
+        rng = make_rng(seed)
         e = rng.standard_normal(n + burn) * np.sqrt(self.sigma2)
         if self.order == 0:
             return e[burn:] + self.mean
         from scipy.signal import lfilter
 
-        return lfilter([1.0], np.r_[1.0, -self.coef], e)[burn:] + self.mean
+        with np.errstate(over="ignore", invalid="ignore"):
+            y = lfilter([1.0], np.r_[1.0, -self.coef], e)[burn:] + self.mean
+        if not np.all(np.isfinite(y)):
+            raise UnstableModelError(
+                f"simulate overflowed: the model is explosive (a root has modulus "
+                f"{np.abs(self._roots).max():.6g} > 1), so a path of n + burn = {n + burn} steps "
+                "exceeds float64; simulate fewer steps or use a stable model")
+        return y
 
     def to_statespace(self, obs_var: float = 0.0):
         """The companion state-space form (eqs. 5-9); see :class:`arkit.StateSpace`."""

@@ -42,12 +42,15 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from ..errors import ArkitTypeError, BVHFormatError, InsufficientDataError
+from .._validate import check_flag, check_path
+from ..errors import BVHFormatError, InsufficientDataError
 from .skeleton import CHANNEL_NAMES, Joint, Skeleton
 
 __all__ = ["read_bvh", "frame_rate_from_time"]
 
 _CHANNEL = {c.lower(): c for c in CHANNEL_NAMES}
+#: The frame times a TimedeltaIndex (nanoseconds, +-292 years) holds, with room to spare.
+MIN_FRAME_TIME, MAX_DURATION = 1e-6, 1e9
 _FRAMES = re.compile(r"\s*Frames:\s*(\S+)\s*")
 _FRAME_TIME = re.compile(r"\s*Frame\s+Time:\s*(\S+)\s*")
 
@@ -96,10 +99,13 @@ def read_bvh(path: str | os.PathLike, *, drop_tpose: bool = False) -> pd.DataFra
     >>> float(walk["RightArm", "Zrotation"].iloc[0])
     65.262058
     """
-    if not isinstance(path, (str, os.PathLike)):
-        raise ArkitTypeError(f"path must be a str or path-like, got {type(path).__name__}")
-    path = Path(path)
-    skeleton, frame_time, values = _parse(_decode(path.read_bytes()), path.name)
+    path = check_path(path)
+    drop_tpose = check_flag(drop_tpose, "drop_tpose")
+    try:
+        raw = path.read_bytes()
+    except OSError as exc:
+        raise BVHFormatError(f"{path.name}: cannot read it ({exc.strerror or exc})") from None
+    skeleton, frame_time, values = _parse(_decode(raw), path.name)
     rate = frame_rate_from_time(frame_time)
     index = pd.timedelta_range(0, periods=len(values), freq=pd.Timedelta(seconds=1 / rate), name="time")
     columns = pd.MultiIndex.from_tuples(skeleton.columns, names=["joint", "channel"])
@@ -184,6 +190,9 @@ def _parse(text: str, source: str) -> tuple[Skeleton, float, np.ndarray]:
         raise fail(i, f"the frame time {match.group(1)!r} is not a number") from None
     if not (math.isfinite(frame_time) and frame_time > 0):
         raise fail(i, f"the frame time must be a positive number of seconds, got {match.group(1)!r}")
+    if frame_time < MIN_FRAME_TIME:
+        raise fail(i, f"the frame time {match.group(1)!r} s is shorter than {MIN_FRAME_TIME:g} s")
+    frame_time_line = i
 
     start = i + 1
     end = len(lines)
@@ -197,6 +206,9 @@ def _parse(text: str, source: str) -> tuple[Skeleton, float, np.ndarray]:
     if n > frames:
         raise fail(start + frames, f"more data than 'Frames: {frames}' (line {frames_line + 1}) "
                    f"announces: {n} data lines")
+    if frame_time * n > MAX_DURATION:
+        raise fail(frame_time_line, f"the frame time {frame_time:g} s makes {n} frames last "
+                   f"{frame_time * n:g} s, beyond the {MAX_DURATION:g} s a time index holds")
     return skeleton, frame_time, values
 
 

@@ -33,7 +33,8 @@ import numpy as np
 import pandas as pd
 from scipy.spatial.transform import Rotation
 
-from ..errors import ArkitTypeError, DataFormatError, InsufficientDataError, UnknownOptionError
+from .._validate import check_flag, check_path, check_positive
+from ..errors import DataFormatError, InsufficientDataError, UnknownOptionError
 
 __all__ = ["read_expmap", "CMU_EXPMAP_JOINTS", "CMU_EXPMAP_PARENTS"]
 
@@ -100,11 +101,9 @@ def read_expmap(path: str | os.PathLike, *, drop_tpose: bool = False, euler: str
     >>> list(walk.columns[3:6])
     [('Hips', 'x'), ('Hips', 'y'), ('Hips', 'z')]
     """
-    if not isinstance(path, (str, os.PathLike)):
-        raise ArkitTypeError(f"path must be a str or path-like, got {type(path).__name__}")
-    if not (isinstance(frame_rate, (int, float)) and math.isfinite(frame_rate) and frame_rate > 0):
-        raise DataFormatError(f"frame_rate must be a positive number, got {frame_rate!r}")
-    path = Path(path)
+    path = check_path(path)
+    frame_rate = check_positive(frame_rate, "frame_rate", strict=True)
+    drop_tpose = check_flag(drop_tpose, "drop_tpose")
     values = _read_table(path)
     n_joints = (values.shape[1] - 3) // 3
     names = CMU_EXPMAP_JOINTS if n_joints == len(CMU_EXPMAP_JOINTS) else tuple(
@@ -143,13 +142,17 @@ def _euler_order(euler) -> str:
 
 
 def _read_table(path: Path) -> np.ndarray:
-    text = path.read_bytes().decode("latin-1").replace("\r\n", "\n").replace("\r", "\n")
+    try:
+        raw = path.read_bytes()
+    except OSError as exc:
+        raise DataFormatError(f"{path.name}: cannot read it ({exc.strerror or exc})") from None
+    text = raw.decode("latin-1").replace("\r\n", "\n").replace("\r", "\n")
     lines = text.split("\n")
     end = len(lines)
     while end > 0 and not lines[end - 1].strip():
         end -= 1
     if end == 0:
-        return np.zeros((0, 3 + 3 * len(CMU_EXPMAP_JOINTS)))
+        raise DataFormatError(f"{path.name}: the file is empty (an exponential-map file has one frame per line)")
     width = len(lines[0].split(","))
     if width < 6 or (width - 3) % 3:
         raise DataFormatError(f"{path.name}, line 1: {width} values; an exponential-map file has "

@@ -2,16 +2,23 @@
 
 from __future__ import annotations
 
+import io
 import os
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-from ..errors import DataFormatError
+from .._validate import check_path
+from ..errors import ArkitTypeError, DataFormatError
 from .bvh import frame_rate_from_time, read_bvh
 
 __all__ = ["read_angles", "read_angles_csv"]
+
+
+#: Time steps and times a ``TimedeltaIndex`` holds (nanosecond resolution, about +-292 years),
+#: with room to spare: a step below a microsecond or a time beyond 1e9 s is refused.
+MIN_STEP, MAX_TIME = 1e-6, 1e9
 
 
 def _on_time_index(values: pd.DataFrame, seconds: np.ndarray, source: str) -> pd.DataFrame:
@@ -28,6 +35,10 @@ def _on_time_index(values: pd.DataFrame, seconds: np.ndarray, source: str) -> pd
         bad = int(np.argmax(~np.isclose(step, dt, rtol=1e-3, atol=1e-6))) + 2
         raise DataFormatError(f"{source}: time steps are not uniform (row {bad}); resample the data to a "
                               "fixed rate first")
+    if dt < MIN_STEP or np.abs(seconds).max() > MAX_TIME:
+        raise DataFormatError(f"{source}: the time column must be in seconds, with steps of at least "
+                              f"{MIN_STEP:g} s and times within +-{MAX_TIME:g} s; got a step of {dt:g} s "
+                              f"and times up to {np.abs(seconds).max():g} s")
     rate = frame_rate_from_time(dt)
     values.index = pd.timedelta_range(pd.to_timedelta(seconds[0], unit="s"), periods=len(values),
                                       freq=pd.Timedelta(seconds=1 / rate), name="time")
@@ -38,11 +49,16 @@ def _on_time_index(values: pd.DataFrame, seconds: np.ndarray, source: str) -> pd
 def read_angles_csv(path: str | os.PathLike, *, time_column: str = "time") -> pd.DataFrame:
     """Read a CSV of joint angles: a ``time`` column in seconds and one numeric column per channel.
 
+    An empty cell (or ``NaN``) is a missing value, e.g. a frame where the tracker lost the
+    joint; it comes back as NaN.
+
     Raises
     ------
     arkit.errors.DataFormatError
-        Naming the file and the problem: missing time column, a non-numeric
-        value (with its row and column), non-uniform or non-increasing time.
+        Naming the file and the problem: missing time column, a duplicated column name, a row
+        with more or fewer fields than the header (with its line), a non-numeric or infinite
+        value (with its line and column), non-uniform or non-increasing time, a time step below
+        a microsecond.
 
     Examples
     --------
@@ -51,23 +67,58 @@ def read_angles_csv(path: str | os.PathLike, *, time_column: str = "time") -> pd
     >>> frame.attrs["frame_rate"], frame.shape
     (120.0, (343, 12))
     """
-    path = Path(path)
+    path = check_path(path)
+    if not isinstance(time_column, str):
+        raise ArkitTypeError(f"time_column must be a column name (a string), got {time_column!r}")
     try:
-        table = pd.read_csv(path)
-    except (OSError, UnicodeDecodeError, pd.errors.ParserError, pd.errors.EmptyDataError) as exc:
+        text = path.read_text(encoding="utf-8-sig")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise DataFormatError(f"{path.name}: cannot read it as CSV ({exc})") from None
+    _check_fields(text, path.name)
+    try:
+        table = pd.read_csv(io.StringIO(text), index_col=False)
+    except (pd.errors.ParserError, pd.errors.EmptyDataError, ValueError) as exc:
         raise DataFormatError(f"{path.name}: cannot read it as CSV ({exc})") from None
     if time_column not in table.columns:
         raise DataFormatError(f"{path.name}: no {time_column!r} column (found {list(table.columns)[:6]})")
     if table.shape[1] < 2:
         raise DataFormatError(f"{path.name}: no angle columns beside {time_column!r}")
     numeric = table.apply(pd.to_numeric, errors="coerce")
-    bad = numeric.isna() & table.notna()
-    if bad.to_numpy().any():
-        row, col = np.argwhere(bad.to_numpy())[0]
-        raise DataFormatError(f"{path.name}: non-numeric value {table.iat[row, col]!r} in column "
-                              f"{table.columns[col]!r}, line {row + 2}")
+    bad = (numeric.isna() & table.notna()).to_numpy() | np.isinf(numeric.to_numpy(dtype=float))
+    if bad.any():
+        row, col = np.argwhere(bad)[0]
+        raise DataFormatError(f"{path.name}: {'infinite' if np.isinf(numeric.iat[row, col]) else 'non-numeric'} "
+                              f"value {str(table.iat[row, col])!r} in column {table.columns[col]!r}, line "
+                              f"{table.index[row] + 2}; values must be finite numbers (leave a cell "
+                              "empty for a missing value)")
     seconds = numeric.pop(time_column).to_numpy(dtype=float)
     return _on_time_index(numeric.astype(float), seconds, path.name)
+
+
+def _check_fields(text: str, source: str) -> None:
+    """Every row has as many fields as the header, and the header names each column once.
+
+    pandas would silently fill a short row with NaN, or take a long row's first field as an
+    index and shift every column; both are malformed files here, reported by line.
+    """
+    import csv
+
+    try:
+        rows = csv.reader(io.StringIO(text))
+        header = next(rows, None)
+        if header is None:
+            return  # empty: pandas says so
+        seen = set()
+        for name in header:
+            if name in seen:
+                raise DataFormatError(f"{source}, line 1: the column name {name!r} appears twice")
+            seen.add(name)
+        for row in rows:
+            if row and len(row) != len(header):
+                raise DataFormatError(f"{source}, line {rows.line_num}: {len(row)} fields, expected "
+                                      f"{len(header)} (one per header column)")
+    except csv.Error as exc:
+        raise DataFormatError(f"{source}: cannot read it as CSV ({exc})") from None
 
 
 def _read_mot(path: Path) -> pd.DataFrame:
@@ -86,9 +137,10 @@ def _read_mot(path: Path) -> pd.DataFrame:
         raise DataFormatError(f"{path.name}: no 'time' column after the header")
     seconds = pd.to_numeric(table.pop("time"), errors="coerce").to_numpy(dtype=float)
     values = table.apply(pd.to_numeric, errors="coerce")
-    if values.isna().to_numpy().any():
-        row, col = np.argwhere(values.isna().to_numpy())[0]
-        raise DataFormatError(f"{path.name}: non-numeric value in column {values.columns[col]!r}, "
+    bad = ~np.isfinite(values.to_numpy(dtype=float))
+    if bad.any():
+        row, col = np.argwhere(bad)[0]
+        raise DataFormatError(f"{path.name}: non-numeric or infinite value in column {values.columns[col]!r}, "
                               f"line {end + 3 + row}")
     return _on_time_index(values.astype(float), seconds, path.name)
 
@@ -102,9 +154,7 @@ def read_angles(path: str | os.PathLike) -> pd.DataFrame:
     >>> read_angles(datasets.path("cmu_02_01")).attrs["frame_rate"]
     120.0
     """
-    path = Path(path)
-    if not path.is_file():
-        raise DataFormatError(f"{path}: no such file")
+    path = check_path(path)
     suffix = path.suffix.lower()
     if suffix == ".bvh":
         return read_bvh(path)

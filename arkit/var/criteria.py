@@ -100,14 +100,19 @@ def var_criteria(logdet: np.ndarray, nobs: int, k: int, df: np.ndarray) -> dict[
     return {"aic": aic, "bic": bic, "hq": hq, "fpe": fpe, "aicc": aicc}
 
 
-def var_criteria_table(sigma: np.ndarray, nobs: int, df: np.ndarray) -> pd.DataFrame:
+def var_criteria_table(sigma: np.ndarray, nobs: int, df: np.ndarray, log_scale: float = 0.0) -> pd.DataFrame:
     """The per-order table of ``VARFit.criteria``: ``logdet, nparams, aic, bic, hq, fpe, aicc``.
 
     ``nparams`` is ``k m``, the number of (effective) coefficients of the model.
+    ``log_scale`` is added to every ``logdet``: ``fit_var`` estimates on channels
+    divided by their largest magnitudes ``d``, where ``Sigma = D Sigma_scaled D``, so
+    ``log det Sigma = log det Sigma_scaled + 2 sum log d`` without forming the
+    unscaled matrix (whose determinant may not be representable). ``fpe``, a
+    determinant itself, is ``inf`` when it overflows float64.
     """
     sigma = np.asarray(sigma, dtype=float)
     k = sigma.shape[-1]
-    ld = logdet_path(sigma)
+    ld = logdet_path(sigma) + float(log_scale)
     table = pd.DataFrame({"logdet": ld, "nparams": k * np.asarray(df, dtype=float),
                           **var_criteria(ld, nobs, k, df)})
     table.index.name = "order"

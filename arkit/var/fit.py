@@ -9,7 +9,8 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from .._validate import as_frame_2d, check_not_constant, check_option, check_order, check_positive
+from .._validate import (as_frame_2d, check_flag, check_not_constant, check_option, check_order, check_positive,
+                         unit_scale)
 from ..ar.criteria import select
 from ..ar.fit import METHODS, YW_BIAS_THRESHOLD, default_max_order
 from ..errors import (
@@ -212,9 +213,7 @@ def _check_orders(n: int, k: int, method: str, order: int | None, max_order: int
 
 
 def _check_channels(X: np.ndarray, names: list) -> None:
-    """Constant or linearly dependent channels are errors; nearly dependent ones a warning."""
-    for j, name in enumerate(names):
-        check_not_constant(X[:, j], f"channel {name!r}")
+    """Linearly dependent channels are errors; nearly dependent ones a warning."""
     if X.shape[1] < 2:
         return
     Xc = X - X.mean(axis=0)
@@ -312,34 +311,47 @@ def fit_var(frame, order: int | None = None, *, method: str = "burg", max_order:
                               "(levinson and burg are stable by construction; use lsq to shrink)")
     n, k = X.shape
     names = list(df_in.columns) if df_in is not None else list(range(k))
+    demean = check_flag(demean, "demean")
     M = _check_orders(n, k, method, order, max_order)
-    _check_channels(X, names)
+    for j, name in enumerate(names):
+        check_not_constant(X[:, j], f"channel {name!r}")
     mu = X.mean(axis=0) if demean else np.zeros(k)
-    Xc = X - mu
-    scale = Xc.var(axis=0)
-    path = _path(Xc, method, M, shrinkage, scale)
-    table = var_criteria_table(path.sigma, path.nobs, path.df)
-    p = order if order is not None else select(table[criterion].to_numpy())
+    # estimate on channels divided by their largest magnitudes d (as fit_ar does), so that
+    # products and determinants neither overflow nor underflow: y = D z gives A_i = D B_i D^-1
+    # and Sigma = D S D, with S and B_i the estimates on z
+    Xs, d = unit_scale((X - mu).T.copy(), "frame")
+    Xs, d = Xs.T.copy(), d[:, 0]
+    _check_channels(Xs, names)
+    scale = Xs.var(axis=0)
+    path = _path(Xs, method, M, shrinkage, scale)
+    # every criterion of the scaled fit differs from the unscaled one by the same constant
+    # (logdet by 2 sum log d), so the orders compare the same way
+    table_s = var_criteria_table(path.sigma, path.nobs, path.df)
+    table = var_criteria_table(path.sigma, path.nobs, path.df, log_scale=2.0 * np.log(d).sum())
+    p = order if order is not None else select(table_s[criterion].to_numpy())
+    DD = np.outer(d, d)
     if method == "lsq":
-        final = var_lsq_path(Xc, p, shrinkage, scale) if p != M else path
+        final = var_lsq_path(Xs, p, shrinkage, scale) if p != M else path
         coef = final.coef[p, :p].copy()
-        resid = var_residuals(Xc, coef)
+        resid = var_residuals(Xs, coef)
         T = n - p
-        sigma = resid.T @ resid / T
+        sigma = resid.T @ resid / T * DD
         sigma_df = sigma * T / (T - final.df[p])
     else:
         coef = path.coef[p, :p].copy()
-        sigma = path.sigma[p].copy()
-        resid = var_residuals(Xc, coef)
+        sigma = path.sigma[p] * DD
+        resid = var_residuals(Xs, coef)
         denom = n - k * (p + 1)
         sigma_df = sigma * n / denom if denom > 0 else np.full((k, k), np.inf)
+    ratio = d[:, None] / d[None, :]
+    coef, resid = coef * ratio, resid * d
     model = VARModel(coef, sigma, mu)
-    _warn_about(method, Xc, p, n, model)
+    _warn_about(method, Xs, p, n, model)
     if df_in is not None:
         resid = pd.DataFrame(resid, index=df_in.index[p:], columns=df_in.columns)
     log.debug("fit_var: method=%s k=%d order=%d logdet=%g", method, k, p, table["logdet"].iloc[p])
     return VARFit(order=p, coef=model.coef, sigma=model.sigma, sigma_df=sigma_df, mean=model.mean,
-                  method=method, reflection=path.reflection[:p].copy(), criteria=table,
+                  method=method, reflection=path.reflection[:p] * ratio, criteria=table,
                   criterion=None if order is not None else criterion, nobs=path.nobs,
                   shrinkage=shrinkage, channels=tuple(names), model=model, resid=resid)
 

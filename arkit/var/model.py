@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.linalg as sla
 
-from .._validate import _numeric_array, check_finite, check_order, check_positive
+from .._validate import _numeric_array, check_finite, check_order, check_positive, make_rng
 from ..errors import ArkitValueError, ShapeError, UnstableModelError
 
 __all__ = ["VARModel"]
@@ -175,16 +175,23 @@ class VARModel:
         """
         n = check_order(n, "n", minimum=1)
         burn = check_order(burn, "burn")
-        rng = np.random.default_rng(seed)
+        rng = make_rng(seed)
         p, k = self.order, self.k
         E = rng.standard_normal((n + burn, k)) @ _sqrt_psd(self.sigma).T
         if p == 0:
             return E[burn:] + self.mean
         A = np.concatenate(list(self.coef), axis=1)     # (k, k p): [A_1 ... A_p]
         Y = np.zeros((n + burn + p, k))
-        for t in range(p, n + burn + p):
-            Y[t] = A @ Y[t - p : t][::-1].ravel() + E[t - p]
-        return Y[p + burn :] + self.mean
+        with np.errstate(over="ignore", invalid="ignore"):
+            for t in range(p, n + burn + p):
+                Y[t] = A @ Y[t - p : t][::-1].ravel() + E[t - p]
+            Y = Y[p + burn :] + self.mean
+        if not np.all(np.isfinite(Y)):
+            raise UnstableModelError(
+                f"simulate overflowed: the model is explosive (a root has modulus "
+                f"{np.abs(self._roots).max():.6g} > 1), so a path of n + burn = {n + burn} steps "
+                "exceeds float64; simulate fewer steps or use a stable model")
+        return Y
 
     def to_statespace(self, obs_var=0.0, dt: float | None = None):
         """The block-companion state-space form (eqs. 5-9), see :class:`arkit.StateSpace`.
