@@ -16,6 +16,7 @@ __all__ = [
     "ConstantSeriesError",
     "OrderError",
     "UnknownOptionError",
+    "UnknownNameError",
     "ShapeError",
     "CollinearChannelsError",
     "UnstableModelError",
@@ -57,6 +58,13 @@ class OrderError(ArkitValueError):
 
 class UnknownOptionError(ArkitValueError):
     """A string option (method, criterion, ...) is not one of the accepted values."""
+
+
+class UnknownNameError(ArkitValueError, KeyError):
+    """A name (a joint of a skeleton, say) is not there. Also a KeyError, as a mapping lookup."""
+
+    def __str__(self) -> str:  # KeyError would quote the message
+        return str(self.args[0]) if self.args else ""
 
 
 class ShapeError(ArkitValueError):

@@ -71,7 +71,13 @@ def unwrap_angles(frame, *, columns=None, period: float = 360.0):
                 raise ShapeError(f"columns: {missing[0]!r} is not a column of frame")
             chosen = [k for k, label in enumerate(labels) if label in wanted]
     else:
-        chosen = list(range(values.shape[1])) if columns is None else list(columns)
+        chosen = list(range(values.shape[1])) if columns is None else (
+            [columns] if isinstance(columns, (int, np.integer)) else list(columns))
+        width = values.shape[1]
+        for c in chosen:
+            if isinstance(c, (bool, np.bool_)) or not isinstance(c, (int, np.integer)) or not -width <= c < width:
+                raise ShapeError(f"columns: {c!r} is not a column position of an array with {width} "
+                                 "column(s); arrays take integer positions, DataFrames their labels")
     for k in chosen:
         x = values[:, k]
         ok = ~np.isnan(x)
@@ -165,7 +171,7 @@ def resample(frame, fps: float, *, from_fps: float | None = None):
     if n < 2:
         raise InsufficientDataError(f"frame needs at least 2 samples to resample, got {n}")
     ratio = Fraction(fps / old).limit_denominator(1000)
-    if abs(float(ratio) - fps / old) > 1e-9 * fps / old:
+    if abs(float(ratio) - fps / old) > 1e-9 * fps / old or ratio.numerator > 1000:
         raise ArkitValueError(f"cannot resample from {old:g} to {fps:g} fps: the ratio is not "
                               "a fraction with numerator and denominator up to 1000")
     up, down = ratio.numerator, ratio.denominator

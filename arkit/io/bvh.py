@@ -173,7 +173,7 @@ def _parse(text: str, source: str) -> tuple[Skeleton, float, np.ndarray]:
                    + (repr(lines[i].strip()) if i < len(lines) else "the end of the file"))
     frames_line = i
     try:
-        frames = int(match.group(1))
+        frames = _int(match.group(1))
     except ValueError:
         raise fail(i, f"the frame count {match.group(1)!r} is not a whole number") from None
     if frames < 0:
@@ -185,7 +185,7 @@ def _parse(text: str, source: str) -> tuple[Skeleton, float, np.ndarray]:
         raise fail(min(i, len(lines) - 1), "expected 'Frame Time: <seconds>' after 'Frames:', found "
                    + (repr(lines[i].strip()) if i < len(lines) else "the end of the file"))
     try:
-        frame_time = float(match.group(1))
+        frame_time = _float(match.group(1))
     except ValueError:
         raise fail(i, f"the frame time {match.group(1)!r} is not a number") from None
     if not (math.isfinite(frame_time) and frame_time > 0):
@@ -210,6 +210,24 @@ def _parse(text: str, source: str) -> tuple[Skeleton, float, np.ndarray]:
         raise fail(frame_time_line, f"the frame time {frame_time:g} s makes {n} frames last "
                    f"{frame_time * n:g} s, beyond the {MAX_DURATION:g} s a time index holds")
     return skeleton, frame_time, values
+
+
+_INT = re.compile(r"-?[0-9]+")
+_FLOAT = re.compile(r"[+-]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?|[+-]?(?:nan|inf|infinity)", re.I)
+
+
+def _int(token: str) -> int:
+    """A whole number in ASCII digits (Python's int() also takes '1_0', '+1' and other scripts' digits)."""
+    if not _INT.fullmatch(token):
+        raise ValueError(token)
+    return int(token)
+
+
+def _float(token: str) -> float:
+    """A decimal number as numpy's loadtxt reads it (no '1_0', no non-ASCII digits)."""
+    if not _FLOAT.fullmatch(token):
+        raise ValueError(token)
+    return float(token)
 
 
 def _next_nonblank(lines: list[str], i: int) -> int:
@@ -347,7 +365,7 @@ def _offset(toks: list[str], i: int, fail) -> np.ndarray:
     if len(toks) != 4:
         raise fail(i, f"OFFSET needs 3 numbers, found {len(toks) - 1}")
     try:
-        values = [float(t) for t in toks[1:]]
+        values = [_float(t) for t in toks[1:]]
     except ValueError:
         raise fail(i, f"OFFSET values must be numbers, found {' '.join(toks[1:])!r}") from None
     if not all(math.isfinite(v) for v in values):
@@ -359,7 +377,7 @@ def _channels(toks: list[str], i: int, fail) -> tuple[str, ...]:
     if len(toks) < 2:
         raise fail(i, "CHANNELS needs a count and the channel names")
     try:
-        count = int(toks[1])
+        count = _int(toks[1])
     except ValueError:
         raise fail(i, f"the CHANNELS count {toks[1]!r} is not a whole number") from None
     names = toks[2:]
@@ -410,7 +428,7 @@ def _diagnose(lines: list[str], start: int, end: int, columns, fail) -> None:
             raise fail(i, f"{len(toks)} values on a data line, expected {k} (one per channel)")
         for col, tok in enumerate(toks):
             try:
-                value = float(tok)
+                value = _float(tok)
             except ValueError:
                 raise fail(i, f"value {col + 1} ({columns[col][0]} {columns[col][1]}) is not a "
                            f"number: {tok!r}") from None

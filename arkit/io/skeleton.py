@@ -37,8 +37,8 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
-from .._validate import check_finite
-from ..errors import ArkitTypeError, ArkitValueError, ShapeError
+from .._validate import _numeric_array, check_finite
+from ..errors import ArkitTypeError, ArkitValueError, ShapeError, UnknownNameError
 
 __all__ = ["CHANNEL_NAMES", "Joint", "Skeleton", "euler_matrix"]
 
@@ -48,7 +48,7 @@ _AXIS = {"X": 0, "Y": 1, "Z": 2}
 
 
 def _vector3(value, name: str) -> np.ndarray:
-    arr = np.array(value, dtype=float)
+    arr = _numeric_array(value, name).copy()
     if arr.shape != (3,):
         raise ShapeError(f"{name} must have 3 components, got shape {arr.shape}")
     check_finite(arr, name)
@@ -94,6 +94,9 @@ class Joint:
         object.__setattr__(self, "offset", _vector3(self.offset, f"offset of joint {self.name!r}"))
         if self.end_site is not None:
             object.__setattr__(self, "end_site", _vector3(self.end_site, f"end_site of joint {self.name!r}"))
+        if isinstance(self.channels, str) or not isinstance(self.channels, (tuple, list)):
+            raise ArkitTypeError(f"channels of joint {self.name!r} must be a tuple of channel names, "
+                                 f"got {self.channels!r}")
         channels = tuple(self.channels)
         for c in channels:
             if c not in CHANNEL_NAMES:
@@ -142,13 +145,15 @@ def euler_matrix(angles, order: str) -> np.ndarray:
     >>> np.round(R @ [1.0, 0.0, 0.0], 12) + 0.0
     array([0., 1., 0.])
     """
+    if not isinstance(order, str) or any(a not in _AXIS for a in order.upper()):
+        raise ArkitValueError(f"order must be a string of the letters X, Y, Z, got {order!r}")
     order = order.upper()
-    if any(a not in _AXIS for a in order):
-        raise ArkitValueError(f"order must use the letters X, Y, Z, got {order!r}")
-    a = np.radians(np.asarray(angles, dtype=float))
+    a = _numeric_array(angles, "angles")
     if a.shape[-1:] != (len(order),):
         raise ShapeError(f"angles must have {len(order)} values on the last axis for order "
                          f"{order!r}, got shape {a.shape}")
+    check_finite(a, "angles")
+    a = np.radians(a)
     out = np.broadcast_to(np.eye(3), a.shape[:-1] + (3, 3)).copy()
     for k, axis in enumerate(order):
         c, s = np.cos(a[..., k]), np.sin(a[..., k])
@@ -185,6 +190,8 @@ class Skeleton:
     _index: dict = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
+        if not isinstance(self.joints, (tuple, list)):
+            raise ArkitTypeError(f"joints must be a tuple of Joint objects, got {type(self.joints).__name__}")
         joints = tuple(self.joints)
         if not joints:
             raise ArkitValueError("a Skeleton needs at least one joint")
@@ -232,7 +239,8 @@ class Skeleton:
         try:
             return self.joints[self._index[name]]
         except (KeyError, TypeError):
-            raise KeyError(f"no joint named {name!r} in this skeleton") from None
+            raise UnknownNameError(f"no joint named {name!r} in this skeleton; joints are "
+                                   f"{', '.join(self.names[:8])}{', ...' if len(self) > 8 else ''}") from None
 
     def parent_of(self, name: str) -> str | None:
         """The parent's name (None for the root)."""
@@ -310,17 +318,17 @@ class Skeleton:
             if missing:
                 raise ShapeError(f"motion has no column {missing[0]!r} ({len(missing)} of the "
                                  f"skeleton's {len(cols)} channels missing)")
-            values = motion.loc[:, cols].to_numpy(dtype=float) if cols else np.zeros((len(motion), 0))
+            values = _numeric_array(motion.loc[:, cols], "motion") if cols else np.zeros((len(motion), 0))
             kind, index = "frame", motion.index
         elif isinstance(motion, pd.Series):
             missing = [c for c in cols if c not in motion.index]
             if missing:
                 raise ShapeError(f"motion has no entry {missing[0]!r} ({len(missing)} of the "
                                  f"skeleton's {len(cols)} channels missing)")
-            values = motion.loc[cols].to_numpy(dtype=float)[None, :]
+            values = _numeric_array(motion.loc[cols], "motion")[None, :]
             kind, index = "series", None
         else:
-            values = np.asarray(motion, dtype=float)
+            values = _numeric_array(motion, "motion")
             kind, index = ("1d" if values.ndim == 1 else "2d"), None
             if values.ndim == 1:
                 values = values[None, :]
