@@ -22,9 +22,10 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from ._validate import check_option
+from ._validate import check_option, check_order, check_positive
+from .ar.criteria import CRITERIA
 from .ar.fit import METHODS
-from .errors import ArkitError, ArkitTypeError
+from .errors import ArkitError, ArkitTypeError, ArkitValueError, UnknownOptionError
 
 __all__ = ["fit_many", "evaluate_many", "load_source"]
 
@@ -58,8 +59,14 @@ def load_source(source, *, fps: float | None = None, unwrap: bool = True) -> tup
 
 def _rotations(frame: pd.DataFrame, channels) -> list:
     if channels is not None:
-        return [c for c in channels if c in frame.columns]
-    return [c for c in frame.columns if "rotation" in str(c).lower() and np.ptp(frame[c].to_numpy()) > 0]
+        return list(channels)
+    return [c for c in frame.columns if "rotation" in str(c).lower() and _varies(frame[c].to_numpy(dtype=float))]
+
+
+def _varies(x: np.ndarray) -> bool:
+    """Some finite values differ (a channel with NaN is kept, so that its fit reports the NaN)."""
+    x = x[np.isfinite(x)]
+    return x.size > 0 and x.max() > x.min()
 
 
 def _fit_task(item, methods, max_order, channels, criterion, fps) -> list[dict]:
@@ -76,6 +83,10 @@ def _fit_task(item, methods, max_order, channels, criterion, fps) -> list[dict]:
     rows = []
     for ch in _rotations(frame, channels):
         row = {"sequence": label, "channel": str(ch), "nobs": len(frame), "error": None}
+        if ch not in frame.columns:
+            row["error"] = f"ShapeError: no channel {ch!r} in this sequence"
+            rows.append(row)
+            continue
         try:
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")
@@ -189,6 +200,19 @@ def fit_many(sources, *, method=("levinson", "lsq", "burg"), max_order: int | No
     """
     methods = (method,) if isinstance(method, str) else tuple(method)
     methods = tuple(dict.fromkeys(check_option(m, "method", METHODS) for m in methods))
+    if not methods:
+        raise UnknownOptionError("method is empty; name at least one of levinson, lsq, burg")
+    # refuse bad settings here, not in every task (a typo would fill the table with error rows)
+    max_order = check_order(max_order, "max_order", allow_none=True)
+    criterion = check_option(criterion, "criterion", CRITERIA)
+    fps = None if fps is None else check_positive(fps, "fps", strict=True)
+    n_jobs = check_order(n_jobs, "n_jobs", allow_none=True, minimum=1)
+    if isinstance(channels, str):
+        channels = [channels]
+    elif channels is not None:
+        channels = list(channels)
+        if not channels:
+            raise ArkitValueError("channels is empty; pass None for every varying rotation channel")
     items = _as_items(sources)
     task = partial(_fit_task, methods=methods, max_order=max_order, channels=channels,
                    criterion=criterion, fps=fps)
@@ -211,8 +235,18 @@ def evaluate_many(sources, groups, *, fps: float | None = 30.0, client=None, n_j
     arkit.evaluate.OcclusionResult
         With an extra attribute-like mapping in ``errors.attrs["failed"]``.
     """
-    from .evaluate import OcclusionResult, pooled_summary
+    import inspect
 
+    from .evaluate import OcclusionResult, occlusion_benchmark, pooled_summary
+
+    fps = None if fps is None else check_positive(fps, "fps", strict=True)
+    n_jobs = check_order(n_jobs, "n_jobs", allow_none=True, minimum=1)
+    n_boot = check_order(n_boot, "n_boot", minimum=1)
+    accepted = set(inspect.signature(occlusion_benchmark).parameters) - {"frames", "groups", "names", "n_boot"}
+    unknown = sorted(set(kwargs) - accepted)
+    if unknown:
+        raise UnknownOptionError(f"unknown option {unknown[0]!r} for occlusion_benchmark; choose from "
+                                 f"{sorted(accepted)}")
     items = _as_items(sources)
     task = partial(_eval_task, fps=fps, kwargs=dict(groups=groups, **kwargs))
     parts = _run(task, items, client, n_jobs, progress)

@@ -58,7 +58,7 @@ def path(name: str) -> Path:
     >>> path("cmu_02_01").name
     '02_01.bvh'
     """
-    if name not in _FILES:
+    if not isinstance(name, str) or name not in _FILES:
         raise UnknownOptionError(f"unknown dataset {name!r}; choose one of {sorted(_FILES)}")
     return data_dir() / _FILES[name][0]
 
@@ -83,10 +83,16 @@ def load(name: str, **options) -> pd.DataFrame:
     """
     file = path(name)
     kind = _FILES[name][1]
-    if kind == "bvh":
-        return read_bvh(file, **options)
-    if kind == "expmap":
-        return read_expmap(file, **options)
+    if kind in ("bvh", "expmap"):
+        import inspect
+
+        reader = read_bvh if kind == "bvh" else read_expmap
+        accepted = set(inspect.signature(reader).parameters) - {"path"}
+        unknown = sorted(set(options) - accepted)
+        if unknown:
+            raise UnknownOptionError(f"unknown option {unknown[0]!r} for dataset {name!r}; it takes "
+                                     f"{sorted(accepted)} ({reader.__name__})")
+        return reader(file, **options)
     if options:
         raise UnknownOptionError(f"dataset {name!r} takes no options, got {sorted(options)}")
     table = pd.read_csv(file)

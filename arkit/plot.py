@@ -10,7 +10,8 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from ._validate import as_series_1d, check_order
+from ._validate import as_series_1d, check_not_constant, check_order, check_probability, unit_scale
+from .errors import ArkitTypeError, ShapeError
 
 __all__ = ["plot_criteria", "plot_acf", "plot_pacf", "plot_roots", "plot_residuals",
            "plot_residual_hist", "plot_ljungbox"]
@@ -46,6 +47,10 @@ def plot_criteria(table: pd.DataFrame, ax=None, *, relative: bool = True):
     >>> len(ax.lines)
     6
     """
+    if not isinstance(table, pd.DataFrame) or table.shape[1] == 0 or len(table) == 0:
+        raise ArkitTypeError("table must be the non-empty DataFrame that select_order returns for one series")
+    if not all(pd.api.types.is_numeric_dtype(t) for t in table.dtypes):
+        raise ArkitTypeError("table must hold numeric criterion values (the output of select_order)")
     ax = _axes(ax)
     crit = table.attrs.get("criterion", "aic").upper()
     selected = table.attrs.get("selected", {})
@@ -94,7 +99,9 @@ def plot_acf(y, nlags: int = 40, ax=None, *, alpha: float = 0.05):
 
     x, _ = as_series_1d(y, "y")
     nlags = min(check_order(nlags, "nlags", minimum=1), x.size - 1)
-    r = acovf(x - x.mean(), nlags)
+    alpha = check_probability(alpha, "alpha")
+    check_not_constant(x, "y")
+    r = acovf(unit_scale(x - x.mean(), "y")[0], nlags)
     ax = _axes(ax)
     _band(ax, x.size, nlags, alpha)
     ax.vlines(np.arange(1, nlags + 1), 0, r[1:] / r[0], color="k", lw=1.5, label="ACF")
@@ -123,7 +130,9 @@ def plot_pacf(y, nlags: int = 40, ax=None, *, alpha: float = 0.05):
 
     x, _ = as_series_1d(y, "y")
     nlags = min(check_order(nlags, "nlags", minimum=1), x.size - 1)
-    xc = x - x.mean()
+    alpha = check_probability(alpha, "alpha")
+    check_not_constant(x, "y")
+    xc = unit_scale(x - x.mean(), "y")[0]
     yw, bg = levinson_path(xc, nlags).reflection, burg_path(xc, nlags).reflection
     lags = np.arange(1, nlags + 1)
     ax = _axes(ax)
@@ -151,6 +160,9 @@ def plot_roots(model, ax=None):
     >>> ax.get_aspect()
     1.0
     """
+    model = getattr(model, "model", model)  # an ARFit or VARFit plots its model
+    if not hasattr(model, "roots") or not hasattr(model, "is_stable"):
+        raise ArkitTypeError(f"model must be an ARModel, VARModel or their fit, got {type(model).__name__}")
     ax = _axes(ax)
     roots = np.asarray(model.roots)
     t = np.linspace(0, 2 * np.pi, 400)
@@ -175,6 +187,10 @@ def plot_roots(model, ax=None):
 
 
 def _resid(fit) -> pd.Series:
+    from .ar.fit import ARFit
+
+    if not isinstance(fit, ARFit):
+        raise ArkitTypeError(f"fit must be an ARFit (the result of fit_ar), got {type(fit).__name__}")
     r = fit.resid
     return r if isinstance(r, pd.Series) else pd.Series(r, index=pd.RangeIndex(fit.order, fit.order + len(r)))
 
@@ -199,6 +215,7 @@ def plot_residual_hist(fit, ax=None, bins: int = 30):
     """Histogram of the standardised residuals against the standard normal density."""
     from scipy.stats import norm
 
+    bins = check_order(bins, "bins", minimum=1)
     z = _resid(fit).to_numpy() / np.sqrt(fit.sigma2)
     ax = _axes(ax)
     ax.hist(z, bins=bins, density=True, color="0.7", edgecolor="0.4", label="residuals / sigma")
@@ -220,6 +237,7 @@ def plot_ljungbox(fit, ax=None, lags: int | None = None, alpha: float = 0.05):
     from statsmodels.stats.diagnostic import acorr_ljungbox
 
     r = _resid(fit).to_numpy()
+    alpha = check_probability(alpha, "alpha")
     lags = fit.order + 20 if lags is None else check_order(lags, "lags", minimum=1)
     lags = min(lags, r.size - 1)
     lb = acorr_ljungbox(r, lags=lags, model_df=fit.order)

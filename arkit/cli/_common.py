@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import argparse
 import sys
 import time
 
@@ -10,7 +11,7 @@ import pandas as pd
 
 from ..errors import ShapeError
 
-__all__ = ["Progress", "flatten", "load_angles", "pick_channels"]
+__all__ = ["Progress", "flatten", "jobs_arg", "load_angles", "order_arg", "pick_channels", "rate_arg"]
 
 
 class Progress:
@@ -45,6 +46,43 @@ def load_angles(path: str) -> pd.DataFrame:
     return flatten(unwrap_angles(read_angles(path)))
 
 
+def order_arg(text: str) -> int:
+    """argparse type of ``--max-order``: a whole number >= 0 (a usage error, exit 2, otherwise)."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a whole number, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be >= 0, got {value}")
+    return value
+
+
+def jobs_arg(text: str) -> int:
+    """argparse type of ``--jobs``: a whole number >= 1."""
+    value = order_arg(text)
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be >= 1, got {value}")
+    return value
+
+
+def rate_arg(text: str) -> float:
+    """argparse type of ``--fps``: a positive, finite number."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a number, got {text!r}") from None
+    if not (np.isfinite(value) and value > 0):
+        raise argparse.ArgumentTypeError(f"must be a positive frame rate, got {text}")
+    return value
+
+
+def _varies(x: np.ndarray) -> bool:
+    """Some finite values differ. A channel with NaN is kept, so that fitting it reports the NaN
+    (np.ptp would be NaN and drop the channel without a word)."""
+    x = x[np.isfinite(x)]
+    return x.size > 0 and x.max() > x.min()
+
+
 def pick_channels(frame: pd.DataFrame, channels: list[str] | None) -> list[str]:
     """Resolve ``--channels``: exact names, or a joint name meaning its rotation channels.
 
@@ -52,7 +90,7 @@ def pick_channels(frame: pd.DataFrame, channels: list[str] | None) -> list[str]:
     """
     cols = [str(c) for c in frame.columns]
     if not channels:
-        return [c for c in cols if "position" not in c.lower() and np.ptp(frame[c].to_numpy()) > 0]
+        return [c for c in cols if "position" not in c.lower() and _varies(frame[c].to_numpy(dtype=float))]
     out = []
     for want in channels:
         if want in cols:

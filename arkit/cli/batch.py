@@ -6,7 +6,7 @@ import argparse
 from pathlib import Path
 
 from ..errors import DataFormatError
-from ._common import Progress
+from ._common import Progress, jobs_arg, order_arg, rate_arg
 
 
 def add_parser(sub) -> None:
@@ -18,11 +18,11 @@ def add_parser(sub) -> None:
     p.add_argument("dir", help="folder searched recursively for .bvh, .csv and .mot files")
     p.add_argument("--out", required=True, help="output table (.parquet or .csv)")
     p.add_argument("--method", nargs="+", default=["levinson", "lsq", "burg"])
-    p.add_argument("--max-order", type=int, default=None, metavar="N")
-    p.add_argument("--fps", type=float, default=None, help="resample every sequence to this rate first")
+    p.add_argument("--max-order", type=order_arg, default=None, metavar="N")
+    p.add_argument("--fps", type=rate_arg, default=None, help="resample every sequence to this rate first")
     p.add_argument("--scheduler", default=None, metavar="ADDRESS",
                    help="a Dask scheduler address (needs pip install 'arkit[dask]'); default: local processes")
-    p.add_argument("--jobs", type=int, default=None, help="local processes (default: one per core)")
+    p.add_argument("--jobs", type=jobs_arg, default=None, help="local processes (default: one per core)")
     p.add_argument("--force", action="store_true", help="overwrite --out if it exists")
     p.set_defaults(run=run)
 

@@ -6,7 +6,8 @@ import argparse
 import json
 import warnings
 
-from ._common import load_angles, pick_channels
+from ..errors import ArkitError, ConstantSeriesError
+from ._common import load_angles, order_arg, pick_channels
 
 METHODS = ("levinson", "lsq", "burg")
 
@@ -22,7 +23,7 @@ def add_parser(sub) -> None:
     p.add_argument("--channels", nargs="+", metavar="CH",
                    help="channels (e.g. RightArm/Xrotation) or joints (e.g. RightArm); default: all varying")
     p.add_argument("--method", choices=(*METHODS, "all"), default="all")
-    p.add_argument("--max-order", type=int, default=None, metavar="N")
+    p.add_argument("--max-order", type=order_arg, default=None, metavar="N")
     p.add_argument("--criterion", choices=("aic", "bic", "fpe", "aicc"), default="aic")
     p.add_argument("--json", action="store_true", help="print the results as JSON")
     p.set_defaults(run=run)
@@ -34,13 +35,19 @@ def run(args: argparse.Namespace) -> int:
     frame = load_angles(args.file)
     methods = METHODS if args.method == "all" else (args.method,)
     channels = pick_channels(frame, args.channels)
+    if not channels:
+        raise ConstantSeriesError(f"{args.file}: no varying angle channel to fit (every channel is constant)")
     result = {}
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         for ch in channels:
-            table = select_order(frame[ch], max_order=args.max_order, methods=methods, criterion=args.criterion)
-            fits = {m: fit_ar(frame[ch], method=m, max_order=args.max_order, criterion=args.criterion)
-                    for m in methods}
+            try:
+                table = select_order(frame[ch], max_order=args.max_order, methods=methods,
+                                     criterion=args.criterion)
+                fits = {m: fit_ar(frame[ch], method=m, max_order=args.max_order, criterion=args.criterion)
+                        for m in methods}
+            except ArkitError as exc:  # say which channel of which file
+                raise type(exc)(f"{args.file}, channel {ch}: {exc}") from None
             result[ch] = (table, fits)
     notes = sorted({str(w.message) for w in caught})
     if args.json:

@@ -8,7 +8,18 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._validate import as_frame_2d, check_order, check_positive
+from ..errors import ArkitValueError, InsufficientDataError
+
 __all__ = ["zero_velocity", "constant_velocity", "damped_velocity"]
+
+
+def _checked(history, steps, need: int) -> tuple[np.ndarray, int]:
+    """The history as a finite (frames, channels) array with at least ``need`` frames."""
+    values, _ = as_frame_2d(history, "history")
+    if len(values) < need:
+        raise InsufficientDataError(f"history needs at least {need} frame(s), got {len(values)}")
+    return values, check_order(steps, "steps", minimum=1)
 
 
 def zero_velocity(history: np.ndarray, steps: int) -> np.ndarray:
@@ -20,6 +31,7 @@ def zero_velocity(history: np.ndarray, steps: int) -> np.ndarray:
     array([[3.],
            [3.]])
     """
+    history, steps = _checked(history, steps, 1)
     return np.repeat(history[-1:], steps, axis=0)
 
 
@@ -32,6 +44,7 @@ def constant_velocity(history: np.ndarray, steps: int) -> np.ndarray:
     array([[5.],
            [7.]])
     """
+    history, steps = _checked(history, steps, 2)
     v = history[-1] - history[-2]
     return history[-1] + np.arange(1, steps + 1)[:, None] * v
 
@@ -48,6 +61,10 @@ def damped_velocity(history: np.ndarray, steps: int, damping: float = 0.9) -> np
     array([[1.5 ],
            [1.75]])
     """
+    history, steps = _checked(history, steps, 2)
+    damping = check_positive(damping, "damping")
+    if damping > 1:
+        raise ArkitValueError(f"damping must lie in [0, 1] (a per-frame velocity factor), got {damping:g}")
     v = history[-1] - history[-2]
     gain = np.cumsum(damping ** np.arange(1, steps + 1))
     return history[-1] + gain[:, None] * v

@@ -8,13 +8,13 @@ the body stays visible. Errors are in the data's units (degrees).
 from __future__ import annotations
 
 import logging
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
 
-from .._validate import as_frame_2d, check_option, check_order
+from .._validate import _numeric_array, as_frame_2d, check_option, check_order, check_probability, make_rng
 from ..errors import ArkitTypeError, ArkitValueError, InsufficientDataError, ShapeError
 
 __all__ = ["Window", "OcclusionResult", "occlusion_benchmark", "pooled_summary"]
@@ -65,6 +65,8 @@ def _normalise_groups(groups, columns) -> dict[str, list]:
             named[" + ".join(map(str, cols))] = cols
     else:
         raise ArkitTypeError("groups must be a mapping name -> channels or a sequence of channel lists")
+    if not named:
+        raise ArkitValueError("groups is empty; name at least one group of channels to hide")
     for name, cols in named.items():
         missing = [c for c in cols if c not in columns]
         if not cols or missing:
@@ -135,18 +137,35 @@ def occlusion_benchmark(frames, groups, gaps=(6, 15, 30), seed_frames: int = 60,
     history = check_option(history, "history", ("seed", "all"))
     seed_frames = check_order(seed_frames, "seed_frames", minimum=3)
     step = check_order(step, "step", minimum=1)
+    if isinstance(gaps, (int, np.integer)) and not isinstance(gaps, (bool, np.bool_)):
+        gaps = (gaps,)
+    if isinstance(gaps, (str, bytes)) or not isinstance(gaps, Iterable):
+        raise ArkitTypeError(f"gaps must be a gap length in frames or a sequence of them, got {gaps!r}")
     gaps = [check_order(g, "gap", minimum=1) for g in gaps]
+    if not gaps:
+        raise ArkitValueError("gaps is empty; give at least one gap length in frames")
     if predictors is None:
         from .predictors import default_predictors
 
         predictors = default_predictors()
-    if not predictors:
-        raise ArkitValueError("predictors is empty")
+    if not isinstance(predictors, Mapping) or not predictors:
+        raise ArkitValueError("predictors must be a non-empty mapping name -> predictor")
+    for pname, predict in predictors.items():
+        if not callable(predict):
+            raise ArkitTypeError(f"predictor {pname!r} is not callable (got {type(predict).__name__})")
+    alpha = check_probability(alpha, "alpha")
+    n_boot = check_order(n_boot, "n_boot", minimum=1)
+    make_rng(seed)
     names = list(names) if names is not None else [f"seq{i}" for i in range(len(frames))]
     if len(names) != len(frames):
         raise ShapeError(f"names has {len(names)} entries for {len(frames)} frames")
     common = frames[0].columns
     named = _normalise_groups(groups, common)
+    for i, f in enumerate(frames[1:], 1):
+        missing = [c for cols in named.values() for c in cols if c not in f.columns]
+        if missing:
+            raise ShapeError(f"frames[{i}] has no column {missing[0]!r}, which a group names; every "
+                             "frame needs the grouped channels")
     rows = []
     z = _z(alpha)
     for seq, frame in zip(names, frames):
@@ -178,15 +197,26 @@ def _z(alpha: float) -> float:
     return float(norm.ppf(1 - alpha / 2))
 
 
+def _as_prediction(value, pname: str, what: str, shape: tuple) -> np.ndarray:
+    arr = _numeric_array(value, f"the {what} of predictor {pname!r}")
+    if arr.size != int(np.prod(shape)):
+        raise ShapeError(f"predictor {pname!r} returned a {what} of shape {arr.shape}; expected "
+                         f"{shape} (gap frames, hidden channels)")
+    arr = arr.reshape(shape)
+    if not np.all(np.isfinite(arr)):
+        raise ArkitValueError(f"predictor {pname!r} returned non-finite values in its {what}")
+    return arr
+
+
 def _score(pname, gap, seq, gname, w, start, truth, mean, var, z) -> dict:
-    mean = np.asarray(mean, dtype=float).reshape(truth.shape)
-    if not np.all(np.isfinite(mean)):
-        raise ArkitValueError(f"predictor {pname!r} returned non-finite values")
+    mean = _as_prediction(mean, pname, "mean", truth.shape)
     err = mean - truth
     cover = np.nan
     if var is not None:
-        sd = np.sqrt(np.maximum(np.asarray(var, dtype=float).reshape(truth.shape), 0.0))
-        cover = float(np.mean(np.abs(err) <= z * sd))
+        var = _as_prediction(var, pname, "variance", truth.shape)
+        if np.any(var < 0):
+            raise ArkitValueError(f"predictor {pname!r} returned a negative variance")
+        cover = float(np.mean(np.abs(err) <= z * np.sqrt(var)))
     return {"predictor": pname, "gap": gap, "sequence": seq, "group": gname, "window": w, "start": start,
             "mse": float(np.mean(err**2)), "rmse": float(np.sqrt(np.mean(err**2))),
             "end_error": float(np.sqrt(np.mean(err[-1] ** 2))), "coverage": cover}
@@ -199,7 +229,16 @@ def pooled_summary(errors: pd.DataFrame, n_boot: int = 1000, seed: int = 0) -> p
     predictor, so that the intervals of two predictors are comparable), with a
     fixed ``seed``.
     """
-    rng = np.random.default_rng(seed)
+    if not isinstance(errors, pd.DataFrame):
+        raise ArkitTypeError(f"errors must be the DataFrame of OcclusionResult.errors, got {type(errors).__name__}")
+    missing = [c for c in ("predictor", "gap", "sequence", "group", "window", "mse", "end_error", "coverage")
+               if c not in errors.columns]
+    if missing:
+        raise ShapeError(f"errors has no column {missing[0]!r}; pass OcclusionResult.errors")
+    if errors.empty:
+        raise InsufficientDataError("errors is empty: no window to pool")
+    n_boot = check_order(n_boot, "n_boot", minimum=1)
+    rng = make_rng(seed)
     out = []
     for gap, block in errors.groupby("gap", sort=True):
         keys = block[["sequence", "group", "window"]].drop_duplicates().reset_index(drop=True)
