@@ -23,6 +23,9 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from .._validate import _numeric_array, check_finite, check_order
+from ..errors import ArkitValueError, ShapeError
+
 __all__ = ["CRITERIA", "criteria_table", "information_criteria", "select"]
 
 CRITERIA = ("aic", "bic", "fpe", "aicc")
@@ -38,9 +41,14 @@ def information_criteria(sigma2: np.ndarray, nobs: int) -> dict[str, np.ndarray]
     >>> int(np.argmin(c["aic"]))
     1
     """
-    v = np.asarray(sigma2, dtype=float)
+    v = _numeric_array(sigma2, "sigma2")
+    if v.ndim not in (1, 2) or v.shape[-1] == 0:
+        raise ShapeError(f"sigma2 must hold the variances of orders 0..M (1-D, or 2-D per channel), got shape {v.shape}")
+    check_finite(v, "sigma2")
+    if np.any(v <= 0):
+        raise ArkitValueError("sigma2 must be positive (innovation variances); got a value <= 0")
+    n = float(check_order(nobs, "nobs", minimum=1))
     k = np.arange(v.shape[-1], dtype=float)
-    n = float(nobs)
     logv = np.log(v)
     aic = n * logv + 2.0 * k
     with np.errstate(divide="ignore"):
@@ -51,7 +59,8 @@ def information_criteria(sigma2: np.ndarray, nobs: int) -> dict[str, np.ndarray]
 
 def criteria_table(sigma2: np.ndarray, nobs: int) -> pd.DataFrame:
     """The per-order table of ``ARFit.criteria``: ``sigma2, aic, bic, fpe, aicc``."""
-    table = pd.DataFrame({"sigma2": np.asarray(sigma2, dtype=float), **information_criteria(sigma2, nobs)})
+    crit = information_criteria(sigma2, nobs)
+    table = pd.DataFrame({"sigma2": np.asarray(sigma2, dtype=float), **crit})
     table.index.name = "order"
     return table
 

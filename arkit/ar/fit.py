@@ -48,6 +48,7 @@ def default_max_order(n: int) -> int:
     >>> default_max_order(1000)
     30
     """
+    n = check_order(n, "n", minimum=1)
     return int(min(n - 1, np.floor(10 * np.log10(n))))
 
 

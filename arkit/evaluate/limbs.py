@@ -8,9 +8,11 @@ renames the rotation channels of the four limbs to ``r_shoulder/Xrotation`` and 
 
 from __future__ import annotations
 
+from collections.abc import Iterable
+
 import pandas as pd
 
-from ..errors import ShapeError
+from ..errors import ArkitTypeError, ShapeError, UnknownOptionError
 
 __all__ = ["CANONICAL", "RIGS", "limb_frame", "limb_groups"]
 
@@ -52,6 +54,8 @@ def limb_frame(frame: pd.DataFrame) -> pd.DataFrame:
     >>> limbs.attrs["rig"], limbs.columns[0]
     ('cmu_3dsmax', 'r_shoulder/Zrotation')
     """
+    if not isinstance(frame, pd.DataFrame):
+        raise ArkitTypeError(f"frame must be a DataFrame with (joint, channel) columns, got {type(frame).__name__}")
     if not isinstance(frame.columns, pd.MultiIndex):
         raise ShapeError("limb_frame needs (joint, channel) columns, as read_bvh returns")
     rig = _rig(set(frame.columns.get_level_values(0)))
@@ -77,9 +81,16 @@ def limb_groups(columns, limbs=("right arm", "left leg")) -> dict[str, list[str]
     """
     parts = {"right arm": ("r_shoulder", "r_elbow", "r_wrist"), "left arm": ("l_shoulder", "l_elbow", "l_wrist"),
              "right leg": ("r_hip", "r_knee", "r_ankle"), "left leg": ("l_hip", "l_knee", "l_ankle")}
+    if isinstance(columns, str) or not isinstance(columns, Iterable):
+        raise ArkitTypeError(f"columns must be a sequence of channel names, got {columns!r}")
+    columns = list(columns)
+    limbs = (limbs,) if isinstance(limbs, str) else limbs
     out = {}
     for limb in limbs:
         if limb not in parts:
-            raise ShapeError(f"unknown limb {limb!r}; choose from {sorted(parts)}")
+            raise UnknownOptionError(f"unknown limb {limb!r}; choose from {sorted(parts)}")
         out[limb] = [c for c in columns if str(c).split("/")[0] in parts[limb]]
+        if not out[limb]:
+            raise ShapeError(f"no channel of the {limb} ({', '.join(parts[limb])}) among the columns "
+                             f"{[str(c) for c in columns[:4]]}...; pass the columns of limb_frame()")
     return out

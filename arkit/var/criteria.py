@@ -45,6 +45,9 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from .._validate import _numeric_array, check_finite, check_order
+from ..errors import ShapeError
+
 __all__ = ["VAR_CRITERIA", "logdet_path", "var_criteria", "var_criteria_table"]
 
 VAR_CRITERIA = ("aic", "bic", "hq", "fpe", "aicc")
@@ -85,9 +88,14 @@ def var_criteria(logdet: np.ndarray, nobs: int, k: int, df: np.ndarray) -> dict[
     >>> int(np.argmin(c["aic"])), float(c["aic"][1])
     (1, 58.0)
     """
-    ld = np.asarray(logdet, dtype=float)
-    m = np.asarray(df, dtype=float)
-    n = float(nobs)
+    ld = _numeric_array(logdet, "logdet")
+    m = _numeric_array(df, "df")
+    if ld.ndim != 1 or ld.size == 0 or m.shape != ld.shape:
+        raise ShapeError(f"logdet and df must be 1-D of one length (orders 0..M), got shapes {ld.shape} and {m.shape}")
+    check_finite(ld, "logdet")
+    check_finite(m, "df")
+    n = float(check_order(nobs, "nobs", minimum=1))
+    k = check_order(k, "k", minimum=1)
     pen = k * m
     aic = n * ld + 2.0 * pen
     bic = n * ld + np.log(n) * pen
@@ -110,7 +118,10 @@ def var_criteria_table(sigma: np.ndarray, nobs: int, df: np.ndarray, log_scale: 
     unscaled matrix (whose determinant may not be representable). ``fpe``, a
     determinant itself, is ``inf`` when it overflows float64.
     """
-    sigma = np.asarray(sigma, dtype=float)
+    sigma = _numeric_array(sigma, "sigma")
+    if sigma.ndim != 3 or sigma.shape[1] != sigma.shape[2] or sigma.shape[0] == 0:
+        raise ShapeError(f"sigma must stack the (k, k) covariances of orders 0..M, shape (M + 1, k, k); got {sigma.shape}")
+    check_finite(sigma, "sigma")
     k = sigma.shape[-1]
     ld = logdet_path(sigma) + float(log_scale)
     table = pd.DataFrame({"logdet": ld, "nparams": k * np.asarray(df, dtype=float),

@@ -56,6 +56,9 @@ def max_var_order(n: int, k: int, method: str) -> int:
     >>> max_var_order(60, 12, "lsq"), max_var_order(60, 12, "burg"), max_var_order(343, 1, "burg")
     (3, 3, 342)
     """
+    n = check_order(n, "n", minimum=1)
+    k = check_order(k, "k", minimum=1)
+    method = check_option(method, "method", METHODS)
     if method == "lsq":
         return (n - k) // (k + 1)
     return n - 1 if k == 1 else (n - 1) // k - 1
