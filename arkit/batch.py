@@ -198,6 +198,8 @@ def fit_many(sources, *, method=("levinson", "lsq", "burg"), max_order: int | No
     >>> int(table.loc[0, "burg_order"])
     25
     """
+    if not isinstance(method, str) and not isinstance(method, Iterable):
+        raise UnknownOptionError(f"method must be a method name or a sequence of them, got {method!r}")
     methods = (method,) if isinstance(method, str) else tuple(method)
     methods = tuple(dict.fromkeys(check_option(m, "method", METHODS) for m in methods))
     if not methods:

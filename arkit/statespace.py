@@ -127,7 +127,8 @@ class StateSpace:
                              f"{'noise input (column)' if r == 0 else 'observed channel (row)'}")
         Q = _covariance(np.atleast_2d(self.Q), "Q", r)
         R = _covariance(np.atleast_2d(self.R), "R", k)
-        mean = _numeric_array(np.broadcast_to(self.mean, (k,)) if np.ndim(self.mean) == 0 else self.mean, "mean")
+        mean = _numeric_array(self.mean, "mean")
+        mean = np.broadcast_to(mean, (k,)) if mean.ndim == 0 else mean
         if mean.shape != (k,):
             raise ShapeError(f"mean must have shape ({k},), got {mean.shape}")
         check_finite(mean, "mean")

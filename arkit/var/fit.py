@@ -190,7 +190,7 @@ class VARFit:
 def _check_orders(n: int, k: int, method: str, order: int | None, max_order: int | None) -> int:
     """Resolve max_order and refuse orders the data cannot support."""
     if n < k + 1 or n < 2:
-        raise InsufficientDataError(f"need more samples than channels to fit a VAR: got n={n} samples "
+        raise InsufficientDataError(f"frame: need more samples than channels to fit a VAR: got n={n} samples "
                                     f"of k={k} channels (at least {max(k + 1, 2)})")
     cap = max_var_order(n, k, method)
     given = max_order is not None

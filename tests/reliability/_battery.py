@@ -1,0 +1,610 @@
+"""The bad-input battery: every public entry point against every kind of bad input.
+
+Each :class:`Case` is one call that must raise ``expect`` (an arkit error, so a ValueError
+or TypeError too) with a message containing every word in ``words``: the argument's name
+and the problem. ``kind`` says what is wrong; ``benchmarks/reliability_report.py`` counts
+the cases by kind. Cases are built lazily (``call`` is a thunk), so collecting the table
+is cheap.
+
+The kinds the issue asks for: ``nan``, ``inf``, ``empty``, ``length-1``, ``2-D``,
+``object dtype``, ``str dtype``, ``complex``, ``unsorted index``, ``duplicated index``,
+``non-uniform index``, ``negative order``, ``float order``, ``integral float order``
+(2.0), ``order too large``, ``unknown option``, ``unstable model``; and beside them
+``wrong type``, ``bad value``, ``bad shape``, ``overflow``, ``missing file``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+import pandas as pd
+
+from arkit import ARModel, StateSpace, datasets, errors, fit_ar, select_order
+from arkit.ar import criteria_table, default_max_order, information_criteria
+from arkit.evaluate import baselines, limb_frame, limb_groups, occlusion_benchmark, pooled_summary
+from arkit.io import (Joint, Skeleton, euler_matrix, read_angles, read_angles_csv, read_bvh, read_expmap,
+                      resample, unwrap_angles)
+from arkit.statespace import companion
+from arkit.var import VARModel, default_var_max_order, fit_var, max_var_order, var_criteria, var_criteria_table
+
+E = errors
+
+
+@dataclass(frozen=True)
+class Case:
+    target: str
+    kind: str
+    call: Callable[[], object]
+    expect: type = E.ArkitError
+    words: tuple[str, ...] = ()
+    note: str = field(default="", compare=False)
+
+    @property
+    def id(self) -> str:
+        arg = self.words[0] if self.words else ""
+        return f"{self.target}({arg})[{self.kind}{': ' + self.note if self.note else ''}]"
+
+
+# ---------------------------------------------------------------------------------------------
+# inputs
+Y = ARModel([0.6, -0.2], 1.0).simulate(200, seed=0)
+Y2 = VARModel(np.array([[[0.5, 0.1], [0.0, 0.4]]]), np.eye(2)).simulate(200, seed=1)
+WALK = pd.DataFrame({"arm": 20 * np.sin(np.arange(200) / 5), "leg": 30 * np.cos(np.arange(200) / 7)})
+GROUPS = {"arm": ["arm"]}
+ZV = {"zero velocity": lambda w: (baselines.zero_velocity(w.history[w.hidden].to_numpy(), w.steps), None)}
+
+
+def _with(y, i, v):
+    y = np.array(y, dtype=float)
+    y.flat[i] = v
+    return y
+
+
+def _indexed(index, y=Y):
+    return pd.Series(y[: len(index)], index=index)
+
+
+BAD_SERIES = {
+    # kind: (value, expected error, words)
+    "nan": (lambda: _with(Y, 50, np.nan), E.NonFiniteError, ("nan", "position 50")),
+    "inf": (lambda: _with(Y, 7, np.inf), E.NonFiniteError, ("inf", "position 7")),
+    "empty": (lambda: np.array([]), E.InsufficientDataError, ("empty",)),
+    "length-1": (lambda: np.array([1.5]), E.ArkitValueError, ()),
+    "2-D": (lambda: np.c_[Y, -Y], E.ShapeError, ("1-d",)),
+    "object dtype": (lambda: np.array(["a", 1.0] * 100, dtype=object), E.ArkitTypeError, ("numeric",)),
+    "str dtype": (lambda: np.array(["1.0"] * 200), E.ArkitTypeError, ("numeric",)),
+    "complex": (lambda: Y + 1j, E.ArkitTypeError, ("real",)),
+    "unsorted index": (lambda: _indexed(np.r_[1, 0, np.arange(2, 200)]), E.ShapeError, ("unsorted",)),
+    "duplicated index": (lambda: _indexed(np.r_[0, 0, np.arange(2, 200)]), E.ShapeError, ("duplicated",)),
+    "non-uniform index": (lambda: _indexed(pd.to_timedelta(np.r_[np.arange(199), 500.0], unit="s")),
+                          E.ShapeError, ("non-uniform",)),
+    "wrong type": (lambda: None, E.ArkitTypeError, ("none",)),
+}
+#: the panel versions: 1-D is the k = 1 case, so a 3-D array is the wrong shape
+BAD_PANEL = {
+    **{k: v for k, v in BAD_SERIES.items() if k not in ("2-D", "nan", "inf")},
+    "nan": (lambda: _with(Y2, 21, np.nan), E.NonFiniteError, ("nan", "(10, 1)")),
+    "inf": (lambda: _with(Y2, 0, -np.inf), E.NonFiniteError, ("inf", "(0, 0)")),
+    "2-D": (lambda: Y2.reshape(10, 20, 2), E.ShapeError, ("2-d", "(10, 20, 2)")),
+}
+
+
+def series_cases(target: str, call: Callable, name: str, table=BAD_SERIES, *, skip=(), override=None) -> list[Case]:
+    """One case per kind of bad series, passed through ``call(value)``; ``name`` is the argument."""
+    override = override or {}
+    out = []
+    for kind, (make, expect, words) in table.items():
+        if kind in skip:
+            continue
+        expect, words = override.get(kind, (expect, words))
+        out.append(Case(target, kind, (lambda make=make: call(make())), expect, (name, *words)))
+    return out
+
+
+def order_cases(target: str, call: Callable, name: str, too_large, *, minimum: int = 0,
+                too_large_error=E.ArkitValueError, too_large_words=()) -> list[Case]:
+    """Negative, float, integral float (2.0), str, bool and too large values of an order."""
+    below = minimum - 1
+    return [
+        Case(target, "negative order", lambda: call(below), E.OrderError, (name, f">= {minimum}")),
+        Case(target, "float order", lambda: call(1.5), E.OrderError, (name, "integer")),
+        Case(target, "integral float order", lambda: call(2.0), E.OrderError, (name, "integer", "2.0")),
+        Case(target, "integral float order", lambda: call(np.float64(3.0)), E.OrderError, (name, "integer"),
+             note="np.float64"),
+        Case(target, "float order", lambda: call("2"), E.OrderError, (name, "integer"), note="str"),
+        Case(target, "float order", lambda: call(True), E.OrderError, (name, "integer"), note="bool"),
+        *([Case(target, "order too large", lambda: call(too_large), too_large_error, (name, *too_large_words))]
+          if too_large is not None else []),
+    ]
+
+
+def option_cases(target: str, call: Callable, name: str, *, extra=()) -> list[Case]:
+    return [
+        Case(target, "unknown option", lambda: call("bogus"), E.UnknownOptionError, (name, "bogus")),
+        Case(target, "unknown option", lambda: call(""), E.UnknownOptionError, (name,), note="empty"),
+        Case(target, "unknown option", lambda: call(None), E.UnknownOptionError, (name,), note="None"),
+        Case(target, "unknown option", lambda: call(3), E.UnknownOptionError, (name,), note="int"),
+        *extra,
+    ]
+
+
+def _flag(target: str, call: Callable, name: str) -> Case:
+    return Case(target, "wrong type", lambda: call("no"), E.ArkitTypeError, (name, "true or false"), note="flag")
+
+
+def _model_fit():
+    return fit_ar(Y, order=2)
+
+
+def _tmp_file(tmp, name: str, text: str):
+    path = tmp / name
+    path.write_text(text)
+    return path
+
+
+# ---------------------------------------------------------------------------------------------
+def build(tmp) -> list[Case]:
+    """Every case; ``tmp`` is a folder for files the cases write."""
+    C: list[Case] = []
+    sk = read_bvh(datasets.path("cmu_02_01")).attrs["skeleton"]
+
+    # ---- univariate AR
+    C += series_cases("fit_ar", lambda y: fit_ar(y), "y",
+                      override={"length-1": (E.ConstantSeriesError, ("constant",))})
+    C += series_cases("select_order", lambda y: select_order(y), "y",
+                      override={"length-1": (E.ConstantSeriesError, ("constant",))})
+    C += order_cases("fit_ar", lambda o: fit_ar(Y, order=o), "order", 200, too_large_words=("n=200",))
+    C += order_cases("fit_ar", lambda o: fit_ar(Y, max_order=o), "max_order", 500, too_large_words=("n=200",))
+    C += [Case("fit_ar", "order too large", lambda: fit_ar(Y, order=100, method="lsq"), E.InsufficientDataError,
+               ("order=100", "201 samples"), note="lsq"),
+          Case("fit_ar", "order too large", lambda: fit_ar(Y, order=5, max_order=3), E.OrderError,
+               ("order=5", "max_order=3"), note="order > max_order")]
+    C += order_cases("select_order", lambda o: select_order(Y, max_order=o), "max_order", 200)
+    C += option_cases("fit_ar", lambda m: fit_ar(Y, method=m), "method")
+    C += option_cases("fit_ar", lambda c: fit_ar(Y, criterion=c), "criterion")
+    C += option_cases("select_order", lambda m: select_order(Y, methods=[m]), "method")
+    C += option_cases("select_order", lambda c: select_order(Y, criterion=c), "criterion")
+    C += [Case("select_order", "unknown option", lambda: select_order(Y, methods=None), E.UnknownOptionError,
+               ("methods",), note="methods=None"),
+          Case("select_order", "unknown option", lambda: select_order(Y, methods=[]), E.OrderError,
+               ("methods", "empty")),
+          Case("fit_ar", "unknown option", lambda: fit_ar(Y, var_method=3), E.UnknownOptionError, ("var_method",)),
+          Case("fit_ar", "unknown option", lambda: fit_ar(Y, var_method=1.0), E.UnknownOptionError,
+               ("var_method",), note="1.0"),
+          Case("fit_ar", "unknown option", lambda: fit_ar(Y, var_method=True), E.UnknownOptionError,
+               ("var_method",), note="True"),
+          _flag("fit_ar", lambda v: fit_ar(Y, demean=v), "demean"),
+          Case("fit_ar", "overflow", lambda: fit_ar(Y * 1e300), E.ArkitValueError, ("y", "magnitude", "square")),
+          Case("fit_ar", "overflow", lambda: fit_ar(np.array([0.0, 1.7e-287])), E.ArkitValueError,
+               ("y", "magnitude"), note="underflow, the lead's bug"),
+          Case("fit_ar", "bad value", lambda: fit_ar(np.ones(50)), E.ConstantSeriesError, ("y", "constant")),
+          Case("select_order", "nan", lambda: select_order(pd.DataFrame({"a": _with(Y, 3, np.nan), "b": Y})),
+               E.NonFiniteError, ("nan",), note="DataFrame"),
+          Case("select_order", "bad value", lambda: select_order(pd.DataFrame({"a": Y, "b": np.ones(200)})),
+               E.ConstantSeriesError, ("'b'", "constant"), note="constant channel")]
+    C += [Case("default_max_order", "bad value", lambda: default_max_order(0), E.OrderError, ("n", ">= 1")),
+          Case("default_max_order", "float order", lambda: default_max_order(10.0), E.OrderError, ("n", "integer")),
+          Case("information_criteria", "bad value", lambda: information_criteria(np.array([-1.0, 1.0]), 10),
+               E.ArkitValueError, ("sigma2", "positive")),
+          Case("information_criteria", "nan", lambda: information_criteria(np.array([1.0, np.nan]), 10),
+               E.NonFiniteError, ("sigma2", "nan")),
+          Case("information_criteria", "bad value", lambda: information_criteria(np.array([1.0]), 0),
+               E.OrderError, ("nobs",)),
+          Case("criteria_table", "str dtype", lambda: criteria_table("abc", 10), E.ArkitTypeError, ("sigma2",)),
+          Case("criteria_table", "empty", lambda: criteria_table(np.array([]), 10), E.ShapeError, ("sigma2",))]
+
+    # ---- ARModel
+    C += [Case("ARModel", "nan", lambda: ARModel([0.5, np.nan], 1.0), E.NonFiniteError, ("coef", "nan")),
+          Case("ARModel", "inf", lambda: ARModel([np.inf], 1.0), E.NonFiniteError, ("coef", "inf")),
+          Case("ARModel", "2-D", lambda: ARModel([[0.5, 0.2]], 1.0), E.ShapeError, ("coef", "1-d")),
+          Case("ARModel", "bad shape", lambda: ARModel(0.5, 1.0), E.ShapeError, ("coef", "scalar")),
+          Case("ARModel", "str dtype", lambda: ARModel("abc", 1.0), E.ArkitTypeError, ("coef",)),
+          Case("ARModel", "object dtype", lambda: ARModel([object()], 1.0), E.ArkitTypeError, ("coef", "numeric")),
+          Case("ARModel", "complex", lambda: ARModel([0.5j], 1.0), E.ArkitTypeError, ("coef", "real")),
+          Case("ARModel", "bad value", lambda: ARModel([0.5], -1.0), E.ArkitValueError, ("sigma2", "non-negative")),
+          Case("ARModel", "nan", lambda: ARModel([0.5], np.nan), E.NonFiniteError, ("sigma2",)),
+          Case("ARModel", "wrong type", lambda: ARModel([0.5], "1"), E.ArkitTypeError, ("sigma2",)),
+          Case("ARModel", "complex", lambda: ARModel([0.5], 1j), E.ArkitTypeError, ("sigma2",)),
+          Case("ARModel", "wrong type", lambda: ARModel([0.5], 1.0, mean="a"), E.ArkitTypeError, ("mean",)),
+          Case("ARModel", "wrong type", lambda: ARModel([0.5], 1.0, mean=None), E.ArkitTypeError, ("mean", "none")),
+          Case("ARModel", "bad shape", lambda: ARModel([0.5], 1.0, mean=[1, 2]), E.ShapeError, ("mean", "scalar")),
+          Case("ARModel", "complex", lambda: ARModel([0.5], 1.0, mean=1j), E.ArkitTypeError, ("mean", "real")),
+          Case("ARModel", "nan", lambda: ARModel([0.5], 1.0, mean=np.nan), E.NonFiniteError, ("mean", "nan"))]
+    C += order_cases("ARModel.acov", lambda k: ARModel([0.5], 1.0).acov(k), "nlags", None)
+    C += order_cases("ARModel.simulate", lambda n: ARModel([0.5], 1.0).simulate(n), "n", None, minimum=1)
+    C += [Case("ARModel.simulate", "negative order", lambda: ARModel([0.5], 1.0).simulate(10, burn=-1),
+               E.OrderError, ("burn",)),
+          Case("ARModel.simulate", "wrong type", lambda: ARModel([0.5], 1.0).simulate(10, seed="x"),
+               E.ArkitTypeError, ("seed",)),
+          Case("ARModel.simulate", "wrong type", lambda: ARModel([0.5], 1.0).simulate(10, seed=-1),
+               E.ArkitTypeError, ("seed",), note="negative seed"),
+          Case("ARModel.acov", "unstable model", lambda: ARModel([1.0], 1.0).acov(3), E.UnstableModelError,
+               ("stable", "modulus 1")),
+          Case("ARModel.acov", "unstable model", lambda: ARModel([2.0, -1.0], 1.0).acov(3), E.UnstableModelError,
+               ("stable",), note="double unit root"),
+          Case("ARModel.acov", "unstable model", lambda: ARModel([1.5], 1.0).acov(3), E.UnstableModelError,
+               ("modulus 1.5",), note="explosive"),
+          Case("ARModel.simulate", "unstable model", lambda: ARModel([1.5], 1.0).simulate(2000),
+               E.UnstableModelError, ("explosive", "1.5")),
+          Case("ARModel.to_statespace", "bad value", lambda: ARModel([0.5], 1.0).to_statespace(-1.0),
+               E.ArkitValueError, ("obs_var", "non-negative")),
+          Case("ARModel.to_statespace", "nan", lambda: ARModel([0.5], 1.0).to_statespace(np.nan),
+               E.NonFiniteError, ("obs_var",)),
+          Case("ARModel.to_statespace", "wrong type", lambda: ARModel([0.5], 1.0).to_statespace("a"),
+               E.ArkitTypeError, ("obs_var",))]
+
+    # ---- vector AR
+    C += series_cases("fit_var", lambda y: fit_var(y), "frame", BAD_PANEL,
+                      override={"length-1": (E.InsufficientDataError, ("n=1",))})
+    C += order_cases("fit_var", lambda o: fit_var(Y2, order=o), "order", 100, too_large_error=E.InsufficientDataError,
+                     too_large_words=("order=100", "203 samples"))
+    C += order_cases("fit_var", lambda o: fit_var(Y2, max_order=o), "max_order", 1000,
+                     too_large_error=E.InsufficientDataError)
+    C += option_cases("fit_var", lambda m: fit_var(Y2, method=m), "method")
+    C += option_cases("fit_var", lambda c: fit_var(Y2, criterion=c), "criterion")
+    C += [_flag("fit_var", lambda v: fit_var(Y2, demean=v), "demean"),
+          Case("fit_var", "bad value", lambda: fit_var(Y2, method="lsq", shrinkage=-1.0), E.ArkitValueError,
+               ("shrinkage", "non-negative")),
+          Case("fit_var", "nan", lambda: fit_var(Y2, method="lsq", shrinkage=np.nan), E.NonFiniteError, ("shrinkage",)),
+          Case("fit_var", "wrong type", lambda: fit_var(Y2, method="lsq", shrinkage="a"), E.ArkitTypeError,
+               ("shrinkage",)),
+          Case("fit_var", "unknown option", lambda: fit_var(Y2, method="burg", shrinkage=0.1), E.ArkitValueError,
+               ("shrinkage", "lsq"), note="shrinkage without lsq"),
+          Case("fit_var", "bad value", lambda: fit_var(np.c_[Y2, Y2[:, 0] + Y2[:, 1]]), E.CollinearChannelsError,
+               ("linearly dependent",), note="collinear"),
+          Case("fit_var", "bad value", lambda: fit_var(np.c_[Y2, np.ones(200)]), E.ConstantSeriesError,
+               ("channel 2", "constant")),
+          Case("fit_var", "empty", lambda: fit_var(np.zeros((200, 0))), E.InsufficientDataError, ("frame", "empty"),
+               note="no channels"),
+          Case("fit_var", "order too large", lambda: fit_var(np.random.default_rng(0).standard_normal((4, 5))),
+               E.InsufficientDataError, ("n=4", "k=5"), note="k >= n"),
+          Case("fit_var", "overflow", lambda: fit_var(Y2 * 1e300), E.ArkitValueError, ("frame", "magnitude"))]
+    C += [Case("max_var_order", "bad value", lambda: max_var_order(10, 0, "lsq"), E.OrderError, ("k", ">= 1")),
+          Case("max_var_order", "unknown option", lambda: max_var_order(10, 2, "bogus"), E.UnknownOptionError,
+               ("method",)),
+          Case("default_var_max_order", "bad value", lambda: default_var_max_order(0, 1, "burg"), E.OrderError, ("n",)),
+          Case("var_criteria", "bad value", lambda: var_criteria(np.array([1.0]), 0, 1, np.array([0.0])),
+               E.OrderError, ("nobs",)),
+          Case("var_criteria", "bad shape", lambda: var_criteria(np.array([1.0, 0.5]), 10, 1, np.array([0.0])),
+               E.ShapeError, ("logdet", "df")),
+          Case("var_criteria_table", "bad shape", lambda: var_criteria_table(np.eye(2), 10, np.zeros(1)),
+               E.ShapeError, ("sigma", "(m + 1, k, k)"))]
+    A = 0.5 * np.eye(2)[None]
+    C += [Case("VARModel", "bad shape", lambda: VARModel(np.zeros((1, 2, 3)), np.eye(2)), E.ShapeError, ("coef",)),
+          Case("VARModel", "2-D", lambda: VARModel(np.zeros((2, 2)), np.eye(2)), E.ShapeError, ("coef", "(p, k, k)")),
+          Case("VARModel", "nan", lambda: VARModel(np.full((1, 2, 2), np.nan), np.eye(2)), E.NonFiniteError, ("coef",)),
+          Case("VARModel", "complex", lambda: VARModel(A + 1j, np.eye(2)), E.ArkitTypeError, ("coef", "real")),
+          Case("VARModel", "str dtype", lambda: VARModel("a", np.eye(2)), E.ArkitTypeError, ("coef",)),
+          Case("VARModel", "empty", lambda: VARModel(np.zeros((1, 0, 0)), np.eye(2)), E.ShapeError, ("coef", "channel")),
+          Case("VARModel", "bad shape", lambda: VARModel(A, np.eye(3)), E.ShapeError, ("sigma", "(2, 2)")),
+          Case("VARModel", "bad value", lambda: VARModel(A, -np.eye(2)), E.ArkitValueError, ("sigma", "semi-definite")),
+          Case("VARModel", "bad value", lambda: VARModel(A, [[1.0, 0.5], [0.0, 1.0]]), E.ArkitValueError,
+               ("sigma", "symmetric")),
+          Case("VARModel", "nan", lambda: VARModel(A, np.full((2, 2), np.nan)), E.NonFiniteError, ("sigma",)),
+          Case("VARModel", "wrong type", lambda: VARModel(A, np.eye(2), mean=None), E.ArkitTypeError, ("mean",)),
+          Case("VARModel", "bad shape", lambda: VARModel(A, np.eye(2), mean=[1, 2, 3]), E.ShapeError, ("mean",)),
+          Case("VARModel.acov", "unstable model", lambda: VARModel(1.1 * np.eye(2)[None], np.eye(2)).acov(3),
+               E.UnstableModelError, ("stable", "1.1")),
+          Case("VARModel.acov", "unstable model", lambda: VARModel(np.eye(2)[None], np.eye(2)).acov(3),
+               E.UnstableModelError, ("stable",), note="unit root"),
+          Case("VARModel.simulate", "unstable model", lambda: VARModel(1.5 * np.eye(2)[None], np.eye(2)).simulate(3000),
+               E.UnstableModelError, ("explosive",)),
+          Case("VARModel.simulate", "wrong type", lambda: VARModel(A, np.eye(2)).simulate(10, seed="x"),
+               E.ArkitTypeError, ("seed",)),
+          Case("VARModel.to_statespace", "bad value", lambda: VARModel(A, np.eye(2)).to_statespace(-1.0),
+               E.ArkitValueError, ("obs_var",)),
+          Case("VARModel.to_statespace", "bad shape", lambda: VARModel(A, np.eye(2)).to_statespace(np.eye(3)),
+               E.ShapeError, ("r", "(2, 2)")),
+          Case("VARModel.to_statespace", "bad value", lambda: VARModel(A, np.eye(2)).to_statespace(0.0, dt=-1.0),
+               E.ArkitValueError, ("dt",))]
+    C += order_cases("VARModel.acov", lambda k: VARModel(A, np.eye(2)).acov(k), "nlags", None)
+    C += order_cases("VARModel.simulate", lambda n: VARModel(A, np.eye(2)).simulate(n), "n", None, minimum=1)
+
+    # ---- state space
+    F, I2 = 0.5 * np.eye(2), np.eye(2)
+    C += [Case("StateSpace", "bad shape", lambda: StateSpace(np.zeros((2, 3)), I2, I2, I2, I2, [0, 0]), E.ShapeError,
+               ("f", "square")),
+          Case("StateSpace", "bad shape", lambda: StateSpace(np.zeros((2, 2, 2)), I2, I2, I2, I2, [0, 0]), E.ShapeError,
+               ("f",), note="3-D"),
+          Case("StateSpace", "empty", lambda: StateSpace(np.zeros((0, 0)), np.zeros((0, 0)), np.zeros((0, 0)),
+                                                          np.zeros((0, 0)), np.zeros((0, 0)), []), E.ShapeError, ("f",)),
+          Case("StateSpace", "nan", lambda: StateSpace(F * np.nan, I2, I2, I2, I2, [0, 0]), E.NonFiniteError, ("f", "nan")),
+          Case("StateSpace", "inf", lambda: StateSpace(F, I2, I2, I2 * np.inf, I2, [0, 0]), E.NonFiniteError, ("q", "inf")),
+          Case("StateSpace", "str dtype", lambda: StateSpace("a", I2, I2, I2, I2, [0, 0]), E.ArkitTypeError, ("f",)),
+          Case("StateSpace", "complex", lambda: StateSpace(F + 1j, I2, I2, I2, I2, [0, 0]), E.ArkitTypeError, ("f", "real")),
+          Case("StateSpace", "bad shape", lambda: StateSpace(F, np.zeros((2, 2, 2)), I2, I2, I2, [0, 0]), E.ShapeError, ("g",)),
+          Case("StateSpace", "bad shape", lambda: StateSpace(F, I2, I2, I2, np.eye(3), [0, 0]), E.ShapeError, ("r", "(2, 2)")),
+          Case("StateSpace", "bad value", lambda: StateSpace(F, I2, I2, -I2, I2, [0, 0]), E.ArkitValueError,
+               ("q", "semi-definite")),
+          Case("StateSpace", "bad value", lambda: StateSpace(F, I2, I2, [[1, 1], [0, 1]], I2, [0, 0]), E.ArkitValueError,
+               ("q", "symmetric")),
+          Case("StateSpace", "bad shape", lambda: StateSpace(F, I2, I2, I2, I2, [0, 0, 0]), E.ShapeError, ("mean", "(2,)")),
+          Case("StateSpace", "wrong type", lambda: StateSpace(F, I2, I2, I2, I2, None), E.ArkitTypeError, ("mean",)),
+          Case("StateSpace", "bad value", lambda: StateSpace(F, I2, I2, I2, I2, [0, 0], -1.0), E.ArkitValueError,
+               ("dt", "positive")),
+          Case("StateSpace", "wrong type", lambda: StateSpace(F, I2, I2, I2, I2, [0, 0], "a"), E.ArkitTypeError, ("dt",)),
+          Case("StateSpace", "complex", lambda: StateSpace(F, I2, I2, I2, I2, [0, 0], 1j), E.ArkitTypeError, ("dt",)),
+          Case("StateSpace.from_ar", "wrong type", lambda: StateSpace.from_ar("abc"), E.ArkitTypeError, ("model", "armodel")),
+          Case("StateSpace.from_ar", "bad value", lambda: StateSpace.from_ar(ARModel([0.5], 1.0), obs_var=-1.0),
+               E.ArkitValueError, ("obs_var",)),
+          Case("StateSpace.to_control", "bad value", lambda: StateSpace(F, I2, I2, I2, I2, [0, 0]).to_control(dt=-1.0),
+               E.ArkitValueError, ("dt",)),
+          Case("StateSpace.to_control", "wrong type", lambda: StateSpace(F, I2, I2, I2, I2, [0, 0]).to_control(dt="a"),
+               E.ArkitTypeError, ("dt",)),
+          Case("companion", "str dtype", lambda: companion("a"), E.ArkitTypeError, ("blocks",)),
+          Case("companion", "2-D", lambda: companion(np.zeros((2, 2))), E.ShapeError, ("blocks", "(p, k, k)")),
+          Case("companion", "bad shape", lambda: companion(np.zeros((1, 2, 3))), E.ShapeError, ("blocks",)),
+          Case("companion", "nan", lambda: companion([np.nan]), E.NonFiniteError, ("blocks", "nan"))]
+
+    # ---- io: files
+    bvh_ok = datasets.path("cmu_02_01")
+    for target, reader in (("read_bvh", read_bvh), ("read_expmap", read_expmap), ("read_angles", read_angles),
+                           ("read_angles_csv", read_angles_csv)):
+        C += [Case(target, "missing file", lambda r=reader: r(tmp / "missing.bvh"), E.DataFormatError,
+                   ("missing.bvh", "no such file")),
+              Case(target, "missing file", lambda r=reader: r(tmp), E.DataFormatError, ("folder",), note="a folder"),
+              Case(target, "wrong type", lambda r=reader: r(None), E.ArkitTypeError, ("path",)),
+              Case(target, "wrong type", lambda r=reader: r(3), E.ArkitTypeError, ("path",), note="int"),
+              Case(target, "wrong type", lambda r=reader: r(b"a.bvh"), E.ArkitTypeError, ("path",), note="bytes")]
+    C += [_flag("read_bvh", lambda v: read_bvh(bvh_ok, drop_tpose=v), "drop_tpose"),
+          _flag("read_expmap", lambda v: read_expmap(datasets.path("cmu_expmap_walking_1"), drop_tpose=v), "drop_tpose"),
+          Case("read_expmap", "unknown option", lambda: read_expmap(datasets.path("cmu_expmap_walking_1"), euler="ABC"),
+               E.UnknownOptionError, ("euler",)),
+          Case("read_expmap", "unknown option", lambda: read_expmap(datasets.path("cmu_expmap_walking_1"), euler=3),
+               E.UnknownOptionError, ("euler",), note="int"),
+          Case("read_expmap", "bad value", lambda: read_expmap(datasets.path("cmu_expmap_walking_1"), frame_rate=-1),
+               E.ArkitValueError, ("frame_rate", "positive")),
+          Case("read_expmap", "wrong type", lambda: read_expmap(datasets.path("cmu_expmap_walking_1"), frame_rate=True),
+               E.ArkitTypeError, ("frame_rate",), note="bool"),
+          Case("read_expmap", "empty", lambda: read_expmap(_tmp_file(tmp, "empty.txt", "")), E.DataFormatError,
+               ("empty.txt", "empty")),
+          Case("read_angles", "unknown option", lambda: read_angles(_tmp_file(tmp, "x.txt", "1")), E.DataFormatError,
+               ("x.txt", "unknown file type")),
+          Case("read_angles_csv", "wrong type", lambda: read_angles_csv(_tmp_file(tmp, "ok.csv", "time,a\n0,1\n0.1,2\n"),
+                                                                         time_column=3), E.ArkitTypeError, ("time_column",))]
+    csv = {  # kind: (text, words)
+        "empty": ("", ("empty.csv",)),
+        "length-1": ("time,a\n0,1\n", ("two rows",)),
+        "str dtype": ("time,a\n0,1\n0.1,x\n", ("'x'", "column 'a'", "line 3")),
+        "complex": ("time,a\n0,1+2j\n0.1,2\n", ("'1+2j'", "line 2")),
+        "inf": ("time,a\n0,1\n0.1,inf\n0.2,3\n", ("infinite", "'inf'", "line 3")),
+        "unsorted index": ("time,a\n0.1,1\n0,2\n0.2,3\n", ("not increasing", "row 2")),
+        "duplicated index": ("time,a\n0,1\n0,2\n0.2,3\n", ("not increasing", "row 2")),
+        "non-uniform index": ("time,a\n0,1\n0.1,2\n0.5,3\n", ("not uniform",)),
+        "nan": ("time,a\n0,1\nnan,2\n0.2,3\n", ("time column", "row 2")),
+        "bad shape": ("time,a\n0,1,5\n0.1,2\n", ("line 2", "3 fields", "expected 2")),
+        "overflow": ("time,a\n0,1\n1e-12,2\n2e-12,3\n", ("step",)),
+    }
+    for kind, (text, words) in csv.items():
+        name = "empty.csv" if kind == "empty" else f"bad_{kind.replace(' ', '_')}.csv"
+        C.append(Case("read_angles_csv", kind, lambda t=text, n=name: read_angles_csv(_tmp_file(tmp, n, t)),
+                      E.DataFormatError, words))
+    C += [Case("read_angles_csv", "bad value", lambda: read_angles_csv(_tmp_file(tmp, "dup.csv", "time,a,a\n0,1,2\n0.1,2,3\n")),
+               E.DataFormatError, ("'a'", "twice")),
+          Case("read_angles_csv", "bad shape", lambda: read_angles_csv(_tmp_file(tmp, "short.csv", "time,a,b\n0,1\n0.1,2,3\n")),
+               E.DataFormatError, ("line 2", "2 fields"), note="short row"),
+          Case("read_angles_csv", "bad value", lambda: read_angles_csv(_tmp_file(tmp, "notime.csv", "t,a\n0,1\n1,2\n")),
+               E.DataFormatError, ("'time'",))]
+
+    # ---- io: angles
+    C += series_cases("unwrap_angles", lambda y: unwrap_angles(y), "frame", BAD_PANEL,
+                      skip=("nan", "length-1", "unsorted index", "duplicated index", "non-uniform index"),
+                      override={"2-D": (E.ShapeError, ("2-d",))})
+    C += [Case("unwrap_angles", "unsorted index", lambda: unwrap_angles(_indexed(np.r_[1, 0, np.arange(2, 200)])),
+               E.ShapeError, ("frame", "unsorted")),
+          Case("unwrap_angles", "bad value", lambda: unwrap_angles(Y, period=0), E.ArkitValueError, ("period", "positive")),
+          Case("unwrap_angles", "nan", lambda: unwrap_angles(Y, period=np.nan), E.NonFiniteError, ("period",)),
+          Case("unwrap_angles", "bad value", lambda: unwrap_angles(WALK, columns=["zz"]), E.ShapeError, ("columns", "'zz'")),
+          Case("unwrap_angles", "bad value", lambda: unwrap_angles(Y2, columns=[5]), E.ShapeError, ("columns", "5"),
+               note="array position"),
+          Case("unwrap_angles", "wrong type", lambda: unwrap_angles(Y2, columns=["a"]), E.ShapeError, ("columns",),
+               note="label for an array")]
+    C += series_cases("resample", lambda y: resample(y, 30, from_fps=120), "frame", BAD_PANEL,
+                      override={"length-1": (E.InsufficientDataError, ("2 samples",))})
+    C += [Case("resample", "bad value", lambda: resample(Y, 0, from_fps=120), E.ArkitValueError, ("fps", "positive")),
+          Case("resample", "wrong type", lambda: resample(Y, "a", from_fps=120), E.ArkitTypeError, ("fps",)),
+          Case("resample", "bad value", lambda: resample(Y, np.pi, from_fps=120), E.ArkitValueError, ("ratio",)),
+          Case("resample", "bad value", lambda: resample(Y, 1e6, from_fps=1), E.ArkitValueError, ("ratio",),
+               note="up-sampling by 1e6"),
+          Case("resample", "bad value", lambda: resample(Y, 30), E.ArkitValueError, ("from_fps",), note="array"),
+          Case("resample", "bad value", lambda: resample(pd.Series(Y), 30), E.ShapeError, ("frame_rate",),
+               note="no rate")]
+
+    # ---- io: skeleton
+    C += [Case("Skeleton.__getitem__", "bad value", lambda: sk["Nope"], E.UnknownNameError, ("'nope'", "joint")),
+          Case("Skeleton.children", "bad value", lambda: sk.children("Nope"), E.UnknownNameError, ("'nope'",)),
+          Case("Skeleton.forward_kinematics", "bad shape", lambda: sk.forward_kinematics(np.zeros(5)), E.ShapeError,
+               ("motion", "96")),
+          Case("Skeleton.forward_kinematics", "nan", lambda: sk.forward_kinematics(np.full(96, np.nan)),
+               E.NonFiniteError, ("motion", "nan")),
+          Case("Skeleton.forward_kinematics", "str dtype", lambda: sk.forward_kinematics("abc"), E.ArkitTypeError,
+               ("motion",)),
+          Case("Skeleton.forward_kinematics", "object dtype", lambda: sk.forward_kinematics(np.array(["a"] * 96, object)),
+               E.ArkitTypeError, ("motion",)),
+          Case("Skeleton.forward_kinematics", "complex", lambda: sk.forward_kinematics(np.zeros(96) + 1j),
+               E.ArkitTypeError, ("motion", "real")),
+          Case("Skeleton.forward_kinematics", "2-D", lambda: sk.forward_kinematics(np.zeros((2, 2, 96))),
+               E.ShapeError, ("motion",), note="3-D"),
+          Case("Skeleton.forward_kinematics", "bad value", lambda: sk.forward_kinematics(pd.DataFrame({"a": [1.0]})),
+               E.ShapeError, ("motion", "column")),
+          Case("euler_matrix", "unknown option", lambda: euler_matrix([1, 2, 3], "ABC"), E.ArkitValueError, ("order",)),
+          Case("euler_matrix", "wrong type", lambda: euler_matrix([1, 2, 3], 3), E.ArkitValueError, ("order",)),
+          Case("euler_matrix", "bad shape", lambda: euler_matrix([1, 2], "ZYX"), E.ShapeError, ("angles", "3 values")),
+          Case("euler_matrix", "str dtype", lambda: euler_matrix("abc", "ZYX"), E.ArkitTypeError, ("angles",)),
+          Case("euler_matrix", "nan", lambda: euler_matrix([np.nan, 0, 0], "ZYX"), E.NonFiniteError, ("angles", "nan")),
+          Case("Joint", "bad shape", lambda: Joint("a", None, [0, 0], ()), E.ShapeError, ("offset", "3 components")),
+          Case("Joint", "nan", lambda: Joint("a", None, [np.nan, 0, 0], ()), E.NonFiniteError, ("offset",)),
+          Case("Joint", "str dtype", lambda: Joint("a", None, "abc", ()), E.ArkitTypeError, ("offset",)),
+          Case("Joint", "wrong type", lambda: Joint("a", None, [0, 0, 0], None), E.ArkitTypeError, ("channels",)),
+          Case("Joint", "wrong type", lambda: Joint("a", None, [0, 0, 0], "Xrotation"), E.ArkitTypeError, ("channels",),
+               note="a string"),
+          Case("Joint", "unknown option", lambda: Joint("a", None, [0, 0, 0], ("Wrotation",)), E.ArkitValueError,
+               ("channel", "'wrotation'")),
+          Case("Joint", "wrong type", lambda: Joint("", None, [0, 0, 0], ()), E.ArkitTypeError, ("name",)),
+          Case("Skeleton", "wrong type", lambda: Skeleton(None), E.ArkitTypeError, ("joints",)),
+          Case("Skeleton", "empty", lambda: Skeleton(()), E.ArkitValueError, ("at least one joint",)),
+          Case("Skeleton", "wrong type", lambda: Skeleton(("abc",)), E.ArkitTypeError, ("joint",), note="not Joints"),
+          Case("Skeleton", "bad value", lambda: Skeleton((Joint("a", None, [0, 0, 0], ()), Joint("b", "zz", [0, 0, 0], ()))),
+               E.ArkitValueError, ("'b'", "parent"))]
+
+    # ---- datasets
+    C += [Case("datasets.load", "unknown option", lambda: datasets.load("bogus"), E.UnknownOptionError, ("'bogus'", "dataset")),
+          Case("datasets.load", "unknown option", lambda: datasets.load(["a"]), E.UnknownOptionError, ("dataset",),
+               note="a list"),
+          Case("datasets.load", "unknown option", lambda: datasets.load("cmu_02_01", foo=1), E.UnknownOptionError,
+               ("'foo'",), note="reader option"),
+          Case("datasets.load", "unknown option", lambda: datasets.load("cmu_02_01_right_side", foo=1),
+               E.UnknownOptionError, ("'foo'",), note="csv option"),
+          Case("datasets.path", "unknown option", lambda: datasets.path(None), E.UnknownOptionError, ("dataset",))]
+
+    # ---- evaluate
+    ob = lambda **kw: occlusion_benchmark(kw.pop("frames", [WALK]), kw.pop("groups", GROUPS), **{  # noqa: E731
+        "gaps": (10,), "predictors": ZV, "n_boot": 10, **kw})
+    C += [Case("occlusion_benchmark", "wrong type", lambda: ob(frames=None), E.ArkitTypeError, ("frames",)),
+          Case("occlusion_benchmark", "empty", lambda: ob(frames=[]), E.ArkitTypeError, ("frames",)),
+          Case("occlusion_benchmark", "wrong type", lambda: ob(frames=WALK.to_numpy()), E.ArkitTypeError, ("frames",),
+               note="array"),
+          Case("occlusion_benchmark", "nan", lambda: ob(frames=[WALK.assign(arm=_with(WALK.arm, 3, np.nan))]),
+               E.NonFiniteError, ("frames[0]", "nan")),
+          Case("occlusion_benchmark", "object dtype", lambda: ob(frames=[WALK.assign(arm="x")]), E.ArkitTypeError,
+               ("frames[0]", "numeric")),
+          Case("occlusion_benchmark", "unsorted index", lambda: ob(frames=[WALK.iloc[::-1]]), E.ShapeError,
+               ("frames[0]", "unsorted")),
+          Case("occlusion_benchmark", "duplicated index", lambda: ob(frames=[WALK.set_axis([0] * 200)]), E.ShapeError,
+               ("frames[0]", "duplicated")),
+          Case("occlusion_benchmark", "bad value", lambda: ob(groups={"x": ["nope"]}), E.ShapeError, ("'x'", "none")),
+          Case("occlusion_benchmark", "wrong type", lambda: ob(groups=None), E.ArkitTypeError, ("groups",)),
+          Case("occlusion_benchmark", "empty", lambda: ob(groups={}), E.ArkitValueError, ("groups", "empty")),
+          Case("occlusion_benchmark", "empty", lambda: ob(gaps=[]), E.ArkitValueError, ("gaps", "empty")),
+          Case("occlusion_benchmark", "wrong type", lambda: ob(gaps="10"), E.ArkitTypeError, ("gaps",)),
+          Case("occlusion_benchmark", "order too large", lambda: ob(gaps=(10**6,)), E.InsufficientDataError,
+               ("no window",)),
+          Case("occlusion_benchmark", "unknown option", lambda: ob(history="bogus"), E.UnknownOptionError, ("history",)),
+          Case("occlusion_benchmark", "empty", lambda: ob(predictors={}), E.ArkitValueError, ("predictors",)),
+          Case("occlusion_benchmark", "wrong type", lambda: ob(predictors={"x": 3}), E.ArkitTypeError,
+               ("'x'", "callable")),
+          Case("occlusion_benchmark", "bad shape", lambda: ob(predictors={"x": lambda w: (np.zeros(3), None)}),
+               E.ShapeError, ("'x'", "(3,)", "(10, 1)")),
+          Case("occlusion_benchmark", "nan", lambda: ob(predictors={"x": lambda w: (np.full((10, 1), np.nan), None)}),
+               E.ArkitValueError, ("'x'", "non-finite")),
+          Case("occlusion_benchmark", "bad value",
+               lambda: ob(predictors={"x": lambda w: (np.zeros((10, 1)), -np.ones((10, 1)))}), E.ArkitValueError,
+               ("'x'", "negative variance")),
+          Case("occlusion_benchmark", "nan",
+               lambda: ob(predictors={"x": lambda w: (np.zeros((10, 1)), np.full((10, 1), np.nan))}), E.ArkitValueError,
+               ("'x'", "variance"), note="variance"),
+          Case("occlusion_benchmark", "bad shape", lambda: ob(names=["a", "b"]), E.ShapeError, ("names",)),
+          Case("occlusion_benchmark", "bad value", lambda: ob(alpha=2.0), E.ArkitValueError, ("alpha", "between 0 and 1")),
+          Case("occlusion_benchmark", "nan", lambda: ob(alpha=np.nan), E.NonFiniteError, ("alpha",)),
+          Case("occlusion_benchmark", "wrong type", lambda: ob(alpha="a"), E.ArkitTypeError, ("alpha",)),
+          Case("occlusion_benchmark", "wrong type", lambda: ob(seed="x"), E.ArkitTypeError, ("seed",))]
+    C += order_cases("occlusion_benchmark", lambda g: ob(gaps=(g,)), "gap", None, minimum=1)
+    C += order_cases("occlusion_benchmark", lambda s: ob(seed_frames=s), "seed_frames", None, minimum=3)
+    C += order_cases("occlusion_benchmark", lambda s: ob(step=s), "step", None, minimum=1)
+    C += order_cases("occlusion_benchmark", lambda b: ob(n_boot=b), "n_boot", None, minimum=1)
+    good_errors = lambda: ob().errors  # noqa: E731
+    C += [Case("pooled_summary", "wrong type", lambda: pooled_summary(None), E.ArkitTypeError, ("errors",)),
+          Case("pooled_summary", "bad shape", lambda: pooled_summary(pd.DataFrame({"a": [1]})), E.ShapeError,
+               ("errors", "column")),
+          Case("pooled_summary", "empty", lambda: pooled_summary(good_errors().iloc[:0]), E.InsufficientDataError,
+               ("errors", "empty")),
+          Case("pooled_summary", "negative order", lambda: pooled_summary(good_errors(), n_boot=0), E.OrderError,
+               ("n_boot",))]
+    for fn in (baselines.zero_velocity, baselines.constant_velocity, baselines.damped_velocity):
+        target = f"baselines.{fn.__name__}"
+        need = 1 if fn is baselines.zero_velocity else 2
+        C += series_cases(target, lambda h, fn=fn: fn(h, 3), "history", BAD_PANEL,
+                          skip=("unsorted index", "duplicated index", "non-uniform index", "length-1")
+                          if need == 1 else ("unsorted index", "duplicated index", "non-uniform index"),
+                          override={"length-1": (E.InsufficientDataError, ("at least 2",))})
+        C += order_cases(target, lambda s, fn=fn: fn(np.zeros((3, 1)), s), "steps", None, minimum=1)
+    C += [Case("baselines.damped_velocity", "nan", lambda: baselines.damped_velocity(np.zeros((3, 1)), 2, damping=np.nan),
+               E.NonFiniteError, ("damping",)),
+          Case("baselines.damped_velocity", "bad value", lambda: baselines.damped_velocity(np.zeros((3, 1)), 2, damping=1.5),
+               E.ArkitValueError, ("damping", "[0, 1]"))]
+    C += [Case("limb_frame", "wrong type", lambda: limb_frame(None), E.ArkitTypeError, ("frame",)),
+          Case("limb_frame", "bad shape", lambda: limb_frame(WALK), E.ShapeError, ("(joint, channel)",)),
+          Case("limb_frame", "bad value", lambda: limb_frame(pd.DataFrame({("Foo", "Xrotation"): [1.0]})),
+               E.ShapeError, ("rig",)),
+          Case("limb_groups", "wrong type", lambda: limb_groups(None), E.ArkitTypeError, ("columns",)),
+          Case("limb_groups", "unknown option", lambda: limb_groups(["r_elbow/Xrotation"], limbs=("tail",)),
+               E.UnknownOptionError, ("limb", "'tail'")),
+          Case("limb_groups", "empty", lambda: limb_groups(["r_elbow/Xrotation"], limbs="left leg"), E.ShapeError,
+               ("left leg",))]
+
+    # ---- batch
+    from arkit.batch import evaluate_many, fit_many, load_source
+
+    fm = lambda **kw: fit_many([WALK], **{"n_jobs": 1, "channels": ["arm"], **kw})  # noqa: E731
+    C += [Case("fit_many", "wrong type", lambda: fit_many(None), E.ArkitTypeError, ("sources",)),
+          Case("fit_many", "empty", lambda: fit_many([]), E.ArkitTypeError, ("sources", "empty")),
+          Case("fit_many", "wrong type", lambda: fit_many("a.bvh"), E.ArkitTypeError, ("sources",), note="one path"),
+          Case("fit_many", "empty", lambda: fm(channels=[]), E.ArkitValueError, ("channels", "empty")),
+          Case("fit_many", "bad value", lambda: fm(fps=-1.0), E.ArkitValueError, ("fps",)),
+          Case("evaluate_many", "wrong type", lambda: evaluate_many(None, GROUPS), E.ArkitTypeError, ("sources",)),
+          Case("evaluate_many", "bad value", lambda: evaluate_many([WALK], GROUPS, fps=-1.0, n_jobs=1), E.ArkitValueError,
+               ("fps",)),
+          Case("evaluate_many", "unknown option", lambda: evaluate_many([WALK], GROUPS, fps=None, n_jobs=1, bogus=1),
+               E.UnknownOptionError, ("'bogus'",)),
+          Case("load_source", "wrong type", lambda: load_source(3), E.ArkitTypeError, ("source",))]
+    C += option_cases("fit_many", lambda m: fm(method=m), "method")
+    C += option_cases("fit_many", lambda c: fm(criterion=c), "criterion")
+    C += order_cases("fit_many", lambda o: fm(max_order=o), "max_order", None)
+    C += order_cases("fit_many", lambda j: fm(n_jobs=j), "n_jobs", None, minimum=1)
+
+    # ---- plot
+    from arkit import plot
+
+    C += series_cases("plot_acf", lambda y: plot.plot_acf(y), "y",
+                      override={"length-1": (E.ConstantSeriesError, ("constant",))})
+    C += series_cases("plot_pacf", lambda y: plot.plot_pacf(y), "y",
+                      override={"length-1": (E.ConstantSeriesError, ("constant",))})
+    C += order_cases("plot_acf", lambda k: plot.plot_acf(Y, nlags=k), "nlags", None, minimum=1)
+    C += [Case("plot_acf", "bad value", lambda: plot.plot_acf(np.ones(10)), E.ConstantSeriesError, ("y", "constant")),
+          Case("plot_acf", "overflow", lambda: plot.plot_acf(Y * 1e300), E.ArkitValueError, ("y", "magnitude")),
+          Case("plot_acf", "bad value", lambda: plot.plot_acf(Y, alpha=2.0), E.ArkitValueError, ("alpha",)),
+          Case("plot_pacf", "bad value", lambda: plot.plot_pacf(Y, alpha=np.nan), E.NonFiniteError, ("alpha",)),
+          Case("plot_criteria", "wrong type", lambda: plot.plot_criteria(None), E.ArkitTypeError, ("table",)),
+          Case("plot_criteria", "str dtype", lambda: plot.plot_criteria(pd.DataFrame({"a": ["x"]})), E.ArkitTypeError,
+               ("table", "numeric")),
+          Case("plot_criteria", "empty", lambda: plot.plot_criteria(pd.DataFrame()), E.ArkitTypeError, ("table",)),
+          Case("plot_roots", "wrong type", lambda: plot.plot_roots(None), E.ArkitTypeError, ("model",)),
+          Case("plot_roots", "wrong type", lambda: plot.plot_roots("abc"), E.ArkitTypeError, ("model",), note="str"),
+          Case("plot_residuals", "wrong type", lambda: plot.plot_residuals(None), E.ArkitTypeError, ("fit", "arfit")),
+          Case("plot_residuals", "wrong type", lambda: plot.plot_residuals(_model_fit().model), E.ArkitTypeError,
+               ("fit",), note="a model"),
+          Case("plot_residual_hist", "negative order", lambda: plot.plot_residual_hist(_model_fit(), bins=0),
+               E.OrderError, ("bins",)),
+          Case("plot_residual_hist", "float order", lambda: plot.plot_residual_hist(_model_fit(), bins=2.0),
+               E.OrderError, ("bins",)),
+          Case("plot_ljungbox", "wrong type", lambda: plot.plot_ljungbox(_model_fit(), alpha="x"), E.ArkitTypeError,
+               ("alpha",))]
+    C += order_cases("plot_ljungbox", lambda k: plot.plot_ljungbox(_model_fit(), lags=k), "lags", None, minimum=1)
+
+    # ---- safe output
+    from arkit._files import atomic_write, prepare_out_dir
+
+    keep = _tmp_file(tmp, "keep.txt", "keep")
+    C += [Case("atomic_write", "bad value", lambda: atomic_write(keep, lambda p: p.write_text("x")),
+               E.ArkitValueError, ("keep.txt", "exists", "force")),
+          Case("atomic_write", "bad value", lambda: atomic_write(tmp, lambda p: p.write_text("x"), force=True),
+               E.ArkitValueError, ("directory",), note="a folder"),
+          Case("prepare_out_dir", "bad value", lambda: prepare_out_dir(keep), E.ArkitValueError, ("not a folder",)),
+          Case("prepare_out_dir", "bad value", lambda: prepare_out_dir(tmp), E.ArkitValueError, ("not empty", "force"))]
+    return _numbered(C)
+
+
+def _numbered(cases: list[Case]) -> list[Case]:
+    """Give repeated ids a ``#2``, ``#3``... so that every case has its own test id."""
+    import dataclasses
+
+    seen: dict[str, int] = {}
+    out = []
+    for c in cases:
+        seen[c.id] = seen.get(c.id, 0) + 1
+        if seen[c.id] > 1:
+            c = dataclasses.replace(c, note=f"{c.note} #{seen[c.id]}".strip())
+        out.append(c)
+    return out
