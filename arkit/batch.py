@@ -81,7 +81,11 @@ def _fit_task(item, methods, max_order, channels, criterion, fps) -> list[dict]:
     except (ArkitError, OSError) as exc:
         return [{"sequence": label, "channel": None, "error": f"{type(exc).__name__}: {exc}"}]
     rows = []
-    for ch in _rotations(frame, channels):
+    chosen = _rotations(frame, channels)
+    if not chosen:
+        return [{"sequence": label, "channel": None, "nobs": len(frame),
+                 "error": "ShapeError: no varying rotation channel to fit (name channels to fit others)"}]
+    for ch in chosen:
         row = {"sequence": label, "channel": str(ch), "nobs": len(frame), "error": None}
         if ch not in frame.columns:
             row["error"] = f"ShapeError: no channel {ch!r} in this sequence"
