@@ -190,8 +190,9 @@ def _parse(text: str, source: str) -> tuple[Skeleton, float, np.ndarray]:
         raise fail(i, f"the frame time {match.group(1)!r} is not a number") from None
     if not (math.isfinite(frame_time) and frame_time > 0):
         raise fail(i, f"the frame time must be a positive number of seconds, got {match.group(1)!r}")
-    if frame_time < MIN_FRAME_TIME:
-        raise fail(i, f"the frame time {match.group(1)!r} s is shorter than {MIN_FRAME_TIME:g} s")
+    if not MIN_FRAME_TIME <= frame_time <= MAX_DURATION:
+        raise fail(i, f"the frame time {match.group(1)!r} s is out of range ({MIN_FRAME_TIME:g} to "
+                   f"{MAX_DURATION:g} s)")
     frame_time_line = i
 
     start = i + 1

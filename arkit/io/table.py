@@ -21,19 +21,22 @@ __all__ = ["read_angles", "read_angles_csv"]
 MIN_STEP, MAX_TIME = 1e-6, 1e9
 
 
-def _on_time_index(values: pd.DataFrame, seconds: np.ndarray, source: str) -> pd.DataFrame:
+def _on_time_index(values: pd.DataFrame, seconds: np.ndarray, source: str,
+                   lines: np.ndarray | None = None) -> pd.DataFrame:
+    """Put ``values`` on a TimedeltaIndex from ``seconds``; ``lines[i]`` is the file line of row i."""
+    where = (lambda i: f"line {int(lines[i])}") if lines is not None else (lambda i: f"row {i + 1}")
     if seconds.size < 2:
         raise DataFormatError(f"{source}: needs at least two rows of data")
     if not np.all(np.isfinite(seconds)):
-        raise DataFormatError(f"{source}: the time column has a non-numeric or missing value at row "
-                              f"{int(np.argmax(~np.isfinite(seconds))) + 1}")
+        raise DataFormatError(f"{source}: the time column has a non-numeric or missing value at "
+                              f"{where(int(np.argmax(~np.isfinite(seconds))))}")
     step = np.diff(seconds)
     if np.any(step <= 0):
-        raise DataFormatError(f"{source}: time is not increasing at row {int(np.argmax(step <= 0)) + 2}")
+        raise DataFormatError(f"{source}: time is not increasing at {where(int(np.argmax(step <= 0)) + 1)}")
     dt = float(np.median(step))
     if not np.allclose(step, dt, rtol=1e-3, atol=1e-6):
-        bad = int(np.argmax(~np.isclose(step, dt, rtol=1e-3, atol=1e-6))) + 2
-        raise DataFormatError(f"{source}: time steps are not uniform (row {bad}); resample the data to a "
+        bad = int(np.argmax(~np.isclose(step, dt, rtol=1e-3, atol=1e-6))) + 1
+        raise DataFormatError(f"{source}: time steps are not uniform ({where(bad)}); resample the data to a "
                               "fixed rate first")
     if dt < MIN_STEP or np.abs(seconds).max() > MAX_TIME:
         raise DataFormatError(f"{source}: the time column must be in seconds, with steps of at least "
@@ -74,7 +77,7 @@ def read_angles_csv(path: str | os.PathLike, *, time_column: str = "time") -> pd
         text = path.read_text(encoding="utf-8-sig")
     except (OSError, UnicodeDecodeError) as exc:
         raise DataFormatError(f"{path.name}: cannot read it as CSV ({exc})") from None
-    _check_fields(text, path.name)
+    lines = _check_fields(text, path.name)
     try:
         table = pd.read_csv(io.StringIO(text), index_col=False)
     except (pd.errors.ParserError, pd.errors.EmptyDataError, ValueError) as exc:
@@ -89,25 +92,27 @@ def read_angles_csv(path: str | os.PathLike, *, time_column: str = "time") -> pd
         row, col = np.argwhere(bad)[0]
         raise DataFormatError(f"{path.name}: {'infinite' if np.isinf(numeric.iat[row, col]) else 'non-numeric'} "
                               f"value {str(table.iat[row, col])!r} in column {table.columns[col]!r}, line "
-                              f"{table.index[row] + 2}; values must be finite numbers (leave a cell "
+                              f"{lines[row]}; values must be finite numbers (leave a cell "
                               "empty for a missing value)")
     seconds = numeric.pop(time_column).to_numpy(dtype=float)
-    return _on_time_index(numeric.astype(float), seconds, path.name)
+    return _on_time_index(numeric.astype(float), seconds, path.name, lines)
 
 
-def _check_fields(text: str, source: str) -> None:
+def _check_fields(text: str, source: str) -> np.ndarray:
     """Every row has as many fields as the header, and the header names each column once.
 
     pandas would silently fill a short row with NaN, or take a long row's first field as an
-    index and shift every column; both are malformed files here, reported by line.
+    index and shift every column; both are malformed files here, reported by line. Returns
+    the file line of each data row (pandas skips blank lines, so rows and lines differ).
     """
     import csv
 
+    lines = []
     try:
         rows = csv.reader(io.StringIO(text))
         header = next(rows, None)
         if header is None:
-            return  # empty: pandas says so
+            return np.zeros(0, int)  # empty: pandas says so
         seen = set()
         for name in header:
             if name in seen:
@@ -117,8 +122,11 @@ def _check_fields(text: str, source: str) -> None:
             if row and len(row) != len(header):
                 raise DataFormatError(f"{source}, line {rows.line_num}: {len(row)} fields, expected "
                                       f"{len(header)} (one per header column)")
+            if row:
+                lines.append(rows.line_num)
     except csv.Error as exc:
         raise DataFormatError(f"{source}: cannot read it as CSV ({exc})") from None
+    return np.array(lines, dtype=int)
 
 
 def _read_mot(path: Path) -> pd.DataFrame:

@@ -364,21 +364,22 @@ def build(tmp) -> list[Case]:
                ("x.txt", "unknown file type")),
           Case("read_angles_csv", "wrong type", lambda: read_angles_csv(_tmp_file(tmp, "ok.csv", "time,a\n0,1\n0.1,2\n"),
                                                                          time_column=3), E.ArkitTypeError, ("time_column",))]
-    csv = {  # kind: (text, words)
-        "empty": ("", ("empty.csv",)),
-        "length-1": ("time,a\n0,1\n", ("two rows",)),
-        "str dtype": ("time,a\n0,1\n0.1,x\n", ("'x'", "column 'a'", "line 3")),
-        "complex": ("time,a\n0,1+2j\n0.1,2\n", ("'1+2j'", "line 2")),
-        "inf": ("time,a\n0,1\n0.1,inf\n0.2,3\n", ("infinite", "'inf'", "line 3")),
-        "unsorted index": ("time,a\n0.1,1\n0,2\n0.2,3\n", ("not increasing", "row 2")),
-        "duplicated index": ("time,a\n0,1\n0,2\n0.2,3\n", ("not increasing", "row 2")),
-        "non-uniform index": ("time,a\n0,1\n0.1,2\n0.5,3\n", ("not uniform",)),
-        "nan": ("time,a\n0,1\nnan,2\n0.2,3\n", ("time column", "row 2")),
-        "bad shape": ("time,a\n0,1,5\n0.1,2\n", ("line 2", "3 fields", "expected 2")),
-        "overflow": ("time,a\n0,1\n1e-12,2\n2e-12,3\n", ("step",)),
-    }
-    for kind, (text, words) in csv.items():
-        name = "empty.csv" if kind == "empty" else f"bad_{kind.replace(' ', '_')}.csv"
+    csv = [  # (kind, text, words)
+        ("empty", "", ("empty.csv",)),
+        ("length-1", "time,a\n0,1\n", ("two rows",)),
+        ("str dtype", "time,a\n0,1\n0.1,x\n", ("'x'", "column 'a'", "line 3")),
+        ("complex", "time,a\n0,1+2j\n0.1,2\n", ("'1+2j'", "line 2")),
+        ("inf", "time,a\n0,1\n0.1,inf\n0.2,3\n", ("infinite", "'inf'", "line 3")),
+        ("unsorted index", "time,a\n0.1,1\n0,2\n0.2,3\n", ("not increasing", "line 3")),
+        ("duplicated index", "time,a\n0,1\n0,2\n0.2,3\n", ("not increasing", "line 3")),
+        ("non-uniform index", "time,a\n0,1\n0.1,2\n0.2,2\n0.35,3\n0.45,1\n", ("not uniform", "line 5")),
+        ("non-uniform index", "time,a\n0,1\n\n0.1,2\n0.2,2\n0.35,3\n0.45,1\n", ("not uniform", "line 6")),
+        ("nan", "time,a\n0,1\nnan,2\n0.2,3\n", ("time column", "line 3")),
+        ("bad shape", "time,a\n0,1,5\n0.1,2\n", ("line 2", "3 fields", "expected 2")),
+        ("overflow", "time,a\n0,1\n1e-12,2\n2e-12,3\n", ("step",)),
+    ]
+    for k, (kind, text, words) in enumerate(csv):
+        name = "empty.csv" if kind == "empty" else f"bad_{k}.csv"
         C.append(Case("read_angles_csv", kind, lambda t=text, n=name: read_angles_csv(_tmp_file(tmp, n, t)),
                       E.DataFormatError, words))
     C += [Case("read_angles_csv", "bad value", lambda: read_angles_csv(_tmp_file(tmp, "dup.csv", "time,a,a\n0,1,2\n0.1,2,3\n")),

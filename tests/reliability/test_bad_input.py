@@ -16,6 +16,7 @@ import pytest
 matplotlib.use("Agg")
 
 from _battery import build  # noqa: E402
+from _watchdog import watchdog  # noqa: E402, F401 (autouse)
 
 from arkit import ARModel, datasets, fit_ar, fit_var, select_order  # noqa: E402
 from arkit.errors import ArkitError  # noqa: E402

@@ -13,6 +13,7 @@ import pytest
 
 from arkit import datasets
 from arkit.cli import main
+from _watchdog import watchdog  # noqa: F401 (autouse)
 
 WALK = datasets.path("cmu_02_01")
 

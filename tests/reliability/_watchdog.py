@@ -1,4 +1,8 @@
-"""Shared by the reliability tests: a watchdog, so that a hang fails its test instead of the run."""
+"""A watchdog for the reliability tests, so that a hang fails its test instead of the run.
+
+Imported by each test module (``from _watchdog import watchdog``): a conftest.py here would
+clash with tests/io/conftest.py when both folders are named on the command line.
+"""
 
 import signal
 
