@@ -387,7 +387,32 @@ def build(tmp) -> list[Case]:
           Case("read_angles_csv", "bad shape", lambda: read_angles_csv(_tmp_file(tmp, "short.csv", "time,a,b\n0,1\n0.1,2,3\n")),
                E.DataFormatError, ("line 2", "2 fields"), note="short row"),
           Case("read_angles_csv", "bad value", lambda: read_angles_csv(_tmp_file(tmp, "notime.csv", "t,a\n0,1\n1,2\n")),
-               E.DataFormatError, ("'time'",))]
+               E.DataFormatError, ("'time'",)),
+          Case("read_angles_csv", "overflow", lambda: read_angles_csv(_tmp_file(tmp, "huge.csv", "time,a\n0,1\n1e300,2\n2e300,3\n")),
+               E.DataFormatError, ("huge.csv", "seconds"), note="times 1e300 s"),
+          Case("read_angles", "inf", lambda: read_angles(_tmp_file(tmp, "inf.mot", "x\nendheader\ntime a\n0 1\n0.1 inf\n")),
+               E.DataFormatError, ("inf.mot", "infinite", "line 5")),
+          Case("read_angles", "bad value", lambda: read_angles(_tmp_file(tmp, "nohead.mot", "time a\n0 1\n")),
+               E.DataFormatError, ("endheader",))]
+    tiny = "HIERARCHY\nROOT a\n{\nOFFSET 0 0 0\nCHANNELS 1 Xrotation\n}\nMOTION\nFrames: 2\nFrame Time: 0.1\n1\n2\n"
+    bvh_bad = [  # (kind, replace what, by, words)
+        ("overflow", "Frame Time: 0.1", "Frame Time: 1e-300", ("line 9", "out of range")),
+        ("overflow", "Frame Time: 0.1", "Frame Time: 1e300", ("line 9", "out of range")),
+        ("str dtype", "Frames: 2", "Frames: 1_0", ("line 8", "whole number")),
+        ("str dtype", "Frames: 2", "Frames: +2", ("line 8", "whole number")),
+        ("str dtype", "Frames: 2", "Frames: \u0662", ("line 8", "whole number")),
+        ("str dtype", "Frame Time: 0.1", "Frame Time: 1_0", ("line 9", "not a number")),
+        ("str dtype", "OFFSET 0 0 0", "OFFSET 1_0 0 0", ("line 4", "numbers")),
+        ("nan", "\n2\n", "\nnan\n", ("line 11", "finite")),
+        ("inf", "\n2\n", "\n-inf\n", ("line 11", "finite")),
+        ("empty", tiny, "", ("line 1", "empty file")),
+        ("bad shape", "\n2\n", "\n2 3\n", ("line 11", "2 values", "expected 1")),
+        ("bad value", "Frames: 2", "Frames: 10000000000000000", ("line 8", "only 2")),
+        ("bad value", "MOTION\n", "", ("line 7", "expected motion")),
+    ]
+    for k, (kind, what, by, words) in enumerate(bvh_bad):
+        C.append(Case("read_bvh", kind, lambda w=what, b=by, k=k: read_bvh(_tmp_file(tmp, f"bad{k}.bvh", tiny.replace(w, b))),
+                      E.BVHFormatError, words))
 
     # ---- io: angles
     C += series_cases("unwrap_angles", lambda y: unwrap_angles(y), "frame", BAD_PANEL,
