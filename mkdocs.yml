@@ -18,6 +18,8 @@ nav:
       - Vector AR models: api/var.md
       - Reading motion: api/io.md
       - State space: api/statespace.md
+      - Kalman filter: api/kalman.md
+      - Prediction through gaps: api/gaps.md
       - Plots: api/plot.md
       - Data: api/datasets.md
       - Errors: api/errors.md
