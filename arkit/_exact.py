@@ -35,7 +35,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.lib.stride_tricks import sliding_window_view
 
-from ._filtering import LOG2PI, Forward, forward
+from ._filtering import LOG2PI, Forward, divergence_error, forward
 from .errors import ArkitValueError
 
 __all__ = ["companion_order", "exact_order", "ExactRun", "run_exact"]
@@ -661,7 +661,5 @@ def run_exact(models, p: np.ndarray, Y: np.ndarray, x0: list[np.ndarray], P0: li
                                        [P0[j] for j in idx]) for idx in bins], bins, Y.shape[0])
     if not (np.isfinite(run.loglike).all() and np.isfinite(run.S).all() and np.isfinite(run.P_last).all()
             and np.isfinite(run.x_last).all()):
-        raise ArkitValueError(
-            "the Kalman filter diverged (a covariance overflowed): the model is explosive over "
-            "the gaps in the data; use a stable model")
+        raise divergence_error(bool(np.isfinite(run.S).all() and np.isfinite(run.P_last).all()))
     return run

@@ -253,9 +253,7 @@ def forward(F: np.ndarray, GQG: np.ndarray, H: np.ndarray, R: np.ndarray, x0: np
                 x[:nxt] = (F[:nxt] @ Xf[:, :, None])[:, :, 0]
                 P[:nxt] = _sym(F[:nxt] @ Pf @ FT[:nxt] + GQG[:nxt])
     if not (np.isfinite(ll).all() and np.isfinite(P_last).all() and np.isfinite(x_last).all()):
-        raise ArkitValueError(
-            "the Kalman filter diverged (a covariance overflowed): the model is explosive over "
-            "the gaps in the data; use a stable model")
+        raise divergence_error(bool(np.isfinite(P_last).all() and np.isfinite(S_all).all()))
     inv = np.empty_like(order)
     inv[order] = np.arange(b)
     out = Forward(x_pred[inv], x_filt[inv], innov[inv], S_all[inv], ll[inv], x_last[inv], P_last[inv])
@@ -264,6 +262,19 @@ def forward(F: np.ndarray, GQG: np.ndarray, H: np.ndarray, R: np.ndarray, x0: np
     if keep_gain:
         out.K, out.Sinv, out.logdet, out.used = K_all[inv], Sinv_all[inv], logdet_all[inv], used_all[inv]
     return out
+
+
+def divergence_error(covariances_finite: bool) -> ArkitValueError:
+    """The error for a filter run that left float64: an explosive model, or data out of scale."""
+    if covariances_finite:
+        return ArkitValueError(
+            "the Kalman filter overflowed float64 although its covariances are finite: the data are far "
+            "out of scale for the model (an innovation squared over its variance exceeds 1e308, e.g. "
+            "data of size 1e200 for a model of unit variance); rescale the data, or fit the model on "
+            "data of the same scale")
+    return ArkitValueError(
+        "the Kalman filter diverged (a covariance overflowed): the model is explosive over "
+        "the gaps in the data; use a stable model")
 
 
 def forecast_moments(F: np.ndarray, GQG: np.ndarray, H: np.ndarray, R: np.ndarray, x: np.ndarray,

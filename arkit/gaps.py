@@ -41,7 +41,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
-from ._validate import as_frame_2d, check_option, check_order
+from ._validate import as_frame_2d, check_option, check_order, check_probability
 from .ar.fit import METHODS, fit_ar
 from .ar.model import ARModel
 from .errors import (ArkitTypeError, ConstantSeriesError, GapWarning, InsufficientDataError,
@@ -84,6 +84,7 @@ class GapPrediction:
         """Gaussian ``1 - alpha`` intervals ``values -/+ z sqrt(variance)`` as (lower, upper)."""
         from scipy.stats import norm
 
+        alpha = check_probability(alpha, "alpha")
         z = float(norm.ppf(1 - alpha / 2))
         sd = self.variance ** 0.5
         return self.values - z * sd, self.values + z * sd

@@ -260,6 +260,8 @@ class KalmanFilter:
             m, c = forecast_moments(ss.F[None], GQG, ss.H, ss.R[None], self.x0[None], self.P0[None], steps - 1)
             mean[1:], cov[1:] = m[0], c[0]
         mean += ss.mean
+        if index is not None and (isinstance(index, (str, bytes)) or np.ndim(index) != 1):
+            raise ArkitTypeError(f"index must be a sequence of {steps} labels, got {index!r}")
         index = pd.RangeIndex(steps) if index is None else pd.Index(index)
         if len(index) != steps:
             raise ShapeError(f"index has {len(index)} entries for {steps} steps")

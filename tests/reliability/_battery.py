@@ -609,6 +609,98 @@ def build(tmp) -> list[Case]:
                ("alpha",))]
     C += order_cases("plot_ljungbox", lambda k: plot.plot_ljungbox(_model_fit(), lags=k), "lags", None, minimum=1)
 
+    # ---- Kalman filter, forecasts, gaps
+    from arkit import KalmanFilter, predict_gaps
+    from arkit.kalman import filter_batch
+
+    m = ARModel([0.6, -0.2], 1.0, mean=3.0)
+    yg = m.simulate(200, seed=0)
+    yg[50:70] = np.nan
+    kf = KalmanFilter(m)
+    C += [Case("KalmanFilter", "wrong type", lambda: KalmanFilter("abc"), E.ArkitTypeError, ("model", "statespace")),
+          Case("KalmanFilter", "wrong type", lambda: KalmanFilter(VARModel(A, np.eye(2))), E.ArkitTypeError, ("model",),
+               note="a VARModel"),
+          Case("KalmanFilter", "unstable model", lambda: KalmanFilter(ARModel([1.0], 1.0)), E.UnstableModelError,
+               ("stationary", "modulus 1", "diffuse")),
+          Case("KalmanFilter", "unstable model", lambda: KalmanFilter(ARModel([0.5, 0.6], 1.0)), E.UnstableModelError,
+               ("stationary",), note="explosive"),
+          Case("KalmanFilter", "bad value", lambda: KalmanFilter(m, init="known"), E.ArkitValueError, ("x0", "p0")),
+          Case("KalmanFilter", "bad shape", lambda: KalmanFilter(m, init="known", x0=[1, 2, 3], P0=np.eye(2)),
+               E.ShapeError, ("x0", "(2,)")),
+          Case("KalmanFilter", "nan", lambda: KalmanFilter(m, init="known", x0=[np.nan, 0], P0=np.eye(2)),
+               E.NonFiniteError, ("x0",)),
+          Case("KalmanFilter", "str dtype", lambda: KalmanFilter(m, init="known", x0="ab", P0=np.eye(2)),
+               E.ArkitTypeError, ("x0",)),
+          Case("KalmanFilter", "bad value", lambda: KalmanFilter(m, init="known", x0=[0, 0], P0=-np.eye(2)),
+               E.ArkitValueError, ("p0", "semi-definite")),
+          Case("KalmanFilter", "bad shape", lambda: KalmanFilter(m, init="known", x0=[0, 0], P0=np.eye(3)),
+               E.ShapeError, ("p0",)),
+          Case("KalmanFilter", "bad value", lambda: KalmanFilter(m, x0=[0, 0]), E.ArkitValueError, ("x0", "known")),
+          Case("KalmanFilter", "bad value", lambda: KalmanFilter(m, init="diffuse", diffuse_var=0), E.ArkitValueError,
+               ("diffuse_var",)),
+          Case("KalmanFilter", "inf", lambda: KalmanFilter(m, init="diffuse", diffuse_var=np.inf), E.NonFiniteError,
+               ("diffuse_var",))]
+    C += option_cases("KalmanFilter", lambda i: KalmanFilter(m, init=i), "init")
+    C += series_cases("KalmanFilter.filter", lambda y: kf.filter(y), "y", BAD_PANEL,
+                      skip=("length-1", "nan"), override={"2-D": (E.ShapeError, ("2-d",))})
+    C += [Case("KalmanFilter.filter", "nan", lambda: kf.filter(np.full(20, np.nan)), E.InsufficientDataError,
+               ("y", "no observed values"), note="NaN is missing: all of it"),
+          Case("KalmanFilter.filter", "bad shape", lambda: kf.filter(np.c_[Y, Y]), E.ShapeError, ("y", "2 channel")),
+          Case("KalmanFilter.filter", "overflow", lambda: kf.filter(Y * 1e200), E.ArkitValueError,
+               ("out of scale", "rescale"), note="data of size 1e200"),
+          Case("KalmanFilter.filter", "unstable model",
+               lambda: KalmanFilter(StateSpace.from_ar(ARModel([1.2], 1.0), obs_var=1.0), init="diffuse").filter(
+                   np.r_[np.arange(50.0), np.full(5000, np.nan)]), E.ArkitValueError, ("diverged", "explosive"),
+               note="explosive over a gap")]
+    res = kf.filter(yg)
+    C += order_cases("KalmanResult.forecast", lambda s_: res.forecast(s_), "steps", None, minimum=1)
+    C += order_cases("KalmanFilter.forecast", lambda s_: kf.forecast(s_), "steps", None, minimum=1)
+    C += [Case("KalmanFilter.forecast", "bad shape", lambda: kf.forecast(3, index=[1, 2]), E.ShapeError, ("index",)),
+          Case("KalmanFilter.forecast", "wrong type", lambda: kf.forecast(3, index="abc"), E.ArkitTypeError, ("index",)),
+          Case("Forecast.conf_int", "bad value", lambda: res.forecast(3).conf_int(alpha=2.0), E.ArkitValueError,
+               ("alpha",)),
+          Case("Forecast.conf_int", "wrong type", lambda: res.forecast(3).conf_int(alpha="x"), E.ArkitTypeError,
+               ("alpha",))]
+    two = np.c_[yg, Y]
+    C += [Case("filter_batch", "wrong type", lambda: filter_batch("ab", two), E.ArkitTypeError, ("models",)),
+          Case("filter_batch", "bad shape", lambda: filter_batch([m], two), E.ShapeError, ("1 models", "2 columns")),
+          Case("filter_batch", "bad value", lambda: filter_batch({"a": m}, pd.DataFrame({"a": Y, "b": Y})), E.ShapeError,
+               ("models", "'b'")),
+          Case("filter_batch", "wrong type", lambda: filter_batch([m, 3], two), E.ArkitTypeError, ("models[1]",)),
+          Case("filter_batch", "unknown option", lambda: filter_batch([m, m], two, init="known"), E.ArkitValueError,
+               ("init",)),
+          Case("filter_batch", "unknown option", lambda: filter_batch([m, m], two, init="bogus"), E.UnknownOptionError,
+               ("init",), note="bogus"),
+          Case("filter_batch", "unstable model", lambda: filter_batch([m, ARModel([1.0], 1.0)], two),
+               E.UnstableModelError, ("column 1", "stationary")),
+          Case("filter_batch", "nan", lambda: filter_batch([m, m], np.c_[Y, np.full(200, np.nan)]),
+               E.InsufficientDataError, ("column 1", "no observed")),
+          Case("filter_batch", "inf", lambda: filter_batch([m, m], np.c_[Y, _with(Y, 3, np.inf)]), E.NonFiniteError,
+               ("data", "inf")),
+          Case("filter_batch", "str dtype", lambda: filter_batch([m, m], np.array([["a", "b"]] * 10)), E.ArkitTypeError,
+               ("data",)),
+          Case("filter_batch", "2-D", lambda: filter_batch([m, m], np.zeros((3, 3, 2))), E.ShapeError, ("data",),
+               note="3-D"),
+          Case("filter_batch", "bad shape", lambda: filter_batch([VARModel(A, np.eye(2)).to_statespace()], Y[:, None]),
+               E.ShapeError, ("univariate",)),
+          Case("BatchResult[]", "order too large", lambda: filter_batch([m, m], two)[5], E.ArkitValueError,
+               ("5", "out of range")),
+          Case("BatchResult[]", "bad value", lambda: filter_batch([m, m], two)["x"], E.ArkitValueError, ("'x'",))]
+    C += series_cases("predict_gaps", lambda y: predict_gaps(y), "frame", BAD_PANEL, skip=("length-1", "2-D", "nan"))
+    C += [Case("predict_gaps", "nan", lambda: predict_gaps(np.full(10, np.nan)), E.InsufficientDataError,
+               ("channel 0", "no observed")),
+          Case("predict_gaps", "2-D", lambda: predict_gaps(Y.reshape(2, 10, 10)), E.ShapeError, ("frame", "1-d or 2-d")),
+          Case("predict_gaps", "wrong type", lambda: predict_gaps(yg, causal="no"), E.ArkitTypeError, ("causal",)),
+          Case("predict_gaps", "overflow", lambda: predict_gaps(yg * 1e200), E.ArkitValueError, ("magnitude",)),
+          Case("GapPrediction.conf_int", "bad value", lambda: predict_gaps(yg).conf_int(alpha=2.0), E.ArkitValueError,
+               ("alpha",)),
+          Case("GapPrediction.conf_int", "wrong type", lambda: predict_gaps(yg).conf_int(alpha="x"), E.ArkitTypeError,
+               ("alpha",))]
+    C += option_cases("predict_gaps", lambda x: predict_gaps(yg, method=x), "method")
+    C += option_cases("predict_gaps", lambda x: predict_gaps(yg, on=x), "on")
+    C += order_cases("predict_gaps", lambda o: predict_gaps(yg, order=o), "order", None)
+    C += order_cases("predict_gaps", lambda o: predict_gaps(yg, max_order=o), "max_order", None)
+
     # ---- safe output
     from arkit._files import atomic_write, prepare_out_dir
 

@@ -113,7 +113,27 @@ VALID_EDGES = {
     "ARModel near unit root acov": lambda: ARModel([0.9999], 1.0).acov(5),
     "ARModel random walk simulate": lambda: ARModel([1.0], 1.0).simulate(1000, seed=0),
     "datasets.load with reader options": lambda: datasets.load("cmu_expmap_running_1", drop_tpose=True),
+    "KalmanFilter on one sample": lambda: _kalman().filter([1.0]).forecast(3),
+    "KalmanFilter on a series starting with NaN": lambda: _kalman().filter([np.nan, np.nan, 1.0, 2.0]).smooth(),
+    "KalmanFilter, R > 0, on a constant series": lambda: _kalman(0.5).filter(np.ones(50)).forecast(5),
+    "KalmanFilter on 1e-200 * y": lambda: _kalman().filter(Y * 1e-200).forecast(2),
+    "predict_gaps without gaps": lambda: _gaps(Y),
+    "predict_gaps with a leading gap, smoothed": lambda: _gaps(np.r_[np.full(5, np.nan), Y], causal=False),
+    "predict_gaps on velocities": lambda: _gaps(np.r_[Y[:100], np.full(10, np.nan), Y[100:]], on="velocity"),
 }
+
+
+def _kalman(obs_var=0.0):
+    from arkit import KalmanFilter
+
+    return KalmanFilter(ARModel([0.6, -0.2], 1.0, mean=3.0).to_statespace(obs_var))
+
+
+def _gaps(y, **kw):
+    from arkit import predict_gaps
+
+    out = predict_gaps(y, **kw)
+    return out.values[np.asarray(out.mask)] if np.asarray(out.mask).any() else out.variance
 
 
 @pytest.mark.parametrize("name", sorted(VALID_EDGES))

@@ -187,3 +187,30 @@ def test_near_collinearity_thresholds(two_channels, eps, outcome):
         with pytest.warns(IllConditionedWarning):
             ridge = fit_var(Y, method="lsq", shrinkage=0.05, max_order=4)
         assert np.isfinite(ridge.coef).all() and ridge.is_stable
+
+
+# ---- the Kalman filter near a unit root ----------------------------------------------------
+
+def test_a_unit_root_needs_a_diffuse_or_known_start():
+    from arkit import KalmanFilter
+
+    walk = ARModel([1.0], 1.0)
+    with pytest.raises(UnstableModelError, match="init='diffuse'"):
+        KalmanFilter(walk)
+    y = random_walk(200)
+    y[100:150] = np.nan
+    res = KalmanFilter(walk, init="diffuse").filter(y)
+    assert np.isfinite(res.loglike)
+    v = np.asarray(res.predicted_obs_var)[100:150]
+    np.testing.assert_allclose(np.diff(v), 1.0, rtol=1e-12)  # a random walk: +sigma2 per hidden step
+
+
+@pytest.mark.parametrize("distance", [1e-6, 1e-10, 1e-13])
+def test_a_nearly_unit_root_has_a_large_but_accurate_stationary_variance(distance):
+    """The stationary variance 1 / (1 - a^2) keeps a relative accuracy of about eps / distance."""
+    from arkit import KalmanFilter
+
+    a = 1.0 - distance
+    P0 = KalmanFilter(ARModel([a], 1.0)).P0[0, 0]
+    exact = 1.0 / (distance * (2.0 - distance))
+    np.testing.assert_allclose(P0, exact, rtol=max(1e-12, 50 * np.finfo(float).eps / distance))
