@@ -23,6 +23,7 @@ nav:
       - Plots: api/plot.md
       - Data: api/datasets.md
       - Errors: api/errors.md
+  - Reliability: reliability.md
   - Benchmarks: benchmarks.md
 markdown_extensions:
   - admonition

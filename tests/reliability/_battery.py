@@ -109,12 +109,12 @@ def order_cases(target: str, call: Callable, name: str, too_large, *, minimum: i
     below = minimum - 1
     return [
         Case(target, "negative order", lambda: call(below), E.OrderError, (name, f">= {minimum}")),
-        Case(target, "float order", lambda: call(1.5), E.OrderError, (name, "integer")),
+        Case(target, "non-integer order", lambda: call(1.5), E.OrderError, (name, "integer")),
         Case(target, "integral float order", lambda: call(2.0), E.OrderError, (name, "integer", "2.0")),
         Case(target, "integral float order", lambda: call(np.float64(3.0)), E.OrderError, (name, "integer"),
              note="np.float64"),
-        Case(target, "float order", lambda: call("2"), E.OrderError, (name, "integer"), note="str"),
-        Case(target, "float order", lambda: call(True), E.OrderError, (name, "integer"), note="bool"),
+        Case(target, "non-integer order", lambda: call("2"), E.OrderError, (name, "integer"), note="str"),
+        Case(target, "non-integer order", lambda: call(True), E.OrderError, (name, "integer"), note="bool"),
         *([Case(target, "order too large", lambda: call(too_large), too_large_error, (name, *too_large_words))]
           if too_large is not None else []),
     ]
@@ -185,7 +185,7 @@ def build(tmp) -> list[Case]:
           Case("select_order", "bad value", lambda: select_order(pd.DataFrame({"a": Y, "b": np.ones(200)})),
                E.ConstantSeriesError, ("'b'", "constant"), note="constant channel")]
     C += [Case("default_max_order", "bad value", lambda: default_max_order(0), E.OrderError, ("n", ">= 1")),
-          Case("default_max_order", "float order", lambda: default_max_order(10.0), E.OrderError, ("n", "integer")),
+          Case("default_max_order", "non-integer order", lambda: default_max_order(10.0), E.OrderError, ("n", "integer")),
           Case("information_criteria", "bad value", lambda: information_criteria(np.array([-1.0, 1.0]), 10),
                E.ArkitValueError, ("sigma2", "positive")),
           Case("information_criteria", "nan", lambda: information_criteria(np.array([1.0, np.nan]), 10),
@@ -603,7 +603,7 @@ def build(tmp) -> list[Case]:
                ("fit",), note="a model"),
           Case("plot_residual_hist", "negative order", lambda: plot.plot_residual_hist(_model_fit(), bins=0),
                E.OrderError, ("bins",)),
-          Case("plot_residual_hist", "float order", lambda: plot.plot_residual_hist(_model_fit(), bins=2.0),
+          Case("plot_residual_hist", "non-integer order", lambda: plot.plot_residual_hist(_model_fit(), bins=2.0),
                E.OrderError, ("bins",)),
           Case("plot_ljungbox", "wrong type", lambda: plot.plot_ljungbox(_model_fit(), alpha="x"), E.ArkitTypeError,
                ("alpha",))]

@@ -62,7 +62,7 @@ def test_the_battery_covers_every_kind_the_issue_names():
     with tempfile.TemporaryDirectory() as tmp:
         kinds = {c.kind for c in build(Path(tmp))}
     wanted = {"nan", "inf", "empty", "length-1", "2-D", "object dtype", "str dtype", "complex", "unsorted index",
-              "duplicated index", "non-uniform index", "negative order", "float order", "integral float order",
+              "duplicated index", "non-uniform index", "negative order", "non-integer order", "integral float order",
               "order too large", "unknown option", "unstable model"}
     assert wanted <= kinds, sorted(wanted - kinds)
 

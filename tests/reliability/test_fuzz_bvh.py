@@ -62,7 +62,7 @@ def test_a_lying_frames_header_allocates_nothing(count, fuzz_path):
 
 
 def test_found_by_fuzzing_zero_frames_with_a_huge_frame_time(fuzz_path):
-    """Bug B55: 'Frames: 0' and 'Frame Time: 1e300' leaked OutOfBoundsTimedelta."""
+    """Bug B54: 'Frames: 0' and 'Frame Time: 1e300' leaked OutOfBoundsTimedelta."""
     text = "HIERARCHY\nROOT a\n{\nOFFSET 0 0 0\nCHANNELS 1 Xrotation\n}\nMOTION\nFrames: 0\nFrame Time: 1e300\n"
     assert "out of range" in check(text.encode(), fuzz_path)
 

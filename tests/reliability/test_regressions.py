@@ -16,13 +16,13 @@ WALK = pd.DataFrame({"arm_Xrotation": 20 * np.sin(np.arange(200) / 5), "leg_Xrot
 
 
 def test_fit_many_takes_one_channel_name_as_a_string():
-    """B42: channels='arm' used to be iterated character by character (an empty table)."""
+    """B41: channels='arm' used to be iterated character by character (an empty table)."""
     table = fit_many([WALK], method="burg", channels="arm_Xrotation", n_jobs=1)
     assert table["channel"].tolist() == ["arm_Xrotation"] and table["error"].isna().all()
 
 
 def test_fit_many_reports_an_absent_channel_and_a_channel_with_nan():
-    """B42: an absent channel was skipped and a channel with NaN dropped, without a word."""
+    """B41: an absent channel was skipped and a channel with NaN dropped, without a word."""
     frame = WALK.assign(leg_Xrotation=np.r_[np.nan, WALK["leg_Xrotation"].to_numpy()[1:]])
     table = fit_many([frame], method="burg", channels=["nope", "leg_Xrotation"], n_jobs=1).set_index("channel")
     assert "no channel 'nope'" in table.loc["nope", "error"]
@@ -32,7 +32,7 @@ def test_fit_many_reports_an_absent_channel_and_a_channel_with_nan():
 
 
 def test_fit_many_reports_a_sequence_without_rotation_channels():
-    """B54: no rotation channel gave a table without columns, and arkit batch a KeyError."""
+    """B53: no rotation channel gave a table without columns, and arkit batch a KeyError."""
     table = fit_many([pd.DataFrame({"a": np.arange(50.0) % 7})], method="burg", n_jobs=1)
     assert len(table) == 1 and "no varying rotation channel" in table.loc[0, "error"]
 
