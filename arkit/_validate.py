@@ -216,6 +216,27 @@ def check_path(path, name: str = "path", *, must_exist: bool = True) -> Path:
     return path
 
 
+def check_size(value, name: str = "size") -> tuple[int, int]:
+    """An image size ``(width, height)``: two positive integers."""
+    if isinstance(value, (str, bytes)) or not isinstance(value, Iterable):
+        raise ShapeError(f"{name} must be (width, height), got {value!r}")
+    value = tuple(value)
+    if len(value) != 2:
+        raise ShapeError(f"{name} must be (width, height) with positive entries, got {value!r}")
+    return tuple(check_order(v, f"{name} ({'width' if i == 0 else 'height'})", minimum=1)
+                 for i, v in enumerate(value))
+
+
+def check_real(value, name: str) -> float:
+    """A finite real scalar (any sign)."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
+        raise ArkitTypeError(f"{name} must be a real number, got {value!r}")
+    value = float(value)
+    if not np.isfinite(value):
+        raise NonFiniteError(f"{name} must be finite, got {value}")
+    return value
+
+
 def check_positive(value, name: str, *, strict: bool = False) -> float:
     """A finite real scalar >= 0 (or > 0 with strict)."""
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):

@@ -23,7 +23,7 @@ import numpy as np
 import pandas as pd
 
 from .._validate import _numeric_array, check_finite, check_positive
-from ..errors import ArkitTypeError, ArkitValueError, ShapeError
+from ..errors import ArkitTypeError, ArkitValueError, ShapeError, UnknownNameError
 
 __all__ = ["Body", "Shape"]
 
@@ -191,12 +191,14 @@ class Body:
         >>> "RightForeArm" in body.segments
         True
         """
-        if isinstance(source, (str, Path)):
-            from ..io import read_bvh  # noqa: PLC0415 (io is a lower layer; import when needed)
+        from ..io import Skeleton, read_bvh  # noqa: PLC0415 (io is a lower layer; import when needed)
 
+        if isinstance(source, (str, Path)):
             skeleton = read_bvh(source).attrs["skeleton"]
-        else:
+        elif isinstance(source, (Skeleton, Mapping, list, tuple)):
             skeleton = source
+        else:
+            raise ArkitTypeError(f"source must be a BVH path or a Skeleton, got {type(source).__name__}")
         joints = getattr(skeleton, "joints", skeleton)
         if isinstance(joints, Mapping):
             joints = list(joints.values())
@@ -502,7 +504,9 @@ class Body:
 
     def transforms(self, pose) -> tuple[np.ndarray, np.ndarray]:
         """Global rotation (J, 3, 3) and position (J, 3) of every joint frame."""
-        Rg, pg, _ = self._forward(self.vector(pose) if not isinstance(pose, np.ndarray) else pose)
+        fast = isinstance(pose, np.ndarray) and pose.shape == (self.n_channels,) and pose.dtype == float \
+            and np.isfinite(pose).all()
+        Rg, pg, _ = self._forward(pose if fast else self.vector(pose))
         return Rg, pg
 
     def points(self, pose, *, normals: bool = False):
@@ -518,7 +522,7 @@ class Body:
         True
         """
         q = pose if isinstance(pose, np.ndarray) and pose.ndim == 1 and pose.dtype == float \
-            and pose.size == self.n_channels else self.vector(pose)
+            and pose.size == self.n_channels and np.isfinite(pose).all() else self.vector(pose)
         p, n = self._surface(q)
         return (p.copy(), n.copy()) if normals else p.copy()
 
@@ -606,6 +610,8 @@ class Body:
     def dof_segments(self, dof) -> list[str]:
         """The segments whose visibility decides if ``dof`` can be tracked: its joint's own
         segment, or if that joint has no shape, the nearest segments below it."""
+        if not isinstance(dof, tuple) or len(dof) != 2 or dof[0] not in self._index:
+            raise UnknownNameError(f"dof must be a (joint, channel) pair of this body, got {dof!r}")
         j = self._index[dof[0]]
         own = [s for s in self.segments if self._index[s] == j]
         if own:

@@ -11,8 +11,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .._validate import _numeric_array, check_finite, check_positive
-from ..errors import ShapeError
+from .._validate import _numeric_array, check_finite, check_positive, check_real, check_size
+from ..errors import ArkitTypeError, ShapeError
 
 __all__ = ["Camera"]
 
@@ -65,10 +65,7 @@ class Camera:
     def __post_init__(self) -> None:
         object.__setattr__(self, "f", check_positive(self.f, "f", strict=True))
         for name in ("cx", "cy"):
-            value = getattr(self, name)
-            if isinstance(value, (bool, np.bool_)) or not np.isscalar(value) or not np.isfinite(float(value)):
-                raise ShapeError(f"{name} must be a finite number, got {value!r}")
-            object.__setattr__(self, name, float(value))
+            object.__setattr__(self, name, check_real(getattr(self, name), name))
         R = _rotation(self.R)
         t = _numeric_array(self.t, "t").reshape(-1)
         if t.shape != (3,):
@@ -79,10 +76,7 @@ class Camera:
         object.__setattr__(self, "R", R)
         object.__setattr__(self, "t", t)
         if self.size is not None:
-            size = tuple(int(v) for v in self.size)
-            if len(size) != 2 or min(size) <= 0:
-                raise ShapeError(f"size must be (width, height) with positive entries, got {self.size!r}")
-            object.__setattr__(self, "size", size)
+            object.__setattr__(self, "size", check_size(self.size))
 
     # -- geometry --------------------------------------------------------------------------
     @property
@@ -102,7 +96,10 @@ class Camera:
 
     def to_camera(self, X) -> np.ndarray:
         """World points (n, 3) to camera coordinates ``R X + t`` (n, 3)."""
-        X = np.asarray(X, dtype=float)
+        X = _numeric_array(X, "X")
+        if X.shape[-1:] != (3,):
+            raise ShapeError(f"X must hold 3-D points, shape (n, 3); got {X.shape}")
+        check_finite(X, "X")
         return X @ self.R.T + self.t
 
     def project(self, X, *, depth: bool = False):
@@ -206,6 +203,10 @@ class Camera:
         >>> cam.size
         (320, 240)
         """
+        from .body import Body  # noqa: PLC0415
+
+        if not isinstance(body, Body):
+            raise ArkitTypeError(f"body must be an arkit.tracking.Body, got {type(body).__name__}")
         w, h = int(size[0]), int(size[1])
         up = np.asarray(up, float)
         lateral = np.asarray(lateral, float)

@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import numpy as np
 
-from .._validate import check_order
-from ..errors import DataFormatError, ShapeError
+from .._validate import check_order, check_size
+from ..errors import ArkitTypeError, DataFormatError, ShapeError
 
 __all__ = ["read_frames"]
 
@@ -46,12 +47,12 @@ def read_frames(source, *, size: tuple[int, int] | None = None, start: int = 0,
         if stop <= start:
             raise ShapeError(f"stop ({stop}) must be after start ({start})")
     if size is not None:
-        size = tuple(int(s) for s in size)
-        if len(size) != 2 or min(size) <= 0:
-            raise ShapeError(f"size must be (width, height) with positive entries, got {size!r}")
+        size = check_size(size)
+    if not isinstance(source, (str, os.PathLike)):
+        raise ArkitTypeError(f"source must be a video file's path, got {type(source).__name__}")
     path = Path(source)
     if not path.is_file():
-        raise DataFormatError(f"video {str(path)!r} does not exist")
+        raise DataFormatError(f"video {str(path)!r} " + ("is a folder, not a file" if path.is_dir() else "does not exist"))
     cap = cv2.VideoCapture(str(path))
     try:
         if not cap.isOpened():

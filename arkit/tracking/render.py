@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from .._validate import check_order, check_positive
+from .._validate import _numeric_array, check_order, check_positive
 from ..errors import ArkitTypeError, ArkitValueError, ShapeError
 from .body import Body
 from .camera import Camera
@@ -411,8 +411,11 @@ def draw_overlay(image: np.ndarray, body: Body, q, camera: Camera, *, segments=N
     """The model's ellipse outlines drawn over a frame (a BGR uint8 copy)."""
     import cv2  # noqa: PLC0415
 
-    out = cv2.cvtColor(np.asarray(image, dtype=np.uint8), cv2.COLOR_GRAY2BGR) if np.ndim(image) == 2 \
-        else np.array(image, dtype=np.uint8, copy=True)
+    arr = _numeric_array(image, "image")
+    if not (arr.ndim == 2 or (arr.ndim == 3 and arr.shape[2] == 3)) or arr.size == 0:
+        raise ShapeError(f"image must be (H, W) grey or (H, W, 3) BGR, got shape {arr.shape}")
+    arr = np.asarray(image).astype(np.uint8) if np.asarray(image).dtype != np.uint8 else np.asarray(image)
+    out = cv2.cvtColor(arr, cv2.COLOR_GRAY2BGR) if arr.ndim == 2 else arr.copy()
     q = body.vector(q) if not isinstance(q, np.ndarray) else q
     Rg, pg = body.transforms(q)
     centres, E = _world_ellipsoids(body, Rg, pg)

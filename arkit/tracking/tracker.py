@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from .._validate import check_option, check_order, check_positive
+from .._validate import check_finite, check_flag, check_option, check_order, check_positive
 from ..errors import ArkitError, ArkitTypeError, ArkitValueError, ShapeError
 from ..gaps import predict_gaps
 from .body import Body
@@ -77,6 +77,14 @@ class TrackResult:
             n_pred = int((self.status[col] == PREDICTED).sum())
             lines.append(f"  {col[0]} {col[1]}: {len(self.status) - n_pred} tracked, {n_pred} predicted")
         return "\n".join(lines)
+
+
+def _fraction(value, name: str) -> float:
+    """A share between 0 and 1."""
+    value = check_positive(value, name)
+    if value > 1:
+        raise ArkitValueError(f"{name} is a fraction of a segment's points, between 0 and 1; got {value:g}")
+    return value
 
 
 class GradientTracker:
@@ -191,13 +199,16 @@ class GradientTracker:
         else:
             raise ArkitTypeError(f"predictor must be 'burg', 'levinson', 'lsq' or a function, got {predictor!r}")
         self.levels = check_order(levels, "levels", minimum=1)
-        its = [int(iterations)] * self.levels if np.isscalar(iterations) else [int(i) for i in iterations]
+        if isinstance(iterations, (str, bytes)):
+            raise ArkitTypeError(f"iterations must be a count or one count per level, got {iterations!r}")
+        its = [check_order(iterations, "iterations", minimum=1)] * self.levels if np.isscalar(iterations) \
+            else [check_order(i, "iterations", minimum=1) for i in iterations]
         if len(its) != self.levels:
             raise ArkitValueError(f"iterations must give one count per level ({self.levels}), got {iterations!r}")
         self.iterations = tuple(its)
         self.loss = check_option(loss, "loss", LOSSES)
-        self.lose_support = check_positive(lose_support, "lose_support")
-        self.regain_support = check_positive(regain_support, "regain_support")
+        self.lose_support = _fraction(lose_support, "lose_support")
+        self.regain_support = _fraction(regain_support, "regain_support")
         self.min_points = check_order(min_points, "min_points", minimum=1)
         self.inlier = check_positive(inlier, "inlier", strict=True)
         self.min_inlier = check_positive(min_inlier, "min_inlier")
@@ -211,7 +222,7 @@ class GradientTracker:
         self.min_facing = check_positive(min_facing, "min_facing")
         self.min_history = check_order(min_history, "min_history", minimum=1)
         self.regain_step = check_positive(regain_step, "regain_step")
-        self.shading = bool(shading)
+        self.shading = check_flag(shading, "shading")
         self.light_memory = check_positive(light_memory, "light_memory")
         self.memory_slack = check_positive(memory_slack, "memory_slack", strict=True)
         self.limits = self._check_limits(limits)
@@ -263,10 +274,10 @@ class GradientTracker:
 
     def _one_video(self, frames, frame_rate):
         if isinstance(frames, SyntheticVideo):
-            return frames.frames, frame_rate or frames.frame_rate
+            return frames.frames, frames.frame_rate if frame_rate is None else frame_rate
         if isinstance(frames, (str, Path)):
             data, rate = read_frames(frames)
-            return data, frame_rate or rate
+            return data, rate if frame_rate is None else frame_rate
         arr = np.asarray(frames)
         if arr.ndim == 4 and arr.shape[-1] == 3:
             import cv2  # noqa: PLC0415
@@ -276,7 +287,9 @@ class GradientTracker:
             raise ShapeError(f"frames must be (T, H, W) greyscale (or (T, H, W, 3) BGR), got shape {arr.shape}")
         if arr.dtype.kind not in "uif":
             raise ArkitTypeError(f"frames must be numeric images, got dtype {arr.dtype}")
-        return arr, frame_rate or 30.0
+        if arr.dtype.kind == "f":
+            check_finite(arr, "frames")
+        return arr, 30.0 if frame_rate is None else frame_rate
 
     def _check_size(self, videos: list[np.ndarray]) -> None:
         for cam, frames in zip(self.cameras, videos):
@@ -309,7 +322,10 @@ class GradientTracker:
             if len(known) < n_frames:
                 raise ShapeError(f"known has {len(known)} rows but there are {n_frames} frames")
             tracked = set(self.dofs)
-            known_cols = [c for c in known.columns if tuple(c) in body._channel_index and tuple(c) not in tracked]
+            unknown = [c for c in known.columns if not isinstance(c, tuple) or tuple(c) not in body._channel_index]
+            if unknown:
+                raise ShapeError(f"known has column(s) that are not channels of the body: {unknown[:4]}")
+            known_cols = [c for c in known.columns if tuple(c) not in tracked]
         given = have | {tuple(c) for c in known_cols}
         missing = [c for c in body.channels if c not in given]
         if missing:
@@ -352,8 +368,10 @@ class GradientTracker:
         -------
         TrackResult
         """
+        if frame_rate is not None:
+            frame_rate = check_positive(frame_rate, "frame_rate", strict=True)
         frames, rate = self._frames(frames, frame_rate)
-        rate = check_positive(float(rate), "frame_rate", strict=True)
+        rate = check_positive(rate, "frame_rate", strict=True)
         self._check_size(frames)
         run = _Run(self, frames, self._poses(initial, known, len(frames[0])), rate)
         return run.result()

@@ -8,7 +8,7 @@ import numpy as np
 import pandas as pd
 
 from .._validate import check_order
-from ..errors import ArkitTypeError, ShapeError
+from ..errors import ArkitTypeError, ArkitValueError, ShapeError
 from .body import Body
 from .camera import Camera
 from .frames import read_frames
@@ -106,7 +106,10 @@ def write_overlays(frames: np.ndarray, body: Body, poses: pd.DataFrame, camera: 
 
     every = check_order(every, "every", minimum=1)
     out = Path(directory)
-    out.mkdir(parents=True, exist_ok=True)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise ArkitValueError(f"{out}: cannot write overlays there ({exc.strerror or exc})") from None
     written = []
     for i in range(0, len(frames), every):
         pose = poses.iloc[i]
@@ -117,6 +120,7 @@ def write_overlays(frames: np.ndarray, body: Body, poses: pd.DataFrame, camera: 
             if segs:
                 image = draw_overlay(image, body, pose, camera, segments=segs, color=(0, 0, 255))
         path = out / f"{prefix}_{first_frame + i:04d}.png"
-        cv2.imwrite(str(path), image)
+        if not cv2.imwrite(str(path), image):  # OpenCV reports a failed write only by its return value
+            raise ArkitValueError(f"{path}: OpenCV could not write the image")
         written.append(path)
     return written
