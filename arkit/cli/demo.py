@@ -11,6 +11,7 @@
 from __future__ import annotations
 
 import argparse
+import shutil
 import time
 import warnings
 from pathlib import Path
@@ -68,17 +69,34 @@ def run(args: argparse.Namespace) -> int:
     import matplotlib
 
     matplotlib.use("Agg")
+    from .._files import prepare_out_dir
+
+    existed = Path(args.out).exists()
+    out = prepare_out_dir(Path(args.out), force=args.force)
+    staged: list[Path] = []
+    try:
+        return _run(args, out, staged)
+    except BaseException:
+        # a failed run leaves nothing behind: not its staged files, nor a folder it created
+        for stage in staged:
+            shutil.rmtree(stage, ignore_errors=True)
+        if not existed and out.is_dir() and not any(out.iterdir()):
+            out.rmdir()
+        raise
+
+
+def _run(args: argparse.Namespace, out: Path, staged: list) -> int:
+    """The job; files are written into a staged folder (listed in ``staged``), moved into ``out`` last."""
     import matplotlib.pyplot as plt
 
     from .. import datasets, plot
-    from .._files import commit_dir, prepare_out_dir, staged_dir
+    from .._files import commit_dir, staged_dir
     from ..ar import select_order
     from ..gaps import predict_gaps
     from ..gaps_var import predict_gaps_var
     from ..io import unwrap_angles
     from ._common import flatten
 
-    out = prepare_out_dir(Path(args.out), force=args.force)
     step = _Steps()
     walk = flatten(unwrap_angles(datasets.load("cmu_02_01")))
     rate = walk.attrs["frame_rate"]
@@ -135,6 +153,7 @@ def run(args: argparse.Namespace) -> int:
     print(errors.to_string(float_format=lambda v: f"{v:8.2f}"))
 
     stage = staged_dir(out)
+    staged.append(stage)
     figs = []
     fig, ax = plt.subplots(figsize=(7, 4), layout="constrained")
     ch0 = hidden[int(np.argmax(truth[hidden].std().to_numpy()))]

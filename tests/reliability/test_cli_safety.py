@@ -2,7 +2,8 @@
 
 Bad input gives exit code 1 (a data error) or 2 (a usage error) and a message on stderr that
 names the problem; never a traceback. ``arkit batch`` never overwrites or deletes a file
-unless ``--force``, and a run that fails leaves no output, whole or partial, behind.
+unless ``--force``, and a run that fails leaves no output, whole or partial, behind; ``arkit demo``
+never writes into a non-empty folder unless ``--force``, and a failed demo leaves nothing behind.
 """
 
 import os
@@ -64,7 +65,9 @@ CLI_CASES = [
     ("negative order", ["batch", "{tmp}/in", "--out", "{tmp}/o.csv", "--max-order", "-2"], 2, ["--max-order"]),
     ("unknown option", ["batch", "{tmp}/in", "--out", "{tmp}/o.csv", "--method", "bogus", "--jobs", "1"], 1,
      ["method", "bogus"]),
-    ("bad value", ["demo", "--channel", "Nope"], 1, ["unknown channel"]),
+    ("bad value", ["demo", "--out", "{tmp}/keep.csv"], 1, ["keep.csv", "not a folder"]),
+    ("bad value", ["demo", "--out", "{tmp}/in"], 1, ["not empty", "--force"]),
+    ("unknown option", ["demo", "--channel", "Nope"], 2, ["unrecognized", "--channel"]),
     ("unknown option", ["bogus"], 2, ["invalid choice"]),
 ]
 
@@ -184,10 +187,23 @@ def test_a_failed_forced_batch_keeps_the_old_output(inputs, tmp_path, capsys, mo
     assert _listing(tmp_path) == ["in", "in/walk.csv", "res.csv"]
 
 
-@pytest.mark.parametrize("argv", [["demo"], ["fit", "{walk}", "--channels", "RightArm", "--max-order", "5"],
+def test_a_failed_demo_leaves_no_output(tmp_path, capsys, monkeypatch):
+    """The demo stages its files beside --out and moves them in at the end; a failure after
+    staging (here while drawing) removes the staged files and the folder the run created."""
+    import arkit.plot
+
+    def boom(*a, **k):
+        raise RuntimeError("simulated failure while drawing")
+    monkeypatch.setattr(arkit.plot, "plot_criteria", boom)
+    with pytest.raises(RuntimeError, match="simulated"):
+        main(["demo", "--out", str(tmp_path / "demo")])
+    assert _listing(tmp_path) == []
+
+
+@pytest.mark.parametrize("argv", [["fit", "{walk}", "--channels", "RightArm", "--max-order", "5"],
                                   ["fit", "{walk}", "--channels", "RightArm", "--max-order", "5", "--json"],
                                   ["fit", "{tmp}/none.bvh"]])
-def test_fit_and_demo_write_no_file(argv, tmp_path, capsys, monkeypatch):
+def test_fit_writes_no_file(argv, tmp_path, capsys, monkeypatch):
     monkeypatch.chdir(tmp_path)
     argv = [a.format(tmp=tmp_path, walk=WALK) for a in argv]
     _run(argv, capsys)
