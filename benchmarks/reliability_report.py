@@ -88,10 +88,12 @@ def battery_counts() -> dict:
     kind_targets: dict[str, set] = collections.defaultdict(set)
     for c in cases:
         kind_targets[c.kind].add(c.target)
+    from test_fuzz_video import VIDEO_EXAMPLES
+
     cli_kinds = collections.Counter(k for k, *_ in CLI_CASES)
     cli_commands = collections.Counter(argv[0] for _, argv, *_ in CLI_CASES)
     return {"cases": len(cases), "kinds": kinds, "targets": targets, "kind_targets": kind_targets,
-            "cli": len(CLI_CASES), "cli_kinds": cli_kinds, "cli_commands": cli_commands}
+            "cli": len(CLI_CASES), "cli_kinds": cli_kinds, "cli_commands": cli_commands, "videos": VIDEO_EXAMPLES}
 
 
 def fuzz_counts(n: int, engine: str) -> dict:
@@ -140,10 +142,12 @@ def render(tests: dict, battery: dict, fuzz: dict, engine: str) -> str:
         reader = "read_bvh" if fmt == "bvh" else "read_angles_csv"
         add(f"| fuzz cases, `{reader}` ({res['engine']}) | {res['cases']}: {res['parsed']} parsed, {res['errors']} "
             f"named errors, {res['failures']} escaped; slowest {res['slowest'] * 1e3:.0f} ms |")
+    add(f"| corrupt videos, `read_frames` (the tracker's reader) | {battery['videos']} per test run "
+        "(truncated, bytes flipped, ranges zeroed, foreign headers) |")
     add(f"| bugs found and fixed | {_bug_count()} |")
     add("")
     add("The default test run (`python -m pytest`) runs all of the above except the fuzz cases at this")
-    add("scale: it checks about 1,000 generated BVH files and 1,000 CSV files (hypothesis, "
+    add("scale: it checks 1,000 generated BVH files and 1,000 CSV files (hypothesis, "
         + " and ".join(f"{n} examples in `{Path(t.split('::')[0]).name}`" for t, n in sorted(fuzz_hyp.items()))
         + ", plus a fixed seeded sample), and 120 fuzzed files through `arkit fit`.")
     add("")

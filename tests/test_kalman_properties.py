@@ -44,7 +44,7 @@ def _assert_psd(C, what):
 
 # ---- covariances through gaps --------------------------------------------------------------
 
-@SETTINGS
+@settings(max_examples=20, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(model=stable_ar(), obs_var=st.sampled_from([0.0, 0.01, 1.0]), gap=st.integers(1, 3000),
        where=st.integers(0, 40), seed=st.integers(0, 2**31))
 def test_covariances_stay_symmetric_psd_through_gaps(model, obs_var, gap, where, seed):

@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .._validate import _numeric_array, check_finite, check_positive, check_real, check_size
+from .._validate import _numeric_array, check_finite, check_option, check_positive, check_real, check_size
 from ..errors import ArkitTypeError, ShapeError
 
 __all__ = ["Camera"]
@@ -211,8 +211,7 @@ class Camera:
         up = np.asarray(up, float)
         lateral = np.asarray(lateral, float)
         lateral = lateral / np.linalg.norm(lateral)
-        if side not in ("right", "left"):
-            raise ShapeError(f"side must be 'right' or 'left', got {side!r}")
+        side = check_option(side, "side", ("right", "left"))
         X = body.extent_points(pose)
         lo, hi = X.min(axis=0), X.max(axis=0)
         target = (lo + hi) / 2.0

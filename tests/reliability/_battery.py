@@ -701,6 +701,9 @@ def build(tmp) -> list[Case]:
     C += order_cases("predict_gaps", lambda o: predict_gaps(yg, order=o), "order", None)
     C += order_cases("predict_gaps", lambda o: predict_gaps(yg, max_order=o), "max_order", None)
 
+    # ---- tracking
+    C += _tracking_cases(tmp)
+
     # ---- safe output
     from arkit._files import atomic_write, prepare_out_dir
 
@@ -712,6 +715,122 @@ def build(tmp) -> list[Case]:
           Case("prepare_out_dir", "bad value", lambda: prepare_out_dir(keep), E.ArkitValueError, ("not a folder",)),
           Case("prepare_out_dir", "bad value", lambda: prepare_out_dir(tmp), E.ArkitValueError, ("not empty", "force"))]
     return _numbered(C)
+
+
+def _with_nan(frame: pd.DataFrame, column) -> pd.DataFrame:
+    out = frame.copy()
+    out.loc[out.index[0], column] = np.nan
+    return out
+
+
+def _tracking_cases(tmp) -> list[Case]:
+    from arkit.tracking import (Body, Camera, GradientTracker, draw_overlay, read_frames, render_motion, track_video,
+                                write_overlays)
+
+    body = Body.human()
+    cam = Camera.side_view(body, (160, 120))
+    rest = body.rest_pose()
+    knee = ("RightLeg", "Xrotation")
+    frames = np.zeros((3, 120, 160), np.uint8)
+    poses = pd.DataFrame([body.vector(rest)] * 3, columns=pd.MultiIndex.from_tuples(body.channels))
+    (tmp / "notes.mp4").write_text("not a video")
+    (tmp / "empty.mp4").write_bytes(b"")
+    (tmp / "afile").write_text("x")
+    tr = lambda **kw: GradientTracker(body, cam, dofs=[knee], **kw)  # noqa: E731
+    C = [Case("Camera", "bad value", lambda: Camera(0, 1, 1), E.ArkitValueError, ("f", "positive")),
+         Case("Camera", "wrong type", lambda: Camera("a", 1, 1), E.ArkitTypeError, ("f",)),
+         Case("Camera", "nan", lambda: Camera(1, np.nan, 1), E.NonFiniteError, ("cx",)),
+         Case("Camera", "str dtype", lambda: Camera(1, "a", 1), E.ArkitTypeError, ("cx",)),
+         Case("Camera", "bad value", lambda: Camera(1, 1, 1, R=np.ones((3, 3))), E.ArkitValueError, ("r",)),
+         Case("Camera", "bad shape", lambda: Camera(1, 1, 1, R=np.eye(2)), E.ShapeError, ("r",)),
+         Case("Camera", "bad shape", lambda: Camera(1, 1, 1, t=[1, 2]), E.ShapeError, ("t", "3")),
+         Case("Camera", "bad value", lambda: Camera(1, 1, 1, size=(0, 3)), E.OrderError, ("size", "width")),
+         Case("Camera", "str dtype", lambda: Camera(1, 1, 1, size="ab"), E.ShapeError, ("size",)),
+         Case("Camera", "non-integer order", lambda: Camera(1, 1, 1, size=(10.7, 3)), E.OrderError, ("size",)),
+         Case("Camera.project", "nan", lambda: cam.project([[np.nan, 0, 0]]), E.NonFiniteError, ("x", "nan")),
+         Case("Camera.project", "str dtype", lambda: cam.project("abc"), E.ArkitTypeError, ("x",)),
+         Case("Camera.project", "bad shape", lambda: cam.project([1, 2]), E.ShapeError, ("x", "(n, 3)")),
+         Case("Camera.side_view", "wrong type", lambda: Camera.side_view("x"), E.ArkitTypeError, ("body",)),
+         Case("Camera.side_view", "unknown option", lambda: Camera.side_view(body, side="top"), E.UnknownOptionError,
+              ("side",)),
+         Case("Camera.scaled", "bad value", lambda: cam.scaled(0), E.ArkitValueError, ("factor",)),
+         Case("Body.from_bvh", "missing file", lambda: Body.from_bvh(tmp / "no.bvh"), E.DataFormatError, ("no such file",)),
+         Case("Body.from_bvh", "wrong type", lambda: Body.from_bvh(3), E.ArkitTypeError, ("source",)),
+         Case("Body.human", "bad value", lambda: Body.human(dofs=[("Nope", "Xrotation")]), E.ArkitValueError, ("nope",)),
+         Case("Body.vector", "nan", lambda: body.vector(rest * np.nan), E.NonFiniteError, ("pose", "nan")),
+         Case("Body.vector", "bad shape", lambda: body.vector(np.zeros(3)), E.ShapeError, ("pose",)),
+         Case("Body.vector", "str dtype", lambda: body.vector("abc"), E.ArkitTypeError, ("pose",)),
+         Case("Body.points", "nan", lambda: body.points(np.full(body.n_channels, np.nan)), E.NonFiniteError, ("pose",)),
+         Case("Body.transforms", "nan", lambda: body.transforms(np.full(body.n_channels, np.nan)), E.NonFiniteError,
+              ("pose",)),
+         Case("Body.dof_segments", "bad value", lambda: body.dof_segments(("Nope", "X")), E.UnknownNameError, ("dof",)),
+         Case("GradientTracker", "wrong type", lambda: GradientTracker("x", cam), E.ArkitTypeError, ("body",)),
+         Case("GradientTracker", "wrong type", lambda: GradientTracker(body, "x"), E.ArkitTypeError, ("camera",)),
+         Case("GradientTracker", "empty", lambda: GradientTracker(body, []), E.ArkitTypeError, ("camera",)),
+         Case("GradientTracker", "wrong type", lambda: tr(predictor=3), E.ArkitTypeError, ("predictor",)),
+         Case("GradientTracker", "wrong type", lambda: tr(iterations="ab"), E.ArkitTypeError, ("iterations",)),
+         Case("GradientTracker", "bad shape", lambda: tr(iterations=(1, 2, 3)), E.ArkitValueError, ("iterations",)),
+         Case("GradientTracker", "nan", lambda: tr(lose_support=np.nan), E.NonFiniteError, ("lose_support",)),
+         Case("GradientTracker", "bad value", lambda: tr(lose_support=5), E.ArkitValueError, ("lose_support", "fraction")),
+         _flag("GradientTracker", lambda v: tr(shading=v), "shading"),
+         Case("GradientTracker", "bad value", lambda: GradientTracker(body, cam, dofs=[("Nope", "X")]), E.ArkitValueError,
+              ("nope",), note="dofs"),
+         Case("GradientTracker", "bad value", lambda: tr(limits={knee: (1, 0)}), E.ArkitValueError, ("limits",)),
+         Case("GradientTracker.track", "bad shape", lambda: tr().track(np.zeros((3, 10, 10), np.uint8), rest),
+              E.ShapeError, ("10",)),
+         Case("GradientTracker.track", "2-D", lambda: tr().track(np.zeros((120, 160), np.uint8), rest), E.ShapeError,
+              ("frames",)),
+         Case("GradientTracker.track", "empty", lambda: tr().track(np.zeros((0, 120, 160), np.uint8), rest),
+              E.ShapeError, ("frames",)),
+         Case("GradientTracker.track", "nan", lambda: tr().track(np.full((3, 120, 160), np.nan), rest),
+              E.NonFiniteError, ("frames", "nan")),
+         Case("GradientTracker.track", "str dtype", lambda: tr().track(np.full((3, 120, 160), "a"), rest),
+              E.ArkitTypeError, ("frames",)),
+         Case("GradientTracker.track", "missing file", lambda: tr().track(tmp / "no.mp4", rest), E.DataFormatError,
+              ("no.mp4", "does not exist")),
+         Case("GradientTracker.track", "bad value", lambda: tr().track(tmp / "notes.mp4", rest), E.DataFormatError,
+              ("notes.mp4", "could not be opened"), note="not a video"),
+         Case("GradientTracker.track", "wrong type", lambda: tr().track(frames, "abc"), E.ArkitTypeError, ("initial",)),
+         Case("GradientTracker.track", "bad value", lambda: tr().track(frames, pd.Series({knee: 0.0})),
+              E.ArkitValueError, ("initial", "lacks")),
+         Case("GradientTracker.track", "bad value", lambda: tr().track(frames, rest, known=pd.DataFrame({("Nope", "X"): [1.0] * 3})),
+              E.ShapeError, ("known", "not channels")),
+         Case("GradientTracker.track", "bad shape", lambda: tr().track(frames, rest, known=pd.DataFrame({("Hips", "Xposition"): [1.0]})),
+              E.ShapeError, ("known", "1 rows")),
+         Case("GradientTracker.track", "nan", lambda: tr().track(frames, rest, known=pd.DataFrame({("Hips", "Xposition"): [np.nan] * 3})),
+              E.ArkitValueError, ("known", "nan")),
+         Case("GradientTracker.track", "bad value", lambda: tr().track(frames, rest, frame_rate=0), E.ArkitValueError,
+              ("frame_rate", "positive")),
+         Case("GradientTracker.track", "wrong type", lambda: tr().track(frames, rest, frame_rate="a"), E.ArkitTypeError,
+              ("frame_rate",)),
+         Case("render_motion", "wrong type", lambda: render_motion(body, "abc", cam, (160, 120)), E.ArkitTypeError, ("angles",)),
+         Case("render_motion", "nan", lambda: render_motion(body, poses.assign(**{}).pipe(_with_nan, knee), cam, (160, 120)),
+              E.ArkitValueError, ("nan",)),
+         Case("render_motion", "wrong type", lambda: render_motion(body, pd.DataFrame({knee: [0.0, 1.0]}), "cam"),
+              E.ArkitTypeError, ("camera",)),
+         Case("draw_overlay", "str dtype", lambda: draw_overlay("x", body, rest, cam), E.ArkitTypeError, ("image",)),
+         Case("draw_overlay", "bad shape", lambda: draw_overlay(np.zeros(10), body, rest, cam), E.ShapeError, ("image",)),
+         Case("write_overlays", "bad value", lambda: write_overlays(frames, body, poses, cam, tmp / "afile"),
+              E.ArkitValueError, ("afile", "cannot write")),
+         Case("write_overlays", "negative order", lambda: write_overlays(frames, body, poses, cam, tmp / "ov", every=0),
+              E.OrderError, ("every",)),
+         Case("track_video", "wrong type", lambda: track_video(tmp / "no.mp4", body, "cam", rest), E.ArkitTypeError,
+              ("camera",)),
+         Case("track_video", "missing file", lambda: track_video(tmp / "no.mp4", body, cam, rest), E.DataFormatError,
+              ("does not exist",)),
+         Case("read_frames", "wrong type", lambda: read_frames(None), E.ArkitTypeError, ("source",)),
+         Case("read_frames", "wrong type", lambda: read_frames(b"x.mp4"), E.ArkitTypeError, ("source",), note="bytes"),
+         Case("read_frames", "missing file", lambda: read_frames(tmp), E.DataFormatError, ("folder",)),
+         Case("read_frames", "empty", lambda: read_frames(tmp / "empty.mp4"), E.DataFormatError, ("empty.mp4",)),
+         Case("read_frames", "bad value", lambda: read_frames(tmp / "notes.mp4"), E.DataFormatError, ("notes.mp4",)),
+         Case("read_frames", "bad shape", lambda: read_frames(tmp / "notes.mp4", size=(0, 10)), E.OrderError, ("size",)),
+         Case("read_frames", "str dtype", lambda: read_frames(tmp / "notes.mp4", size="ab"), E.ShapeError, ("size",)),
+         Case("read_frames", "non-integer order", lambda: read_frames(tmp / "notes.mp4", size=(32.5, 24)), E.OrderError,
+              ("size",)),
+         Case("read_frames", "negative order", lambda: read_frames(tmp / "notes.mp4", start=-1), E.OrderError, ("start",)),
+         Case("read_frames", "bad value", lambda: read_frames(tmp / "notes.mp4", start=5, stop=5), E.ShapeError,
+              ("stop", "start"))]
+    return C
 
 
 def _numbered(cases: list[Case]) -> list[Case]:

@@ -18,7 +18,7 @@ from hypothesis import strategies as st
 from _bvh_fuzz import BASE, check, generate, mutate, synthetic
 from _watchdog import watchdog  # noqa: F401 (autouse)
 
-FUZZ_EXAMPLES = 400
+FUZZ_EXAMPLES = 250
 
 
 @pytest.fixture(scope="module")
@@ -38,7 +38,7 @@ def test_fuzzed_bvh_parses_or_names_the_line(r, fuzz_path):
 def test_seeded_fuzz_loop(fuzz_path):
     """A fixed seeded sample on top of hypothesis's, so that every run covers the same ground."""
     r = random.Random(20240607)
-    outcomes = {check(generate(r)[1], fuzz_path) for _ in range(600)}
+    outcomes = {check(generate(r)[1], fuzz_path) for _ in range(750)}
     assert "parsed" in outcomes and len(outcomes) > 30  # the generator reaches many error paths
 
 

@@ -22,7 +22,7 @@ from _watchdog import watchdog  # noqa: F401 (autouse)
 
 from arkit.cli import main
 
-FUZZ_EXAMPLES = 300
+FUZZ_EXAMPLES = 200
 CLI_EXAMPLES = 60
 
 
@@ -40,7 +40,7 @@ def test_fuzzed_csv_reads_or_names_the_file(r, fuzz_path):
 
 def test_seeded_csv_fuzz_loop(fuzz_path):
     r = random.Random(99)
-    outcomes = {check(generate(r)[1], fuzz_path) for _ in range(700)}
+    outcomes = {check(generate(r)[1], fuzz_path) for _ in range(800)}
     assert "parsed" in outcomes and len(outcomes) > 8
 
 
