@@ -98,6 +98,20 @@ def _stationary_P0(ss: StateSpace) -> np.ndarray:
     return P0
 
 
+#: Variances above this leave too little of float64's range (about 1.8e308) for the filter's
+#: products: the covariance updates then lose all precision.
+MAX_VARIANCE = 1e250
+
+
+def _check_range(ss: StateSpace, name: str = "model") -> None:
+    """The noise variances (G Q G', R) must leave float64 room for the filter's products."""
+    scale = _obs_scale(ss)
+    if scale > MAX_VARIANCE:
+        raise ArkitValueError(f"the {name}'s variances reach {scale:.3g}, too close to float64's limit "
+                              f"(1.8e308) for the Kalman filter (at most {MAX_VARIANCE:g}); rescale the data "
+                              "(e.g. to degrees or radians) and refit the model")
+
+
 def _initial_state(ss: StateSpace, init: str, x0, P0, diffuse_var: float):
     m = ss.k_states
     if init == "stationary":
@@ -195,6 +209,7 @@ class KalmanFilter:
             raise ArkitValueError(f"x0 and P0 are used only with init='known' (got init={init!r})")
         self.diffuse_var = check_positive(diffuse_var, "diffuse_var", strict=True)
         self.x0, self.P0 = _initial_state(self.model, self.init, x0, P0, self.diffuse_var)
+        _check_range(self.model)
 
     def __repr__(self) -> str:
         ss = self.model
@@ -674,6 +689,7 @@ def filter_batch(models, data, *, init: str = "stationary",
             inits.append(_initial_state(ss, init, None, None, diffuse_var))
         except UnstableModelError as exc:
             raise UnstableModelError(f"column {names[j]!r}: {exc}") from None
+        _check_range(ss, f"model of column {names[j]!r}")
     mean = np.array([ss.mean[0] for ss in sss])
     Y = (arr - mean).T[:, :, None]
     orders = [exact_order(ss) for ss in sss]

@@ -11,7 +11,7 @@ import numpy as np
 import pandas as pd
 
 from ._validate import as_series_1d, check_not_constant, check_order, check_probability, unit_scale
-from .errors import ArkitTypeError, ShapeError
+from .errors import ArkitTypeError, ArkitValueError, ShapeError
 
 __all__ = ["plot_criteria", "plot_acf", "plot_pacf", "plot_roots", "plot_residuals",
            "plot_residual_hist", "plot_ljungbox", "plot_gap_forecast"]
@@ -285,12 +285,26 @@ def plot_gap_forecast(truth, prediction, variance, mask, ax=None, *, label: str 
     """
     from scipy.stats import norm
 
+    from ._validate import _numeric_array
+
+    if not isinstance(truth, pd.Series):
+        raise ArkitTypeError(f"truth must be a Series (one channel on its time index), got {type(truth).__name__}")
+    alpha = check_probability(alpha, "alpha")
+    n = len(truth)
+    arrays = {}
+    for name, value in (("truth", truth), ("prediction", prediction), ("variance", variance), ("mask", mask)):
+        arr = _numeric_array(value, name)
+        if arr.shape != (n,):
+            raise ShapeError(f"{name} must have the {n} entries of truth, got shape {arr.shape}")
+        arrays[name] = arr
+    m = arrays["mask"].astype(bool)
+    if np.any(arrays["variance"][m] < 0) or not np.all(np.isfinite(arrays["variance"][m])):
+        raise ArkitValueError("variance must be finite and non-negative where mask is True")
     ax = _axes(ax)
     x, xlabel = _seconds(truth.index)
-    m = np.asarray(mask, dtype=bool)
-    ax.plot(x, np.asarray(truth, dtype=float), color="k", lw=1.3, label="truth")
-    pred = np.where(m, np.asarray(prediction, dtype=float), np.nan)
-    sd = np.sqrt(np.maximum(np.asarray(variance, dtype=float), 0.0))
+    ax.plot(x, arrays["truth"], color="k", lw=1.3, label="truth")
+    pred = np.where(m, arrays["prediction"], np.nan)
+    sd = np.sqrt(np.where(m, arrays["variance"], 0.0))
     z = norm.ppf(1 - alpha / 2)
     line, = ax.plot(x, pred, lw=2, label=label)
     ax.fill_between(x, pred - z * sd, pred + z * sd, where=m, color=line.get_color(), alpha=0.2,

@@ -607,6 +607,20 @@ def build(tmp) -> list[Case]:
                E.OrderError, ("bins",)),
           Case("plot_ljungbox", "wrong type", lambda: plot.plot_ljungbox(_model_fit(), alpha="x"), E.ArkitTypeError,
                ("alpha",))]
+    t = pd.Series(np.sin(np.arange(100) / 8))
+    gm = pd.Series(np.arange(100) >= 60)
+    C += [Case("plot_gap_forecast", "wrong type", lambda: plot.plot_gap_forecast(None, t, gm * 0.01, gm),
+               E.ArkitTypeError, ("truth",)),
+          Case("plot_gap_forecast", "wrong type", lambda: plot.plot_gap_forecast(t.to_numpy(), t, gm * 0.01, gm),
+               E.ArkitTypeError, ("truth", "series"), note="array"),
+          Case("plot_gap_forecast", "bad shape", lambda: plot.plot_gap_forecast(t, t[:50], gm * 0.01, gm),
+               E.ShapeError, ("prediction", "100")),
+          Case("plot_gap_forecast", "str dtype", lambda: plot.plot_gap_forecast(t, "abc", gm * 0.01, gm),
+               E.ArkitTypeError, ("prediction",)),
+          Case("plot_gap_forecast", "bad value", lambda: plot.plot_gap_forecast(t, t, gm * 0.01, gm, alpha=2.0),
+               E.ArkitValueError, ("alpha",)),
+          Case("plot_gap_forecast", "bad value", lambda: plot.plot_gap_forecast(t, t, gm * -1.0, gm),
+               E.ArkitValueError, ("variance", "non-negative"))]
     C += order_cases("plot_ljungbox", lambda k: plot.plot_ljungbox(_model_fit(), lags=k), "lags", None, minimum=1)
 
     # ---- Kalman filter, forecasts, gaps
@@ -696,6 +710,26 @@ def build(tmp) -> list[Case]:
                ("alpha",)),
           Case("GapPrediction.conf_int", "wrong type", lambda: predict_gaps(yg).conf_int(alpha="x"), E.ArkitTypeError,
                ("alpha",))]
+    from arkit.gaps_var import predict_gaps_var
+
+    Yg2 = Y2.copy()
+    Yg2[50:70, 0] = np.nan
+    C += series_cases("predict_gaps_var", lambda y: predict_gaps_var(y), "frame", BAD_PANEL,
+                      skip=("length-1", "2-D", "nan", "empty", "unsorted index", "duplicated index", "non-uniform index",
+                            "inf"))
+    C += [Case("predict_gaps_var", "nan", lambda: predict_gaps_var(np.c_[Yg2, np.full(200, np.nan)]),
+               E.InsufficientDataError, ("channel 2", "no observed")),
+          Case("predict_gaps_var", "inf", lambda: predict_gaps_var(np.where(np.isnan(Yg2), np.inf, Yg2)),
+               E.NonFiniteError, ("frame", "inf")),
+          Case("predict_gaps_var", "unsorted index",
+               lambda: predict_gaps_var(pd.DataFrame(Yg2, index=np.r_[1, 0, np.arange(2, 200)])), E.ShapeError,
+               ("frame", "unsorted")),
+          Case("predict_gaps_var", "overflow", lambda: predict_gaps_var(Yg2 * 1e150), E.ArkitValueError,
+               ("variances", "rescale")),
+          Case("KalmanFilter", "overflow", lambda: KalmanFilter(ARModel([0.5], 1e260)), E.ArkitValueError,
+               ("variances", "rescale"))]
+    C += option_cases("predict_gaps_var", lambda x: predict_gaps_var(Yg2, method=x), "method")
+    C += order_cases("predict_gaps_var", lambda o: predict_gaps_var(Yg2, order=o), "order", None)
     C += option_cases("predict_gaps", lambda x: predict_gaps(yg, method=x), "method")
     C += option_cases("predict_gaps", lambda x: predict_gaps(yg, on=x), "on")
     C += order_cases("predict_gaps", lambda o: predict_gaps(yg, order=o), "order", None)
