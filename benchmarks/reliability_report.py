@@ -262,6 +262,13 @@ NOT_COVERED = """## Not covered
 * Hypothesis shrinks inputs to small values, so the fuzzers' hypothesis runs reach fewer deep
   hierarchies than the seeded ones; both are reported above.
 * Plots are checked for their errors, not for what they draw on bad-but-valid data.
+* Tracking: bad arguments and unreadable or corrupt video files are covered; the gradient solve on
+  valid but adversarial frames (noise, saturated images, a body out of view) is checked only by the
+  tracker's own tests, for not crashing, not for a sensible track.
+* After a failed `arkit demo`, the `--out` folder it created is removed again, but not parent
+  folders `prepare_out_dir` created on the way.
+* The Kalman filter refuses noise variances above 1e250 rather than rescaling (the estimators
+  rescale, so data up to about 1e124 fit and filter as at unit scale).
 """
 
 
