@@ -37,7 +37,6 @@ import io
 import math
 import os
 import re
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
