@@ -33,6 +33,7 @@ nav:
       - Batch processing: api/batch.md
       - Data: api/datasets.md
       - Errors: api/errors.md
+  - Reliability: reliability.md
   - Benchmarks: benchmarks.md
 # the teaching notebooks are published with the site (tutorials link to them); scripts in docs/
 # (the hook, figure makers) are not pages

@@ -10,7 +10,8 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from ._validate import as_series_1d, check_order
+from ._validate import as_series_1d, check_not_constant, check_order, check_probability, unit_scale
+from .errors import ArkitTypeError, ArkitValueError, ShapeError
 
 __all__ = ["plot_criteria", "plot_acf", "plot_pacf", "plot_roots", "plot_residuals",
            "plot_residual_hist", "plot_ljungbox", "plot_gap_forecast", "plot_overlay"]
@@ -46,6 +47,10 @@ def plot_criteria(table: pd.DataFrame, ax=None, *, relative: bool = True):
     >>> len(ax.lines)
     6
     """
+    if not isinstance(table, pd.DataFrame) or table.shape[1] == 0 or len(table) == 0:
+        raise ArkitTypeError("table must be the non-empty DataFrame that select_order returns for one series")
+    if not all(pd.api.types.is_numeric_dtype(t) for t in table.dtypes):
+        raise ArkitTypeError("table must hold numeric criterion values (the output of select_order)")
     ax = _axes(ax)
     crit = table.attrs.get("criterion", "aic").upper()
     selected = table.attrs.get("selected", {})
@@ -94,7 +99,9 @@ def plot_acf(y, nlags: int = 40, ax=None, *, alpha: float = 0.05):
 
     x, _ = as_series_1d(y, "y")
     nlags = min(check_order(nlags, "nlags", minimum=1), x.size - 1)
-    r = acovf(x - x.mean(), nlags)
+    alpha = check_probability(alpha, "alpha")
+    check_not_constant(x, "y")
+    r = acovf(unit_scale(x - x.mean(), "y")[0], nlags)
     ax = _axes(ax)
     _band(ax, x.size, nlags, alpha)
     ax.vlines(np.arange(1, nlags + 1), 0, r[1:] / r[0], color="k", lw=1.5, label="ACF")
@@ -123,7 +130,9 @@ def plot_pacf(y, nlags: int = 40, ax=None, *, alpha: float = 0.05):
 
     x, _ = as_series_1d(y, "y")
     nlags = min(check_order(nlags, "nlags", minimum=1), x.size - 1)
-    xc = x - x.mean()
+    alpha = check_probability(alpha, "alpha")
+    check_not_constant(x, "y")
+    xc = unit_scale(x - x.mean(), "y")[0]
     yw, bg = levinson_path(xc, nlags).reflection, burg_path(xc, nlags).reflection
     lags = np.arange(1, nlags + 1)
     ax = _axes(ax)
@@ -151,6 +160,9 @@ def plot_roots(model, ax=None):
     >>> ax.get_aspect()
     1.0
     """
+    model = getattr(model, "model", model)  # an ARFit or VARFit plots its model
+    if not hasattr(model, "roots") or not hasattr(model, "is_stable"):
+        raise ArkitTypeError(f"model must be an ARModel, VARModel or their fit, got {type(model).__name__}")
     ax = _axes(ax)
     roots = np.asarray(model.roots)
     t = np.linspace(0, 2 * np.pi, 400)
@@ -175,6 +187,10 @@ def plot_roots(model, ax=None):
 
 
 def _resid(fit) -> pd.Series:
+    from .ar.fit import ARFit
+
+    if not isinstance(fit, ARFit):
+        raise ArkitTypeError(f"fit must be an ARFit (the result of fit_ar), got {type(fit).__name__}")
     r = fit.resid
     return r if isinstance(r, pd.Series) else pd.Series(r, index=pd.RangeIndex(fit.order, fit.order + len(r)))
 
@@ -199,6 +215,7 @@ def plot_residual_hist(fit, ax=None, bins: int = 30):
     """Histogram of the standardised residuals against the standard normal density."""
     from scipy.stats import norm
 
+    bins = check_order(bins, "bins", minimum=1)
     z = _resid(fit).to_numpy() / np.sqrt(fit.sigma2)
     ax = _axes(ax)
     ax.hist(z, bins=bins, density=True, color="0.7", edgecolor="0.4", label="residuals / sigma")
@@ -220,6 +237,7 @@ def plot_ljungbox(fit, ax=None, lags: int | None = None, alpha: float = 0.05):
     from statsmodels.stats.diagnostic import acorr_ljungbox
 
     r = _resid(fit).to_numpy()
+    alpha = check_probability(alpha, "alpha")
     lags = fit.order + 20 if lags is None else check_order(lags, "lags", minimum=1)
     lags = min(lags, r.size - 1)
     lb = acorr_ljungbox(r, lags=lags, model_df=fit.order)
@@ -267,12 +285,26 @@ def plot_gap_forecast(truth, prediction, variance, mask, ax=None, *, label: str 
     """
     from scipy.stats import norm
 
+    from ._validate import _numeric_array
+
+    if not isinstance(truth, pd.Series):
+        raise ArkitTypeError(f"truth must be a Series (one channel on its time index), got {type(truth).__name__}")
+    alpha = check_probability(alpha, "alpha")
+    n = len(truth)
+    arrays = {}
+    for name, value in (("truth", truth), ("prediction", prediction), ("variance", variance), ("mask", mask)):
+        arr = _numeric_array(value, name)
+        if arr.shape != (n,):
+            raise ShapeError(f"{name} must have the {n} entries of truth, got shape {arr.shape}")
+        arrays[name] = arr
+    m = arrays["mask"].astype(bool)
+    if np.any(arrays["variance"][m] < 0) or not np.all(np.isfinite(arrays["variance"][m])):
+        raise ArkitValueError("variance must be finite and non-negative where mask is True")
     ax = _axes(ax)
     x, xlabel = _seconds(truth.index)
-    m = np.asarray(mask, dtype=bool)
-    ax.plot(x, np.asarray(truth, dtype=float), color="k", lw=1.3, label="truth")
-    pred = np.where(m, np.asarray(prediction, dtype=float), np.nan)
-    sd = np.sqrt(np.maximum(np.asarray(variance, dtype=float), 0.0))
+    ax.plot(x, arrays["truth"], color="k", lw=1.3, label="truth")
+    pred = np.where(m, arrays["prediction"], np.nan)
+    sd = np.sqrt(np.where(m, arrays["variance"], 0.0))
     z = norm.ppf(1 - alpha / 2)
     line, = ax.plot(x, pred, lw=2, label=label)
     ax.fill_between(x, pred - z * sd, pred + z * sd, where=m, color=line.get_color(), alpha=0.2,

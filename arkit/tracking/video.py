@@ -139,12 +139,16 @@ def write_overlays(frames: np.ndarray, body: Body, poses: pd.DataFrame, camera: 
 
     every = check_order(every, "every", minimum=1)
     out = Path(directory)
-    out.mkdir(parents=True, exist_ok=True)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise ArkitValueError(f"{out}: cannot write overlays there ({exc.strerror or exc})") from None
     written = []
     for i in range(0, len(frames), every):
         image = overlay_frame(frames[i], body, poses.iloc[i], camera, _predicted_segments(body, result, i))
         path = out / f"{prefix}_{first_frame + i:04d}.png"
-        cv2.imwrite(str(path), image)
+        if not cv2.imwrite(str(path), image):  # OpenCV reports a failed write only by its return value
+            raise ArkitValueError(f"{path}: OpenCV could not write the image")
         written.append(path)
     return written
 
