@@ -71,3 +71,32 @@ def test_demo_writes_report_and_refuses_to_overwrite(capsys, tmp_path):
     assert "not empty" in capsys.readouterr().err
     assert (out / "report.md").stat().st_mtime_ns == stamp
     assert main(["demo", "--out", str(out), "--force"]) == 0
+
+
+def test_predict_writes_csv_with_intervals_and_plot(capsys, tmp_path):
+    import numpy as np
+    import pandas as pd
+
+    from arkit import datasets
+
+    out = tmp_path / "arm.csv"
+    args = ["predict", str(datasets.path("cmu_02_01")), "--gap", "1.5:2.0", "--channels", "RightArm/Xrotation",
+            "--out", str(out)]
+    assert main(args) == 0
+    table = pd.read_csv(out)
+    inside = (table["time"] >= 1.5) & (table["time"] < 2.0)
+    assert table.loc[inside, "RightArm/Xrotation predicted"].all()
+    assert not table.loc[~inside, "RightArm/Xrotation predicted"].any()
+    lo, hi = table["RightArm/Xrotation lower95"], table["RightArm/Xrotation upper95"]
+    assert np.all(lo[inside] < hi[inside]) and np.allclose(lo[~inside], hi[~inside])
+    assert (tmp_path / "arm.png").stat().st_size > 0
+    assert main(args) == 1 and "exists" in capsys.readouterr().err
+    assert main(args + ["--force", "--var", "--visible", "LeftArm/Xrotation"]) == 0
+
+
+def test_predict_bad_gap_is_usage_error(capsys):
+    import pytest
+
+    with pytest.raises(SystemExit) as exc:
+        main(["predict", "x.bvh", "--gap", "2:1", "--channels", "a"])
+    assert exc.value.code == 2

@@ -16,7 +16,7 @@ __all__ = ["build_parser", "main"]
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from . import batch, demo, fit, track
+    from . import batch, demo, fit, predict, track
 
     parser = argparse.ArgumentParser(
         prog="arkit",
@@ -24,7 +24,7 @@ def build_parser() -> argparse.ArgumentParser:
         epilog="run 'arkit COMMAND --help' for the options and an example of each command")
     parser.add_argument("-v", "--verbose", action="store_true", help="log progress details")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
-    for module in (demo, fit, track, batch):
+    for module in (demo, fit, predict, track, batch):
         module.add_parser(sub)
     return parser
 

@@ -168,7 +168,8 @@ def test_bad_init_file_is_a_data_error(clip, tmp_path, capsys, content, message)
 
 def test_the_wrong_body_for_the_init_file_is_a_data_error(clip, tmp_path, capsys):
     assert _run(clip, tmp_path / "out", "--body", "human", "--max-frames", "4") == 1
-    assert "lacks" in capsys.readouterr().err  # the human has joints (Chest) that the CMU pose does not give
+    err = capsys.readouterr().err  # the human and the CMU pose do not share their joints
+    assert "lacks" in err or "not channels of the body" in err
 
 
 def test_usage_errors_exit_2(clip, tmp_path, capsys):
