@@ -143,12 +143,42 @@ def _run(task: Callable, items: list, client, n_jobs: int | None, progress: Call
             if progress:
                 progress(i + 1, len(items))
         return out
-    with ProcessPoolExecutor(max_workers=workers) as pool:
+    with _single_threaded_blas(), ProcessPoolExecutor(max_workers=workers, mp_context=_spawn()) as pool:
         for i, res in enumerate(pool.map(task, items)):
             out.append(res)
             if progress:
                 progress(i + 1, len(items))
     return out
+
+
+_BLAS_THREADS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "BLIS_NUM_THREADS")
+
+
+def _spawn():
+    import multiprocessing
+
+    return multiprocessing.get_context("spawn")
+
+
+class _single_threaded_blas:
+    """Start worker processes with one BLAS thread each (as Dask's workers do).
+
+    The tasks are small linear algebra on one sequence; with a multi-threaded
+    BLAS in every worker, the threads of two workers spin against each other
+    and a pool of two was measured slower than one process. Spawned workers
+    read these variables when they import numpy; the parent's are restored.
+    """
+
+    def __enter__(self):
+        self.saved = {k: os.environ.get(k) for k in _BLAS_THREADS}
+        os.environ.update({k: "1" for k in _BLAS_THREADS})
+
+    def __exit__(self, *exc):
+        for k, v in self.saved.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
 
 
 def _as_items(sources) -> list:

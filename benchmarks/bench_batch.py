@@ -36,15 +36,29 @@ def timed(label: str, func):
     return out, dt
 
 
+def _serial_one_blas_thread(src, methods):
+    """The serial run in a fresh process with one BLAS thread, as the pool's workers have."""
+    from concurrent.futures import ProcessPoolExecutor
+    from functools import partial
+
+    from arkit.batch import _single_threaded_blas, _spawn
+
+    with _single_threaded_blas(), ProcessPoolExecutor(1, mp_context=_spawn()) as pool:
+        return pool.submit(partial(fit_many, src, method=methods, n_jobs=1)).result()
+
+
 def main() -> None:
     repeat = int(sys.argv[sys.argv.index("--repeat") + 1]) if "--repeat" in sys.argv else 3
     src = sources(repeat)
     methods = ("levinson", "lsq", "burg")
     serial, t_serial = timed("serial", lambda: fit_many(src, method=methods, n_jobs=1))
+    single, t_single = timed("serial 1 thread", lambda: _serial_one_blas_thread(src, methods))
+    pd.testing.assert_frame_equal(serial, single)
     procs, t_procs = timed("processes", lambda: fit_many(src, method=methods, n_jobs=2))
     pd.testing.assert_frame_equal(serial, procs)
     lines = [f"{len(src)} sequences ({len(serial)} channel rows), methods {', '.join(methods)}",
-             f"  serial                      {t_serial:7.2f} s",
+             f"  serial (this process)       {t_serial:7.2f} s",
+             f"  serial, one BLAS thread     {t_single:7.2f} s   speed-up {t_serial / t_single:4.2f}x",
              f"  local processes (2)         {t_procs:7.2f} s   speed-up {t_serial / t_procs:4.2f}x"]
     try:
         from distributed import Client, LocalCluster
@@ -57,7 +71,7 @@ def main() -> None:
             dask, t_dask = timed("dask", lambda: fit_many(src, method=methods, client=client))
         pd.testing.assert_frame_equal(serial, dask)
         lines.append(f"  Dask LocalCluster (2 workers){t_dask:7.2f} s   speed-up {t_serial / t_dask:4.2f}x")
-    lines.append("  tables identical across engines: True")
+    lines.append("  tables identical across engines: True (speed-ups are against the first line)")
     print("\n".join(lines))
 
 
