@@ -58,7 +58,7 @@ def order_arg(text: str) -> int:
 
 
 def jobs_arg(text: str) -> int:
-    """argparse type of ``--jobs``: a whole number >= 1."""
+    """argparse type of a count such as ``--jobs`` or ``--max-frames``: a whole number >= 1."""
     value = order_arg(text)
     if value < 1:
         raise argparse.ArgumentTypeError(f"must be >= 1, got {value}")

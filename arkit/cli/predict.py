@@ -9,7 +9,7 @@ import numpy as np
 import pandas as pd
 
 from ..errors import ArkitValueError
-from ._common import load_angles, pick_channels
+from ._common import load_angles, order_arg, pick_channels
 
 
 def _span(text: str) -> tuple[float, float]:
@@ -35,7 +35,7 @@ def add_parser(sub) -> None:
     p.add_argument("--channels", nargs="+", required=True, metavar="CH",
                    help="channels (e.g. RightArm/Xrotation) or joints (e.g. RightArm) to hide")
     p.add_argument("--method", choices=("levinson", "lsq", "burg"), default="burg")
-    p.add_argument("--max-order", type=int, default=None, metavar="N")
+    p.add_argument("--max-order", type=order_arg, default=None, metavar="N")
     p.add_argument("--var", action="store_true",
                    help="one vector AR model of the hidden channels and --visible ones, updated by the visible")
     p.add_argument("--visible", nargs="*", default=None, metavar="CH",

@@ -20,7 +20,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from ._common import Progress, flatten
+from ._common import Progress, flatten, jobs_arg
 
 #: show a progress bar from this many frames on
 LONG_VIDEO = 60
@@ -32,16 +32,6 @@ example:
 
 The init file (JSON) gives the camera, the initial pose and the DOFs to track; see
 datasets/sports2d_walker_init.json and the docs ("The gradient tracker")."""
-
-
-def _positive_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be at least 1, got {value}")
-    return value
 
 
 def _scale(text: str) -> float:
@@ -73,14 +63,14 @@ def add_parser(sub) -> None:
     p.add_argument("--force", action="store_true", help="write into a non-empty output folder")
     p.add_argument("--predictor", choices=("burg", "levinson", "lsq"), default="burg",
                    help="AR estimator of the prediction through occlusions (default burg)")
-    p.add_argument("--max-frames", type=_positive_int, default=None, metavar="N",
+    p.add_argument("--max-frames", type=jobs_arg, default=None, metavar="N",
                    help="track at most N frames from the init file's start frame")
     p.add_argument("--scale", type=_scale, default=1.0, metavar="S",
                    help="track at S times the init file's image size (0.5: half width and height; "
                         "the camera is scaled to match)")
     p.add_argument("--overlay", choices=("png", "video", "none"), default="png",
                    help="overlay PNG frames (default), one overlay.mp4, or none")
-    p.add_argument("--every", type=_positive_int, default=10, metavar="K",
+    p.add_argument("--every", type=jobs_arg, default=10, metavar="K",
                    help="with --overlay png: every K-th frame (default 10)")
     p.set_defaults(run=run)
 
