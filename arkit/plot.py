@@ -10,11 +10,11 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from ._validate import as_series_1d, check_order, check_positive
+from ._validate import as_series_1d, check_not_constant, check_order, check_positive, check_probability, unit_scale
 from .errors import ArkitTypeError, ArkitValueError, ShapeError
 
 __all__ = ["plot_criteria", "plot_acf", "plot_pacf", "plot_roots", "plot_residuals",
-           "plot_residual_hist", "plot_ljungbox", "plot_error_horizon", "plot_gap_forecast"]
+           "plot_residual_hist", "plot_ljungbox", "plot_error_horizon", "plot_gap_forecast", "plot_overlay"]
 
 _METHOD_STYLE = {"levinson": ("tab:blue", "o"), "lsq": ("tab:orange", "s"), "burg": ("tab:green", "^")}
 _LABEL = {"levinson": "Levinson-Durbin (Yule-Walker)", "lsq": "least squares", "burg": "Burg (PARCOR)"}
@@ -47,6 +47,10 @@ def plot_criteria(table: pd.DataFrame, ax=None, *, relative: bool = True):
     >>> len(ax.lines)
     6
     """
+    if not isinstance(table, pd.DataFrame) or table.shape[1] == 0 or len(table) == 0:
+        raise ArkitTypeError("table must be the non-empty DataFrame that select_order returns for one series")
+    if not all(pd.api.types.is_numeric_dtype(t) for t in table.dtypes):
+        raise ArkitTypeError("table must hold numeric criterion values (the output of select_order)")
     ax = _axes(ax)
     crit = table.attrs.get("criterion", "aic").upper()
     selected = table.attrs.get("selected", {})
@@ -95,7 +99,9 @@ def plot_acf(y, nlags: int = 40, ax=None, *, alpha: float = 0.05):
 
     x, _ = as_series_1d(y, "y")
     nlags = min(check_order(nlags, "nlags", minimum=1), x.size - 1)
-    r = acovf(x - x.mean(), nlags)
+    alpha = check_probability(alpha, "alpha")
+    check_not_constant(x, "y")
+    r = acovf(unit_scale(x - x.mean(), "y")[0], nlags)
     ax = _axes(ax)
     _band(ax, x.size, nlags, alpha)
     ax.vlines(np.arange(1, nlags + 1), 0, r[1:] / r[0], color="k", lw=1.5, label="ACF")
@@ -124,7 +130,9 @@ def plot_pacf(y, nlags: int = 40, ax=None, *, alpha: float = 0.05):
 
     x, _ = as_series_1d(y, "y")
     nlags = min(check_order(nlags, "nlags", minimum=1), x.size - 1)
-    xc = x - x.mean()
+    alpha = check_probability(alpha, "alpha")
+    check_not_constant(x, "y")
+    xc = unit_scale(x - x.mean(), "y")[0]
     yw, bg = levinson_path(xc, nlags).reflection, burg_path(xc, nlags).reflection
     lags = np.arange(1, nlags + 1)
     ax = _axes(ax)
@@ -152,6 +160,9 @@ def plot_roots(model, ax=None):
     >>> ax.get_aspect()
     1.0
     """
+    model = getattr(model, "model", model)  # an ARFit or VARFit plots its model
+    if not hasattr(model, "roots") or not hasattr(model, "is_stable"):
+        raise ArkitTypeError(f"model must be an ARModel, VARModel or their fit, got {type(model).__name__}")
     ax = _axes(ax)
     roots = np.asarray(model.roots)
     t = np.linspace(0, 2 * np.pi, 400)
@@ -176,6 +187,10 @@ def plot_roots(model, ax=None):
 
 
 def _resid(fit) -> pd.Series:
+    from .ar.fit import ARFit
+
+    if not isinstance(fit, ARFit):
+        raise ArkitTypeError(f"fit must be an ARFit (the result of fit_ar), got {type(fit).__name__}")
     r = fit.resid
     return r if isinstance(r, pd.Series) else pd.Series(r, index=pd.RangeIndex(fit.order, fit.order + len(r)))
 
@@ -200,6 +215,7 @@ def plot_residual_hist(fit, ax=None, bins: int = 30):
     """Histogram of the standardised residuals against the standard normal density."""
     from scipy.stats import norm
 
+    bins = check_order(bins, "bins", minimum=1)
     z = _resid(fit).to_numpy() / np.sqrt(fit.sigma2)
     ax = _axes(ax)
     ax.hist(z, bins=bins, density=True, color="0.7", edgecolor="0.4", label="residuals / sigma")
@@ -221,6 +237,7 @@ def plot_ljungbox(fit, ax=None, lags: int | None = None, alpha: float = 0.05):
     from statsmodels.stats.diagnostic import acorr_ljungbox
 
     r = _resid(fit).to_numpy()
+    alpha = check_probability(alpha, "alpha")
     lags = fit.order + 20 if lags is None else check_order(lags, "lags", minimum=1)
     lags = min(lags, r.size - 1)
     lb = acorr_ljungbox(r, lags=lags, model_df=fit.order)
@@ -293,65 +310,168 @@ def plot_error_horizon(summary_or_errors: pd.DataFrame, ax=None, *, fps: float |
     return ax
 
 
-def plot_gap_forecast(truth, prediction, variance, mask, ax=None, *, alpha: float = 0.05):
-    """A prediction through a gap: the truth where known, the prediction and its band in the gap.
+def _seconds(index) -> tuple[np.ndarray, str]:
+    if isinstance(index, pd.TimedeltaIndex):
+        return index.total_seconds().to_numpy(), "time (s)"
+    return np.asarray(index, dtype=float), "frame"
+
+
+def plot_gap_forecast(truth, prediction, variance, mask, ax=None, *, label: str = "AR-Kalman prediction",
+                      alpha: float = 0.05, units: str = "degrees"):
+    """A prediction through occlusion gaps: the truth, the prediction with its band, the gaps shaded.
 
     Parameters
     ----------
-    truth : Series or array-like (n,)
-        The true angles in degrees (also inside the gap, drawn dashed: what was hidden).
-        A ``TimedeltaIndex`` gives a time axis in seconds, else frames.
-    prediction, variance : array-like (n,)
-        The predicted angle and its variance (deg^2); only entries where ``mask`` is True are drawn.
-    mask : array-like of bool (n,)
-        True in the occluded frames.
-    alpha : float
-        The band is the Gaussian ``1 - alpha`` interval.
+    truth : Series
+        The true angles (known everywhere in an evaluation; NaN where unknown).
+    prediction, variance, mask : Series
+        As in :class:`arkit.GapPrediction` for one channel.
 
     Examples
     --------
     >>> import matplotlib
     >>> matplotlib.use("Agg")
-    >>> t = pd.to_timedelta(np.arange(60) / 30, unit="s")
-    >>> truth = pd.Series(10 * np.sin(np.arange(60) / 5), index=t)
-    >>> mask = np.arange(60) >= 40
-    >>> ax = plot_gap_forecast(truth, truth + 1.0, np.full(60, 4.0), mask)
-    >>> [line.get_label() for line in ax.lines], ax.get_xlabel()
-    (['observed', 'hidden (truth)', 'prediction'], 'time (s)')
+    >>> import numpy as np, pandas as pd
+    >>> t = pd.Series(np.sin(np.arange(100) / 8))
+    >>> m = pd.Series(np.arange(100) >= 60) & pd.Series(np.arange(100) < 80)
+    >>> ax = plot_gap_forecast(t, t.where(~m, 0.0), m * 0.01, m)
+    >>> [l.get_label() for l in ax.lines]
+    ['truth', 'AR-Kalman prediction']
     """
     from scipy.stats import norm
 
-    y, series = as_series_1d(truth, "truth")
-    n = y.size
-    pred = np.asarray(prediction, dtype=float).reshape(-1)
-    var = np.asarray(variance, dtype=float).reshape(-1)
-    m = np.asarray(mask).reshape(-1)
-    for name, arr in (("prediction", pred), ("variance", var), ("mask", m)):
-        if arr.size != n:
-            raise ShapeError(f"{name} has {arr.size} entries for {n} of truth")
-    m = m.astype(bool)
-    if not m.any():
-        raise ArkitValueError("mask marks no occluded frame")
-    index = series.index if series is not None else None
-    if isinstance(index, pd.TimedeltaIndex):
-        x, xlabel = index.total_seconds().to_numpy(), "time (s)"
-        step = float(np.median(np.diff(x))) if n > 1 else 1.0
-    else:
-        x, xlabel, step = np.arange(n, dtype=float), "frame", 1.0
-    z = float(norm.ppf(1 - alpha / 2))
+    from ._validate import _numeric_array
+
+    if not isinstance(truth, pd.Series):
+        raise ArkitTypeError(f"truth must be a Series (one channel on its time index), got {type(truth).__name__}")
+    alpha = check_probability(alpha, "alpha")
+    n = len(truth)
+    arrays = {}
+    for name, value in (("truth", truth), ("prediction", prediction), ("variance", variance), ("mask", mask)):
+        arr = _numeric_array(value, name)
+        if arr.shape != (n,):
+            raise ShapeError(f"{name} must have the {n} entries of truth, got shape {arr.shape}")
+        arrays[name] = arr
+    m = arrays["mask"].astype(bool)
+    if np.any(arrays["variance"][m] < 0) or not np.all(np.isfinite(arrays["variance"][m])):
+        raise ArkitValueError("variance must be finite and non-negative where mask is True")
     ax = _axes(ax)
-    ax.plot(x, np.where(m, np.nan, y), color="k", lw=1.5, label="observed")
-    ax.plot(x, np.where(m, y, np.nan), color="k", lw=1.2, ls="--", label="hidden (truth)")
-    ax.plot(x[m], pred[m], color="tab:red", lw=1.8, label="prediction")
-    sd = np.sqrt(np.maximum(var[m], 0.0))
-    ax.fill_between(x[m], pred[m] - z * sd, pred[m] + z * sd, color="tab:red", alpha=0.2, lw=0,
-                    label=f"{100 * (1 - alpha):.0f}% interval")
-    starts = np.flatnonzero(np.diff(np.r_[0, m.astype(np.int8)]) == 1)
-    stops = np.flatnonzero(np.diff(np.r_[m.astype(np.int8), 0]) == -1)
-    for i, (a, b) in enumerate(zip(starts, stops)):
-        ax.axvspan(x[a] - step / 2, x[b] + step / 2, color="0.85", zorder=0, label="occluded" if i == 0 else None)
+    x, xlabel = _seconds(truth.index)
+    ax.plot(x, arrays["truth"], color="k", lw=1.3, label="truth")
+    pred = np.where(m, arrays["prediction"], np.nan)
+    sd = np.sqrt(np.where(m, arrays["variance"], 0.0))
+    z = norm.ppf(1 - alpha / 2)
+    line, = ax.plot(x, pred, lw=2, label=label)
+    ax.fill_between(x, pred - z * sd, pred + z * sd, where=m, color=line.get_color(), alpha=0.2,
+                    label=f"{100 * (1 - alpha):.0f}% band")
+    d = np.diff(np.r_[0, m.astype(int), 0])
+    for k, (s, e) in enumerate(zip(np.flatnonzero(d == 1), np.flatnonzero(d == -1))):
+        ax.axvspan(x[s], x[e - 1], color="0.85", zorder=0, label="occluded" if k == 0 else None)
     ax.set_xlabel(xlabel)
-    ax.set_ylabel(f"{series.name} (deg)" if series is not None and series.name is not None else "angle (deg)")
-    ax.set_title("Prediction through an occlusion")
+    ax.set_ylabel(f"angle ({units})")
+    name = getattr(truth, "name", None)
+    ax.set_title(f"Prediction through occlusion{': ' + str(name) if name is not None else ''}")
     ax.legend(fontsize=8)
+    return ax
+
+
+def _predicted_segments(body, predicted) -> set[str]:
+    """Segment names from a list of names, or from a status row ((joint, channel) -> "predicted")."""
+    if predicted is None:
+        return set()
+    if isinstance(predicted, pd.Series):
+        return {key[0] if isinstance(key, tuple) else str(key).split("/")[0]
+                for key, value in predicted.items() if value == "predicted"} & set(body.segments)
+    return set(predicted)
+
+
+def _ellipse_polygon(row, n: int = 48) -> np.ndarray:
+    t = np.linspace(0.0, 2.0 * np.pi, n + 1)
+    a = np.radians(row.angle)
+    e1, e2 = np.array([np.cos(a), np.sin(a)]), np.array([-np.sin(a), np.cos(a)])
+    return (np.array([row.u, row.v]) + np.outer(row.major * np.cos(t), e1)
+            + np.outer(row.minor * np.sin(t), e2))
+
+
+def plot_overlay(frame_image, body, camera, pose, ax=None, *, predicted=None, segments=None,
+                 title: str | None = None):
+    """The tracker's overlay: the body model drawn over a video frame, axes in pixels.
+
+    The frame is shown as it is (greyscale, or BGR as OpenCV reads it); over it,
+    each segment's outline (the exact image of its ellipsoids,
+    :meth:`arkit.tracking.Body.outlines`, the same outlines as the tracker's
+    overlay frames) as a closed line, green where the segment is tracked and red
+    where it is predicted; the bones (parent to child joint) as thin lines and the
+    joints as dots.
+
+    Parameters
+    ----------
+    frame_image : (H, W) or (H, W, 3) uint8 array
+        The video frame (greyscale, or BGR).
+    body : arkit.tracking.Body
+        The body model.
+    camera : arkit.tracking.Camera
+        The camera the frame was taken with.
+    pose : Series or array
+        The pose to draw (every channel of the body), e.g. a row of
+        :func:`arkit.tracking.full_poses`.
+    predicted : list of str or Series, optional
+        The segments to draw as predicted: their names, or a row of
+        ``TrackResult.status`` (segments whose joint has a ``"predicted"`` DOF).
+    segments : list of str, optional
+        Draw only these segments' outlines (default all).
+    title : str, optional
+        The axes title (default "Model over the frame").
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+
+    Examples
+    --------
+    >>> import matplotlib
+    >>> matplotlib.use("Agg")
+    >>> import numpy as np
+    >>> from arkit.tracking import Body, Camera
+    >>> body = Body.human()
+    >>> cam = Camera.side_view(body, (160, 120))
+    >>> ax = plot_overlay(np.zeros((120, 160), np.uint8), body, cam, body.rest_pose(), predicted=["RightLeg"])
+    >>> [c.get_label() for c in ax.collections]
+    ['segments (tracked)', 'segments (predicted)', 'bones', 'joints']
+    """
+    from matplotlib.collections import LineCollection
+
+    ax = _axes(ax)
+    image = np.asarray(frame_image)
+    if image.ndim == 3 and image.shape[2] == 3:
+        ax.imshow(image[..., ::-1], interpolation="nearest")
+    elif image.ndim == 2:
+        ax.imshow(image, cmap="gray", vmin=0, vmax=255 if image.dtype == np.uint8 else None,
+                  interpolation="nearest")
+    else:
+        from .errors import ShapeError
+
+        raise ShapeError(f"frame_image must be (H, W) greyscale or (H, W, 3) BGR, got shape {image.shape}")
+    h, w = image.shape[:2]
+    hidden = _predicted_segments(body, predicted)
+    table = body.outlines(pose, camera, segments=segments)
+    for state, color, rows in (("tracked", "lime", table[~table["segment"].isin(hidden)]),
+                               ("predicted", "red", table[table["segment"].isin(hidden)])):
+        if len(rows):
+            ax.add_collection(LineCollection([_ellipse_polygon(r) for r in rows.itertuples()], colors=color,
+                                             linewidths=1.2, label=f"segments ({state})"))
+    joints = body.joint_positions(pose)
+    uv = pd.DataFrame(camera.project(joints.to_numpy()), index=joints.index, columns=["u", "v"])
+    bones = [uv.loc[[a, b]].to_numpy() for a, b in body.bones]
+    bones = [b for b in bones if np.isfinite(b).all() and np.ptp(b, axis=0).max() > 0]
+    ax.add_collection(LineCollection(bones, colors="yellow", linewidths=0.8, alpha=0.9, label="bones"))
+    ok = np.isfinite(uv.to_numpy()).all(axis=1)
+    ax.scatter(uv["u"][ok], uv["v"][ok], s=9, c="yellow", edgecolors="black", linewidths=0.4, zorder=3,
+               label="joints")
+    ax.set_xlim(-0.5, w - 0.5)
+    ax.set_ylim(h - 0.5, -0.5)
+    ax.set_xlabel("u (pixels)")
+    ax.set_ylabel("v (pixels)")
+    ax.set_title(title if title is not None else "Model over the frame")
+    ax.legend(fontsize=7, loc="upper right", framealpha=0.8)
     return ax

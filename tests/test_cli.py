@@ -4,20 +4,8 @@ import sys
 from arkit.cli import main
 
 
-def test_demo_prints_aic_table(capsys):
-    assert main(["demo"]) == 0
-    out = capsys.readouterr().out
-    for word in ("levinson", "lsq", "burg", "AIC"):
-        assert word in out
-
-
 def test_no_command_is_usage_error(capsys):
     assert main([]) == 2
-
-
-def test_bad_channel_is_data_error(capsys):
-    assert main(["demo", "--channel", "Nope"]) == 1
-    assert "unknown channel" in capsys.readouterr().err
 
 
 def test_console_script_help():
@@ -66,3 +54,49 @@ def test_batch_writes_once_and_refuses_to_overwrite(capsys, tmp_path):
     before = out.read_bytes()
     assert main(["batch", str(src), "--out", str(out), "--method", "burg", "--jobs", "1"]) == 1
     assert "exists" in capsys.readouterr().err and out.read_bytes() == before
+
+
+def test_demo_writes_report_and_refuses_to_overwrite(capsys, tmp_path):
+    out = tmp_path / "demo"
+    assert main(["demo", "--out", str(out)]) == 0
+    text = capsys.readouterr().out
+    for word in ("levinson", "lsq", "burg", "zero velocity", "constant velocity", "VAR"):
+        assert word in text
+    report = (out / "report.md").read_text()
+    assert "RMSE" in report and "![" in report
+    pngs = sorted(p.name for p in out.glob("*.png"))
+    assert "aic.png" in pngs and len(pngs) == 4
+    stamp = (out / "report.md").stat().st_mtime_ns
+    assert main(["demo", "--out", str(out)]) == 1
+    assert "not empty" in capsys.readouterr().err
+    assert (out / "report.md").stat().st_mtime_ns == stamp
+    assert main(["demo", "--out", str(out), "--force"]) == 0
+
+
+def test_predict_writes_csv_with_intervals_and_plot(capsys, tmp_path):
+    import numpy as np
+    import pandas as pd
+
+    from arkit import datasets
+
+    out = tmp_path / "arm.csv"
+    args = ["predict", str(datasets.path("cmu_02_01")), "--gap", "1.5:2.0", "--channels", "RightArm/Xrotation",
+            "--out", str(out)]
+    assert main(args) == 0
+    table = pd.read_csv(out)
+    inside = (table["time"] >= 1.5) & (table["time"] < 2.0)
+    assert table.loc[inside, "RightArm/Xrotation predicted"].all()
+    assert not table.loc[~inside, "RightArm/Xrotation predicted"].any()
+    lo, hi = table["RightArm/Xrotation lower95"], table["RightArm/Xrotation upper95"]
+    assert np.all(lo[inside] < hi[inside]) and np.allclose(lo[~inside], hi[~inside])
+    assert (tmp_path / "arm.png").stat().st_size > 0
+    assert main(args) == 1 and "exists" in capsys.readouterr().err
+    assert main(args + ["--force", "--var", "--visible", "LeftArm/Xrotation"]) == 0
+
+
+def test_predict_bad_gap_is_usage_error(capsys):
+    import pytest
+
+    with pytest.raises(SystemExit) as exc:
+        main(["predict", "x.bvh", "--gap", "2:1", "--channels", "a"])
+    assert exc.value.code == 2

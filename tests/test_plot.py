@@ -3,6 +3,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
 import pytest  # noqa: E402
 
 from arkit import ARModel, fit_ar, plot, select_order  # noqa: E402
@@ -97,23 +98,66 @@ def test_gap_forecast_draws_truth_prediction_band_and_gap():
     n = 90
     truth = pd.Series(20 * np.sin(np.arange(n) / 6), index=pd.to_timedelta(np.arange(n) / 30, unit="s"),
                       name="r_elbow/Xrotation")
-    mask = (np.arange(n) >= 60) & (np.arange(n) < 75)
-    pred = truth.to_numpy() + 2.0
-    var = np.where(mask, 4.0, 0.0)
-    ax = plot.plot_gap_forecast(truth, pred, var, mask)
+    mask = pd.Series((np.arange(n) >= 60) & (np.arange(n) < 75), index=truth.index)
+    pred = truth + 2.0
+    var = pd.Series(np.where(mask, 4.0, 0.0), index=truth.index)
+    ax = plot.plot_gap_forecast(truth, pred, var, mask, label="AR burg")
     lines = {line.get_label(): line for line in ax.lines}
-    assert set(lines) == {"observed", "hidden (truth)", "prediction"}
-    np.testing.assert_allclose(lines["prediction"].get_xdata(), np.arange(60, 75) / 30)
-    np.testing.assert_allclose(lines["prediction"].get_ydata(), pred[mask])
-    observed = lines["observed"].get_ydata()
-    assert np.isnan(observed[mask]).all() and np.isfinite(observed[~mask]).all()
-    band = next(c for c in ax.collections if c.get_label() == "95% interval")
+    assert set(lines) == {"truth", "AR burg"}
+    drawn = lines["AR burg"].get_ydata()
+    np.testing.assert_allclose(drawn[mask.to_numpy()], pred[mask])
+    assert np.isnan(drawn[~mask.to_numpy()]).all()
+    np.testing.assert_allclose(lines["truth"].get_xdata(), np.arange(n) / 30)
+    band = next(c for c in ax.collections if c.get_label() == "95% band")
     ys = band.get_paths()[0].vertices[:, 1]
     assert ys.max() == pytest.approx(pred[mask].max() + 1.959964 * 2.0, rel=1e-5)
     shaded = [p for p in ax.patches if p.get_label() == "occluded"]
     assert len(shaded) == 1
-    assert ax.get_xlabel() == "time (s)" and ax.get_ylabel() == "r_elbow/Xrotation (deg)"
-    with pytest.raises(ValueError, match="entries"):
-        plot.plot_gap_forecast(truth, pred[:-1], var, mask)
-    with pytest.raises(ValueError, match="no occluded"):
-        plot.plot_gap_forecast(truth, pred, var, np.zeros(n, bool))
+    assert ax.get_xlabel() == "time (s)" and ax.get_ylabel() == "angle (degrees)"
+
+
+def test_overlay_draws_outlines_bones_and_joints_over_the_frame():
+    from arkit.tracking import Body, Camera
+
+    body = Body.human()
+    cam = Camera.side_view(body, (160, 120))
+    pose = body.rest_pose()
+    pose[("RightForeArm", "Xrotation")] = -60.0
+    frame = np.full((120, 160), 90, np.uint8)
+    status = pd.Series(["tracked", "predicted"], index=pd.MultiIndex.from_tuples(
+        [("RightLeg", "Xrotation"), ("RightForeArm", "Xrotation")]))
+    ax = plot.plot_overlay(frame, body, cam, pose, predicted=status)
+    assert len(ax.images) == 1 and ax.images[0].get_array().shape == (120, 160)
+    labels = [c.get_label() for c in ax.collections]
+    assert labels == ["segments (tracked)", "segments (predicted)", "bones", "joints"]
+    tracked, predicted, bones, joints = ax.collections
+    n_arm = sum(body.segments[s] == "RightForeArm" for s in body.shape_segment)
+    assert len(predicted.get_segments()) == n_arm and len(tracked.get_segments()) == len(body.shapes) - n_arm
+    assert len(joints.get_offsets()) == len(body.names)
+    assert len(bones.get_segments()) == len(body.bones)
+    # the drawn outline of the forearm is its projected ellipsoid: (x - x0)' S^-1 (x - x0) = 1
+    centres, E = body.ellipsoids(pose)
+    x0, S, _ = cam.project_ellipsoids(centres, E)
+    s = int(np.flatnonzero([body.segments[i] == "RightForeArm" for i in body.shape_segment])[0])
+    d = predicted.get_segments()[0] - x0[s]
+    np.testing.assert_allclose(np.einsum("ni,ij,nj->n", d, np.linalg.inv(S[s]), d), 1.0, rtol=1e-9)
+    np.testing.assert_allclose(joints.get_offsets(), cam.project(body.joint_positions(pose).to_numpy()))
+    assert ax.get_xlabel() == "u (pixels)" and ax.get_ylabel() == "v (pixels)"
+    assert ax.get_ylim() == (119.5, -0.5)  # image rows downwards
+    assert [t.get_text() for t in ax.get_legend().get_texts()] == labels
+
+
+def test_overlay_only_some_segments_and_a_bgr_frame():
+    from arkit.errors import ShapeError
+    from arkit.tracking import Body, Camera
+
+    body = Body.human()
+    cam = Camera.side_view(body, (160, 120))
+    frame = np.zeros((120, 160, 3), np.uint8)
+    frame[..., 0] = 255  # blue in BGR
+    ax = plot.plot_overlay(frame, body, cam, body.rest_pose(), segments=["RightLeg", "RightUpLeg"], title="leg")
+    assert [c.get_label() for c in ax.collections] == ["segments (tracked)", "bones", "joints"]
+    assert len(ax.collections[0].get_segments()) == 2 and ax.get_title() == "leg"
+    assert tuple(ax.images[0].get_array()[0, 0]) == (0, 0, 255)  # shown as RGB
+    with pytest.raises(ShapeError, match="frame_image"):
+        plot.plot_overlay(np.zeros((4, 4, 2)), body, cam, body.rest_pose())

@@ -17,9 +17,9 @@ import pandas as pd
 from .._validate import check_option, check_order, check_positive
 from ..ar.fit import fit_ar
 from ..errors import (ArkitError, ArkitTypeError, ArkitValueError,
-                      InsufficientDataError, UnstableModelError)
+                      GapWarning, InsufficientDataError)
 from ..gaps import predict_gaps
-from ..kalman import KalmanFilter
+from ..gaps_var import predict_gaps_var
 from ..var.fit import fit_var, max_var_order
 from . import baselines
 from .occlusion import Window
@@ -316,18 +316,15 @@ class VARKalman:
         cols = [target] + visible
         H = window.history[cols]
         fit = self._fit(H)
-        ss = fit.model.to_statespace()
-        try:
-            kf = KalmanFilter(ss, init="stationary")
-        except UnstableModelError:
-            kf = KalmanFilter(ss, init="diffuse")
         gap = pd.DataFrame(np.nan, index=window.visible.index, columns=cols)
         if self.update and visible:
             gap[visible] = window.visible[visible].to_numpy()
-        res = kf.filter(pd.concat([H, gap]).to_numpy(dtype=float))
-        mean = np.asarray(res.filtered_obs)[-window.steps:, 0]
-        P = res.filtered_cov[-window.steps:]
-        var = np.maximum(P[:, 0, 0], 0.0)
+        with warnings.catch_warnings():
+            warnings.simplefilter("error", GapWarning)  # a gap left unpredicted is an error here
+            gp = predict_gaps_var(pd.concat([H, gap]), method=self.method, order=fit.order,
+                                  shrinkage=self.shrinkage)
+        mean = gp.values[target].to_numpy()[-window.steps:]
+        var = gp.variance[target].to_numpy()[-window.steps:]
         if self.calibrate:
             var = var * small_sample_factor(len(H) - fit.order, len(cols) * fit.order)
         return mean, var
@@ -347,7 +344,7 @@ class VARKalman:
                 try:
                     mean, var = self._one(window, col, visible)
                     break
-                except ArkitError:  # e.g. collinear channels: drop the least correlated visible one
+                except (ArkitError, GapWarning):  # e.g. collinear channels: drop the last visible one
                     if not visible:
                         raise
                     visible = visible[:-1]

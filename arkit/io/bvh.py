@@ -37,17 +37,19 @@ import io
 import math
 import os
 import re
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-from ..errors import ArkitTypeError, BVHFormatError, InsufficientDataError
+from .._validate import check_flag, check_path
+from ..errors import BVHFormatError, InsufficientDataError
 from .skeleton import CHANNEL_NAMES, Joint, Skeleton
 
 __all__ = ["read_bvh", "frame_rate_from_time"]
 
 _CHANNEL = {c.lower(): c for c in CHANNEL_NAMES}
+#: The frame times a TimedeltaIndex (nanoseconds, +-292 years) holds, with room to spare.
+MIN_FRAME_TIME, MAX_DURATION = 1e-6, 1e9
 _FRAMES = re.compile(r"\s*Frames:\s*(\S+)\s*")
 _FRAME_TIME = re.compile(r"\s*Frame\s+Time:\s*(\S+)\s*")
 
@@ -96,10 +98,13 @@ def read_bvh(path: str | os.PathLike, *, drop_tpose: bool = False) -> pd.DataFra
     >>> float(walk["RightArm", "Zrotation"].iloc[0])
     65.262058
     """
-    if not isinstance(path, (str, os.PathLike)):
-        raise ArkitTypeError(f"path must be a str or path-like, got {type(path).__name__}")
-    path = Path(path)
-    skeleton, frame_time, values = _parse(_decode(path.read_bytes()), path.name)
+    path = check_path(path)
+    drop_tpose = check_flag(drop_tpose, "drop_tpose")
+    try:
+        raw = path.read_bytes()
+    except OSError as exc:
+        raise BVHFormatError(f"{path.name}: cannot read it ({exc.strerror or exc})") from None
+    skeleton, frame_time, values = _parse(_decode(raw), path.name)
     rate = frame_rate_from_time(frame_time)
     index = pd.timedelta_range(0, periods=len(values), freq=pd.Timedelta(seconds=1 / rate), name="time")
     columns = pd.MultiIndex.from_tuples(skeleton.columns, names=["joint", "channel"])
@@ -167,7 +172,7 @@ def _parse(text: str, source: str) -> tuple[Skeleton, float, np.ndarray]:
                    + (repr(lines[i].strip()) if i < len(lines) else "the end of the file"))
     frames_line = i
     try:
-        frames = int(match.group(1))
+        frames = _int(match.group(1))
     except ValueError:
         raise fail(i, f"the frame count {match.group(1)!r} is not a whole number") from None
     if frames < 0:
@@ -179,11 +184,15 @@ def _parse(text: str, source: str) -> tuple[Skeleton, float, np.ndarray]:
         raise fail(min(i, len(lines) - 1), "expected 'Frame Time: <seconds>' after 'Frames:', found "
                    + (repr(lines[i].strip()) if i < len(lines) else "the end of the file"))
     try:
-        frame_time = float(match.group(1))
+        frame_time = _float(match.group(1))
     except ValueError:
         raise fail(i, f"the frame time {match.group(1)!r} is not a number") from None
     if not (math.isfinite(frame_time) and frame_time > 0):
         raise fail(i, f"the frame time must be a positive number of seconds, got {match.group(1)!r}")
+    if not MIN_FRAME_TIME <= frame_time <= MAX_DURATION:
+        raise fail(i, f"the frame time {match.group(1)!r} s is out of range ({MIN_FRAME_TIME:g} to "
+                   f"{MAX_DURATION:g} s)")
+    frame_time_line = i
 
     start = i + 1
     end = len(lines)
@@ -197,7 +206,28 @@ def _parse(text: str, source: str) -> tuple[Skeleton, float, np.ndarray]:
     if n > frames:
         raise fail(start + frames, f"more data than 'Frames: {frames}' (line {frames_line + 1}) "
                    f"announces: {n} data lines")
+    if frame_time * n > MAX_DURATION:
+        raise fail(frame_time_line, f"the frame time {frame_time:g} s makes {n} frames last "
+                   f"{frame_time * n:g} s, beyond the {MAX_DURATION:g} s a time index holds")
     return skeleton, frame_time, values
+
+
+_INT = re.compile(r"-?[0-9]+")
+_FLOAT = re.compile(r"[+-]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?|[+-]?(?:nan|inf|infinity)", re.I)
+
+
+def _int(token: str) -> int:
+    """A whole number in ASCII digits (Python's int() also takes '1_0', '+1' and other scripts' digits)."""
+    if not _INT.fullmatch(token):
+        raise ValueError(token)
+    return int(token)
+
+
+def _float(token: str) -> float:
+    """A decimal number as numpy's loadtxt reads it (no '1_0', no non-ASCII digits)."""
+    if not _FLOAT.fullmatch(token):
+        raise ValueError(token)
+    return float(token)
 
 
 def _next_nonblank(lines: list[str], i: int) -> int:
@@ -335,7 +365,7 @@ def _offset(toks: list[str], i: int, fail) -> np.ndarray:
     if len(toks) != 4:
         raise fail(i, f"OFFSET needs 3 numbers, found {len(toks) - 1}")
     try:
-        values = [float(t) for t in toks[1:]]
+        values = [_float(t) for t in toks[1:]]
     except ValueError:
         raise fail(i, f"OFFSET values must be numbers, found {' '.join(toks[1:])!r}") from None
     if not all(math.isfinite(v) for v in values):
@@ -347,7 +377,7 @@ def _channels(toks: list[str], i: int, fail) -> tuple[str, ...]:
     if len(toks) < 2:
         raise fail(i, "CHANNELS needs a count and the channel names")
     try:
-        count = int(toks[1])
+        count = _int(toks[1])
     except ValueError:
         raise fail(i, f"the CHANNELS count {toks[1]!r} is not a whole number") from None
     names = toks[2:]
@@ -398,7 +428,7 @@ def _diagnose(lines: list[str], start: int, end: int, columns, fail) -> None:
             raise fail(i, f"{len(toks)} values on a data line, expected {k} (one per channel)")
         for col, tok in enumerate(toks):
             try:
-                value = float(tok)
+                value = _float(tok)
             except ValueError:
                 raise fail(i, f"value {col + 1} ({columns[col][0]} {columns[col][1]}) is not a "
                            f"number: {tok!r}") from None
