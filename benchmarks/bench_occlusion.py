@@ -151,7 +151,7 @@ def report(history: str, res, kinds: dict[str, str]) -> dict:
     return out
 
 
-def figures(results: dict, names, frames, folder: Path) -> None:
+def figures(results: dict, names, frames, kinds: dict, folder: Path) -> None:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -166,10 +166,19 @@ def figures(results: dict, names, frames, folder: Path) -> None:
     for ax, (history, res) in zip(axes, results.items()):
         plot.plot_error_horizon(res.summary, ax=ax, fps=FPS, predictors=show)
         ax.set_title(f"history = {history!r}")
-        ax.set_yscale("log")
-        ax.set_ylim(4, 200)
         ax.set_ylabel("pooled RMSE (deg, log scale)")
+    axes[0].set_yscale("log")  # the y axis is shared
+    axes[0].set_ylim(4, 200)
     fig.savefig(folder / "occlusion_error_horizon.png", dpi=110)
+    # the same, per source (history="all"), pooled over the windows of each source
+    errors = results["all"].errors.assign(source=lambda e: e["sequence"].map(kinds))
+    sources = list(dict.fromkeys(errors["source"]))
+    fig, axes = plt.subplots(1, len(sources), figsize=(5 * len(sources), 4.2), layout="constrained", sharey=True)
+    for ax, source in zip(np.atleast_1d(axes), sources):
+        part = errors[errors["source"] == source]
+        plot.plot_error_horizon(part, ax=ax, fps=FPS, predictors=["zero velocity", "AR burg", "VAR updating"])
+        ax.set_title(f"{source}: {part['sequence'].nunique()} sequences, {part[part.gap == 15].groupby(['sequence', 'group', 'window']).ngroups} windows at 0.5 s", fontsize=10)
+    fig.savefig(folder / "occlusion_by_source.png", dpi=110)
     # the window at frame 150 (fixed in advance, not picked) of a Bandai walk and of CMU 131_01,
     # the limb hidden for 1 s
     cases = [("dataset-2_walk_normal_001", "left leg", "l_knee/Yrotation", "Bandai walk"),
@@ -186,14 +195,13 @@ def figures(results: dict, names, frames, folder: Path) -> None:
         window = arkit.evaluate.Window(frame.iloc[:s], hidden, frame[others].iloc[s:s + gap], gap)
         span = slice(s - 60, s + gap + 15)
         truth = frame[col].iloc[span]
-        mask = np.zeros(len(truth), bool)
-        mask[60:60 + gap] = True
+        mask = pd.Series(np.arange(len(truth)) >= 60, index=truth.index) & (np.arange(len(truth)) < 60 + gap)
         j = hidden.index(col)
         for ax, (what, pred) in zip(row, (("AR burg", ARKalman("burg")), ("VAR updating", VARKalman()))):
             mean, var = pred(window)
-            m, v = np.full(len(truth), np.nan), np.full(len(truth), np.nan)
+            m, v = truth.copy(), pd.Series(0.0, index=truth.index)
             m[mask], v[mask] = mean[:, j], var[:, j]
-            plot.plot_gap_forecast(truth, m, v, mask, ax=ax)
+            plot.plot_gap_forecast(truth, m, v, mask, ax=ax, label=what)
             ax.set_title(f"{what}: {label}, {limb} hidden for {gap / FPS:.0f} s")
     fig.suptitle(f"history='all', the window starting at frame {s} (fixed in advance)")
     fig.savefig(folder / "occlusion_gap_forecast.png", dpi=110)
@@ -227,7 +235,7 @@ def main() -> None:
     if args.errors:
         pd.concat([r.errors.assign(history=h) for h, r in results.items()]).to_csv(args.errors, index=False)
     if args.figures:
-        figures(results, names, frames, args.figures)
+        figures(results, names, frames, kinds, args.figures)
 
 
 if __name__ == "__main__":
