@@ -76,8 +76,21 @@ def _lag_windows(Yz: np.ndarray, p: int, shift: int) -> np.ndarray:
     return out.reshape(n, p * k)
 
 
+class _ExactShapes:
+    """What exact-observation runs derive from their F, H and orders p: R = 0 and the state sizes."""
+
+    @property
+    def R(self) -> np.ndarray:
+        k = self.H.shape[0]
+        return np.zeros((self.F.shape[0], k, k))
+
+    @property
+    def m(self) -> np.ndarray:
+        return self.p * self.H.shape[0]
+
+
 @dataclass
-class ExactRun:
+class ExactRun(_ExactShapes):
     """The filter of c series, each an exact-observation companion model."""
 
     F: np.ndarray  # (c, M, M) embedded
@@ -105,15 +118,6 @@ class ExactRun:
     x_last: np.ndarray  # (c, M)
     P_last: np.ndarray  # (c, M, M)
     _cov_cache: dict = field(default_factory=dict, repr=False)
-
-    @property
-    def R(self) -> np.ndarray:
-        k = self.H.shape[0]
-        return np.zeros((self.F.shape[0], k, k))
-
-    @property
-    def m(self) -> np.ndarray:
-        return self.p * self.H.shape[0]
 
     # -- per-series views, in each model's own state dimension ------------------------------
     def _segments_of(self, j: int) -> np.ndarray:
@@ -585,7 +589,7 @@ def order_bins(p: np.ndarray, ratio: float = 1.5) -> list[np.ndarray]:
     return bins
 
 
-class ExactBatch:
+class ExactBatch(_ExactShapes):
     """Several :class:`ExactRun` bins (series grouped by order) behind one interface."""
 
     def __init__(self, runs: list[ExactRun], bins: list[np.ndarray], c: int):
@@ -621,15 +625,6 @@ class ExactBatch:
             self.S[idx] = run.S
             self.loglike[idx] = run.loglike
             self.p[idx] = run.p
-
-    @property
-    def R(self) -> np.ndarray:
-        k = self.H.shape[0]
-        return np.zeros((self.F.shape[0], k, k))
-
-    @property
-    def m(self) -> np.ndarray:
-        return self.p * self.H.shape[0]
 
     def means(self, j: int):
         r, pos = self.where[j]

@@ -229,24 +229,35 @@ def fit_ar(y, order: int | None = None, *, method: str = "burg", max_order: int 
                  model=model, resid=resid)
 
 
-def _warn_about(method: str, xc: np.ndarray, p: int, n: int, model: ARModel) -> None:
+def warn_if_unreliable(method: str, label: str, toeplitz_matrix, p: int, n: int, roots: np.ndarray) -> None:
+    """The two fit warnings shared by ``fit_ar`` and ``fit_var``.
+
+    * Yule-Walker (``method == "levinson"``): when ``cond(T_p) * p / n`` exceeds
+      :data:`YW_BIAS_THRESHOLD`, with ``toeplitz_matrix()`` the order-p (block)
+      Toeplitz matrix of sample autocovariances (built only when needed).
+    * Any method: when a root has modulus >= 1.
+    """
     if method == "levinson" and p > 0:
-        from scipy.linalg import toeplitz
-
-        from .levinson import acovf
-
-        eig = np.linalg.eigvalsh(toeplitz(acovf(xc, p - 1)))
+        eig = np.linalg.eigvalsh(toeplitz_matrix())
         cond = eig[-1] / max(eig[0], eig[-1] * 1e-300)
         if cond * p / n > YW_BIAS_THRESHOLD:
             warnings.warn(
-                f"Yule-Walker is unreliable on this series: the autocovariance matrix of order {p} has "
+                f"Yule-Walker is unreliable on this data: the autocovariance matrix of order {p} has "
                 f"condition number {cond:.3g}, which amplifies the biased autocovariance's taper "
                 f"(about p/n = {p / n:.2g}) into coefficient errors that can be as large as the coefficients. "
-                "Use method='burg' (or 'lsq') instead.", IllConditionedWarning, stacklevel=3)
-    if not model.is_stable:
-        warnings.warn(f"the fitted {method} AR({p}) model is not stable: a root has modulus "
-                      f"{np.abs(model.roots).max():.6g} >= 1; it is kept, but stationary quantities "
-                      "(P0, long-range forecasts) are undefined", UnstableModelWarning, stacklevel=3)
+                "Use method='burg' (or 'lsq') instead.", IllConditionedWarning, stacklevel=4)
+    if roots.size and np.abs(roots).max() >= 1.0:
+        warnings.warn(f"the fitted {method} {label}({p}) model is not stable: a root has modulus "
+                      f"{np.abs(roots).max():.6g} >= 1; it is kept, but stationary quantities "
+                      "(P0, long-range forecasts) are undefined", UnstableModelWarning, stacklevel=4)
+
+
+def _warn_about(method: str, xc: np.ndarray, p: int, n: int, model: ARModel) -> None:
+    from scipy.linalg import toeplitz
+
+    from .levinson import acovf
+
+    warn_if_unreliable(method, "AR", lambda: toeplitz(acovf(xc, p - 1)), p, n, model.roots)
 
 
 def _select_one(x: np.ndarray, methods: tuple[str, ...], max_order: int | None, criterion: str,

@@ -12,14 +12,13 @@ import pandas as pd
 from .._validate import (as_frame_2d, check_flag, check_not_constant, check_option, check_order, check_positive,
                          unit_scale)
 from ..ar.criteria import select
-from ..ar.fit import METHODS, YW_BIAS_THRESHOLD, default_max_order
+from ..ar.fit import METHODS, default_max_order, warn_if_unreliable
 from ..errors import (
     ArkitValueError,
     CollinearChannelsError,
     IllConditionedWarning,
     InsufficientDataError,
     OrderError,
-    UnstableModelWarning,
 )
 from ._path import VAROrderPath
 from .burg import nuttall_strand_path
@@ -360,22 +359,13 @@ def fit_var(frame, order: int | None = None, *, method: str = "burg", max_order:
 
 
 def _warn_about(method: str, Xc: np.ndarray, p: int, n: int, model: VARModel) -> None:
-    if method == "levinson" and p > 0:
+    def block_toeplitz() -> np.ndarray:
         k = Xc.shape[1]
         G = acov_matrices(Xc, p - 1)
         T = np.empty((p * k, p * k))
         for i in range(p):
             for j in range(p):
                 T[i * k : (i + 1) * k, j * k : (j + 1) * k] = G[j - i] if j >= i else G[i - j].T
-        eig = np.linalg.eigvalsh(T)
-        cond = eig[-1] / max(eig[0], eig[-1] * 1e-300)
-        if cond * p / n > YW_BIAS_THRESHOLD:
-            warnings.warn(
-                f"Yule-Walker is unreliable on these series: the block autocovariance matrix of order "
-                f"{p} has condition number {cond:.3g}, which amplifies the biased autocovariance's taper "
-                f"(about p/n = {p / n:.2g}) into errors of the size of the coefficients themselves. "
-                "Use method='burg' (or 'lsq') instead.", IllConditionedWarning, stacklevel=3)
-    if not model.is_stable:
-        warnings.warn(f"the fitted {method} VAR({p}) model is not stable: a root has modulus "
-                      f"{np.abs(model.roots).max():.6g} >= 1; it is kept, but stationary quantities "
-                      "(P0, long-range forecasts) are undefined", UnstableModelWarning, stacklevel=3)
+        return T
+
+    warn_if_unreliable(method, "VAR", block_toeplitz, p, n, np.asarray(model.roots))
