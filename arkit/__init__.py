@@ -11,10 +11,8 @@ from .io import Skeleton, read_bvh, read_expmap, resample, unwrap_angles
 from .statespace import StateSpace
 from .var import VARFit, VARModel, fit_var
 from . import kalman
-from .forecast import Forecast
-from .kalman import KalmanFilter, KalmanResult
-from .smoother import SmootherResult
-from .gaps import GapPrediction, predict_gaps
+from .kalman import Forecast, KalmanFilter, KalmanResult, SmootherResult
+from .gaps import GapPrediction, predict_gaps, predict_gaps_var
 from .errors import (
     ArkitError,
     BVHFormatError,
@@ -37,6 +35,7 @@ __all__ = [
     "kalman",
     "GapPrediction",
     "predict_gaps",
+    "predict_gaps_var",
     "BVHFormatError",
     "GapWarning",
     "IllConditionedWarning",

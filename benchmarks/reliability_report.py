@@ -32,7 +32,7 @@ sys.path.insert(0, str(ROOT))
 
 #: the tests whose counts the page reports: the reliability folder and every property module
 TEST_PATHS = ["tests/reliability", "tests/ar/test_properties.py", "tests/var/test_var_properties.py",
-              "tests/test_kalman_properties.py"]
+              "tests/kalman/test_kalman_properties.py"]
 OPTIONAL_TEST_PATHS = ["tests/tracking/test_tracking_properties.py"]
 
 
@@ -123,7 +123,7 @@ def render(tests: dict, battery: dict, fuzz: dict, engine: str) -> str:
     add("This page is generated: `PYTHONPATH=. python benchmarks/reliability_report.py`. The tests")
     add("are in `tests/reliability/` (the battery's table is `_battery.py`), the property tests in")
     add("`tests/ar/test_properties.py`, `tests/var/test_var_properties.py` and")
-    add("`tests/test_kalman_properties.py`; the fuzzers' generators in `tests/reliability/_bvh_fuzz.py`")
+    add("`tests/kalman/test_kalman_properties.py`; the fuzzers' generators in `tests/reliability/_bvh_fuzz.py`")
     add("and `_csv_fuzz.py`, run at scale by `benchmarks/fuzz_bvh.py`.")
     add("")
     add("## Summary")

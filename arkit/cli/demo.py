@@ -92,8 +92,7 @@ def _run(args: argparse.Namespace, out: Path, staged: list) -> int:
     from .. import datasets, plot
     from .._files import commit_dir, staged_dir
     from ..ar import select_order
-    from ..gaps import predict_gaps
-    from ..gaps_var import predict_gaps_var
+    from ..gaps import predict_gaps, predict_gaps_var
     from ..io import unwrap_angles
     from ._common import flatten
 

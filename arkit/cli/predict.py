@@ -53,8 +53,7 @@ def run(args: argparse.Namespace) -> int:
 
     from .. import plot
     from .._files import OutputExistsError, atomic_write
-    from ..gaps import predict_gaps
-    from ..gaps_var import predict_gaps_var
+    from ..gaps import predict_gaps, predict_gaps_var
 
     out = Path(args.out)
     png = out.with_suffix(".png")

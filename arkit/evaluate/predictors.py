@@ -18,8 +18,7 @@ from .._validate import check_option, check_order, check_positive
 from ..ar.fit import fit_ar
 from ..errors import (ArkitError, ArkitTypeError, ArkitValueError,
                       GapWarning, InsufficientDataError)
-from ..gaps import predict_gaps
-from ..gaps_var import predict_gaps_var
+from ..gaps import predict_gaps, predict_gaps_var
 from ..var.fit import fit_var, max_var_order
 from . import baselines
 from .occlusion import Window
@@ -139,7 +138,7 @@ class ARKalman:
     def __init__(self, method: str = "burg", on: str = "angle", max_order: int | None = None, *,
                  stabilise: bool = True, calibrate: bool = True):
         from ..ar.fit import METHODS
-        from ..gaps import ON
+        from ..gaps.univariate import ON
 
         self.method = check_option(method, "method", METHODS)
         self.on = check_option(on, "on", ON)

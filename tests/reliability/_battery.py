@@ -710,7 +710,7 @@ def build(tmp) -> list[Case]:
                ("alpha",)),
           Case("GapPrediction.conf_int", "wrong type", lambda: predict_gaps(yg).conf_int(alpha="x"), E.ArkitTypeError,
                ("alpha",))]
-    from arkit.gaps_var import predict_gaps_var
+    from arkit.gaps import predict_gaps_var
 
     Yg2 = Y2.copy()
     Yg2[50:70, 0] = np.nan

@@ -26,7 +26,29 @@ no information and is left out of the update and the likelihood; if its
 innovation is not zero the data contradict the known state and an error is
 raised.
 
-This module is numerics only: numpy in, numpy out.
+The fixed-interval (Rauch-Tung-Striebel) smoother, :func:`backward`, gives the
+smoothed state ``x_{t|N}`` and covariance ``V_{t|N}`` from every frame, those
+after a gap as well as those before it:
+
+    x_{t|N} = x_{t|t} + J_t (x_{t+1|N} - x_{t+1|t}),  J_t = V_{t|t} F' V_{t+1|t}^{-1}
+    V_{t|N} = V_{t|t} + J_t (V_{t+1|N} - V_{t+1|t}) J_t'
+
+computed in its equivalent backward-information form (Bryson-Frazier, as in de
+Jong 1989 and Durbin & Koopman 2012, sec. 4.4):
+
+    r_{t-1} = H' S_t^{-1} e_t + L_t' r_t,       L_t = F (I - K_t H)
+    N_{t-1} = H' S_t^{-1} H + L_t' N_t L_t
+    x_{t|N} = x_{t|t-1} + V_{t|t-1} r_{t-1},    V_{t|N} = V_{t|t-1} - V_{t|t-1} N_{t-1} V_{t|t-1}
+
+with ``r_N = 0``, ``N_N = 0`` and, on a missing row, ``r_{t-1} = F' r_t``,
+``N_{t-1} = F' N_t F``. The two forms agree exactly in exact arithmetic; this one
+never inverts the predicted covariance, which is singular in the companion
+form with exact observations (the known lags have zero variance), and
+ill-conditioned for the slow, smooth AR models of joint angles.
+
+This module is numerics only: numpy in, numpy out. Every engine
+(:mod:`arkit.kalman._dense`, :mod:`arkit.kalman._exact`, :mod:`arkit.kalman._steady`)
+uses these functions; none writes the equations again.
 """
 
 from __future__ import annotations
@@ -36,9 +58,9 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
-from .errors import ArkitValueError, UnstableModelError
+from ..errors import ArkitValueError, UnstableModelError
 
-__all__ = ["Forward", "forward", "stationary_cov", "forecast_moments"]
+__all__ = ["Forward", "forward", "backward", "stationary_cov", "forecast_moments", "divergence_error"]
 
 LOG2PI = float(np.log(2.0 * np.pi))
 
@@ -66,7 +88,6 @@ def stationary_cov(F: np.ndarray, GQG: np.ndarray) -> np.ndarray:
             "init='known'")
     P = scipy.linalg.solve_discrete_lyapunov(F, GQG, method="direct" if m <= 24 else "bilinear")
     return _sym(P)
-
 
 @dataclass
 class Forward:
@@ -313,45 +334,30 @@ def forecast_moments(F: np.ndarray, GQG: np.ndarray, H: np.ndarray, R: np.ndarra
     return mean, cov
 
 
-class DenseRun:
-    """The general filter of c series (any state-space models embedded in one dimension M).
+def backward(F: np.ndarray, H: np.ndarray, fw: Forward) -> tuple[np.ndarray, np.ndarray]:
+    """The backward pass over the steps of :func:`forward` run with ``keep_cov``.
 
-    Every step runs the full recursions (eqs. 10-15); the covariances, kept only
-    on request, are recomputed by a second forward pass when first needed.
+    Steps beyond an instance's length hold zeros in ``fw`` and leave ``r = 0``,
+    ``N = 0``, so each instance starts its backward pass at its own last step.
+
+    Returns
+    -------
+    xs : (b, T, M) the smoothed states; Vs : (b, T, M, M) their covariances.
     """
-
-    def __init__(self, F, GQG, H, R, x0, P0, Y, m, tol, companion=False):
-        self.F, self.GQG, self.H, self.R = F, GQG, H, R
-        self.x0, self.P0, self.Y, self.m, self.tol = x0, P0, Y, np.asarray(m), tol
-        self.companion = companion
-        r_zero = not np.any(R)
-        fw = forward(F, GQG, H, R, x0, P0, Y, r_zero=r_zero, tol=tol, companion=companion)
-        self.fw = fw
-        self.predicted_obs = fw.x_pred @ H.T
-        self.innov, self.S, self.loglike = fw.innov, fw.S, fw.loglike
-        self.x_last, self.P_last = fw.x_last, fw.P_last
-        self._kept: tuple[int, Forward] | None = None
-
-    def _full(self, j: int) -> Forward:
-        if self._kept is None or self._kept[0] != j:
-            s = slice(j, j + 1)
-            self._kept = (j, forward(self.F[s], self.GQG[s], self.H, self.R[s], self.x0[s], self.P0[s],
-                                     self.Y[s], keep_cov=True, r_zero=not np.any(self.R[s]), tol=self.tol,
-                                     companion=self.companion))
-        return self._kept[1]
-
-    def means(self, j: int):
-        m = int(self.m[j])
-        return self.fw.x_pred[j, :, :m].copy(), self.fw.x_filt[j, :, :m].copy()
-
-    def covs(self, j: int):
-        m = int(self.m[j])
-        fw = self._full(j)
-        return fw.P_pred[0, :, :m, :m].copy(), fw.P_filt[0, :, :m, :m].copy()
-
-    def smooth(self, j: int):
-        from .smoother import backward
-
-        m = int(self.m[j])
-        xs, Vs = backward(self.F[j:j + 1], self.H, self._full(j))
-        return xs[0, :, :m], Vs[0, :, :m, :m]
+    b, T, M = fw.x_pred.shape
+    HT = H.T
+    r = np.zeros((b, M))
+    N = np.zeros((b, M, M))
+    xs = np.zeros((b, T, M))
+    Vs = np.zeros((b, T, M, M))
+    I = np.eye(M)
+    e = np.where(np.isfinite(fw.innov), fw.innov, 0.0)
+    for t in range(T - 1, -1, -1):
+        K, Sinv, P = fw.K[:, t], fw.Sinv[:, t], fw.P_pred[:, t]
+        Lt = F @ (I - K @ H)  # (b, M, M)
+        LtT = np.swapaxes(Lt, 1, 2)
+        r = (HT @ (Sinv @ e[:, t, :, None]))[:, :, 0] + (LtT @ r[:, :, None])[:, :, 0]
+        N = _sym(HT @ Sinv @ H + LtT @ N @ Lt)
+        xs[:, t] = fw.x_pred[:, t] + (P @ r[:, :, None])[:, :, 0]
+        Vs[:, t] = _sym(P - P @ N @ P)
+    return xs, Vs

@@ -15,7 +15,7 @@ finite-impulse-response filter over the data). Only the *segments* between two
 known states, from a missing row to the p-th consecutive observed row after it
 (and the stretch from the start of the series to its first known state), need
 the full recursions. Segments are independent of each other given the data, so
-all segments of all series run together through :func:`arkit._filtering.forward`
+all segments of all series run together through :func:`arkit.kalman._recursions.forward`
 as one batch, in as many steps as the longest segment has rows.
 
 The same holds for the smoother: a known state separates the past from the
@@ -35,8 +35,10 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.lib.stride_tricks import sliding_window_view
 
-from ._filtering import LOG2PI, Forward, divergence_error, forward
-from .errors import ArkitValueError
+from ..errors import ArkitValueError
+from ._exact_segments import SegmentOutput, segment_filter, shift, zero_tol
+from ._recursions import LOG2PI, Forward, backward, divergence_error, forward
+from ._segments import lag_windows, segment_steps, segments, step_masks
 
 __all__ = ["companion_order", "exact_order", "ExactRun", "run_exact"]
 
@@ -64,16 +66,6 @@ def companion_order(ss) -> int | None:
 def exact_order(ss) -> int | None:
     """The order p when ``ss`` is a companion model with exact observations (R = 0), else None."""
     return companion_order(ss) if not np.any(ss.R) else None
-
-
-def _lag_windows(Yz: np.ndarray, p: int, shift: int) -> np.ndarray:
-    """(n, p k): block i of row t is y_{t-shift-i} (0 before the start)."""
-    n, k = Yz.shape
-    pad = np.concatenate([np.zeros((p + shift, k)), Yz])
-    out = np.empty((n, p, k))
-    for i in range(p):
-        out[:, i] = pad[p - i: p - i + n]
-    return out.reshape(n, p * k)
 
 
 class _ExactShapes:
@@ -125,21 +117,18 @@ class ExactRun(_ExactShapes):
 
     def _seg_steps(self, idx: np.ndarray):
         """(instance, tau, time) of every step of the given segments."""
-        L = self.seg_len[idx]
-        inst = np.repeat(np.arange(idx.size), L)
-        tau = np.arange(L.sum()) - np.repeat(np.cumsum(L) - L, L)
-        return inst, tau, self.seg_start[idx][inst] + tau
+        return segment_steps(self.seg_start[idx], self.seg_len[idx])
 
     def means(self, j: int) -> tuple[np.ndarray, np.ndarray]:
         """x_{t|t-1} and x_{t|t} of series j, (n, m_j) each."""
         p, k = int(self.p[j]), self.H.shape[0]
         m = p * k
         Yz = self.Yz[j]
-        filt = _lag_windows(Yz, p, 0)
+        filt = lag_windows(Yz, p, 0)
         pred = np.empty_like(filt)
         pred[:, :k] = self.yhat[j]
         if p > 1:
-            pred[:, k:] = _lag_windows(Yz, p - 1, 1)
+            pred[:, k:] = lag_windows(Yz, p - 1, 1)
         idx = self._segments_of(j)
         if idx.size:
             fw = self._segment_forward(idx)
@@ -159,7 +148,7 @@ class ExactRun(_ExactShapes):
                 self.F[s], self.GQG[s], self.H, np.zeros((idx.size, k, k)), self.seg_x0[idx],
                 np.where((self.seg_start[idx] == 0)[:, None, None], self.P0[s], self.GQG[s]),
                 self.seg_Y[idx][:, : int(self.seg_len[idx].max(initial=1))],
-                self.seg_len[idx], keep_cov=True, r_zero=True, tol=_tol(self.Q[s]), companion=True)
+                self.seg_len[idx], keep_cov=True, r_zero=True, tol=zero_tol(self.Q[s]), companion=True)
         return self._cov_cache[key]
 
     def covs(self, j: int) -> tuple[np.ndarray, np.ndarray]:
@@ -180,12 +169,10 @@ class ExactRun(_ExactShapes):
 
     def smooth(self, j: int) -> tuple[np.ndarray, np.ndarray]:
         """x_{t|n} and V_{t|n} of series j."""
-        from .smoother import backward
-
         p, k = int(self.p[j]), self.H.shape[0]
         m = p * k
         n = self.Y.shape[1]
-        xs = _lag_windows(self.Yz[j], p, 0)
+        xs = lag_windows(self.Yz[j], p, 0)
         Vs = np.zeros((n, m, m))
         idx = self._segments_of(j)
         if idx.size:
@@ -196,250 +183,6 @@ class ExactRun(_ExactShapes):
             xs[t[keep]] = sx[inst[keep], tau[keep], :m]
             Vs[t[keep]] = sV[inst[keep], tau[keep], :m, :m]
         return xs, Vs
-
-
-def _tol(Q: np.ndarray) -> float:
-    """Predicted variances at or below this are zero (a known entry)."""
-    return 1e-13 * float(np.max(np.diagonal(Q, axis1=-2, axis2=-1), initial=0.0))
-
-
-def _shift(F: np.ndarray, X: np.ndarray, k: int) -> np.ndarray:
-    """F X for companion matrices F (b, M, M), or their first k rows (b, k, M), and states
-    X (b, M): eq. (10) as a shift."""
-    out = np.empty_like(X)
-    if k == 1:
-        out[:, 0] = np.einsum("bi,bi->b", F[:, 0], X)
-    else:
-        out[:, :k] = (F[:, :k] @ X[:, :, None])[:, :, 0]
-    out[:, k:] = X[:, : X.shape[1] - k]
-    return out
-
-
-@dataclass
-class SegmentOutput:
-    """The observation-space output of every segment step, (b, T, ...)."""
-
-    pred_obs: np.ndarray  # (b, T, k) H x_{t|t-1}
-    innov: np.ndarray  # (b, T, k)
-    S: np.ndarray  # (b, T, k, k)
-    loglike: np.ndarray  # (b,)
-    x_last: np.ndarray  # (b, M) x_{t|t} at each segment's last step
-    P_last: np.ndarray  # (b, M, M)
-
-
-def _gap_covariances(F, GQG, Hmax: int, k: int) -> np.ndarray:
-    """(u, Hmax + 1, M, M): V after 0..Hmax predict-only steps from V = G Q G' (eq. 11 repeated)."""
-    u, M = F.shape[0], F.shape[-1]
-    Pg = np.zeros((u, Hmax + 1, M, M))
-    Pcur = GQG.copy()
-    for h in range(Hmax + 1):
-        Pg[:, h] = Pcur
-        if h < Hmax:
-            top = F[:, :k] @ Pcur
-            Pn = np.empty_like(Pcur)
-            tl = top @ np.swapaxes(F[:, :k], 1, 2) + GQG[:, :k, :k]
-            Pn[:, :k, :k] = 0.5 * (tl + np.swapaxes(tl, 1, 2))
-            Pn[:, :k, k:] = top[:, :, : M - k]
-            Pn[:, k:, :k] = np.swapaxes(top[:, :, : M - k], 1, 2)
-            Pn[:, k:, k:] = Pcur[:, : M - k, : M - k]
-            Pcur = Pn
-    return Pg
-
-
-def _observed_rows(F, Q, X, P, Y, c, p):
-    """Eqs. (10)-(15) through ``c[i]`` consecutive fully observed rows, on the rows that can vary.
-
-    After tau observed rows of a companion state, its blocks 1..tau in V_{t|t-1}
-    are the observed values, known exactly: their rows and columns are zero. So
-    the recursion works on a compact matrix over block 0 and blocks tau+1..p-1,
-    which shrinks by one block per step (cost sum_tau (p - tau)^2 instead of
-    p^3). The Joseph form (14) is applied to the compact matrix.
-
-    Parameters: F (b, k, M) the coefficient rows of the companion matrices; Q (b, k, k); X (b, M), P (b, M, M) the
-    predicted state and covariance before the first row; Y (b, Tc, k) the rows;
-    c (b,) how many rows; p (b,) each model's own order.
-
-    Returns per-step (pred_obs, innov, S) (b, Tc, ...), loglike (b,), and the
-    filtered state and covariance after each instance's last row.
-    """
-    b, Tc, k = Y.shape
-    M = X.shape[1]
-    order = np.argsort(-c, kind="stable")
-    c, p, F, Q, X, P, Y = c[order], p[order], F[order], Q[order], X[order].copy(), P[order], Y[order]
-    pmax = np.maximum.accumulate(p)
-    n_active = np.searchsorted(-c, -np.arange(Tc + 1), side="left")
-    pred_obs = np.zeros((b, Tc, k))
-    innov = np.zeros((b, Tc, k))
-    S_all = np.zeros((b, Tc, k, k))
-    ll = np.zeros(b)
-    xf_last = np.zeros((b, M))
-    Pf_last = np.zeros((b, M, M))
-    nb = int(n_active[0])
-    Pt = int(pmax[nb - 1]) if nb else 0
-    C = P[:nb, : Pt * k, : Pt * k].copy()
-    for t in range(int(c[0]) if b else 0):
-        nb = int(n_active[t])
-        J = np.r_[np.arange(k), np.arange((t + 1) * k, Pt * k)]
-        v = Y[:nb, t] - X[:nb, :k]
-        pred_obs[:nb, t] = X[:nb, :k]
-        innov[:nb, t] = v
-        S = C[:, :k, :k]
-        S_all[:nb, t] = S
-        if k == 1:
-            s = S[:, 0, 0]
-            K = C[:, :, 0] / s[:, None]  # (nb, d)
-            X[np.arange(nb)[:, None], J[None, :]] += K * v
-            ll[:nb] += -0.5 * (LOG2PI + np.log(s) + v[:, 0] ** 2 / s)
-            P1 = C - K[:, :, None] * C[:, None, 0, :]
-            Cf = P1 - P1[:, :, 0:1] * K[:, None, :]
-        else:
-            Lc = np.linalg.cholesky(S)
-            Sinv = np.linalg.inv(S)
-            K = C[:, :, :k] @ Sinv
-            X[np.arange(nb)[:, None], J[None, :]] += (K @ v[:, :, None])[:, :, 0]
-            quad = np.einsum("bi,bij,bj->b", v, Sinv, v)
-            ll[:nb] += -0.5 * (k * LOG2PI + 2 * np.log(np.diagonal(Lc, axis1=1, axis2=2)).sum(1) + quad)
-            P1 = C - K @ C[:, :k, :]
-            Cf = P1 - P1[:, :, :k] @ np.swapaxes(K, 1, 2)
-        D = Cf[:, k:, k:]
-        D = 0.5 * (D + np.swapaxes(D, 1, 2))  # over blocks t+1..Pt-1
-        nxt = int(n_active[t + 1])
-        if nxt < nb:  # rows end here: keep the filtered state, V embedded
-            xf_last[nxt:nb] = X[nxt:nb]
-            Pf_last[nxt:nb, (t + 1) * k: Pt * k, (t + 1) * k: Pt * k] = D[nxt:]
-        if nxt == 0:
-            break
-        Pn = int(pmax[nxt - 1])
-        r = k * (Pn - t - 2)
-        A = F[:nxt, :k, (t + 1) * k: Pt * k]  # coefficients of blocks t+1..Pt-1
-        D = D[:nxt]
-        top = A @ D
-        Cn = np.empty((nxt, k + r, k + r))
-        tl = top @ np.swapaxes(A, 1, 2) + Q[:nxt]
-        Cn[:, :k, :k] = 0.5 * (tl + np.swapaxes(tl, 1, 2))
-        Cn[:, :k, k:] = top[:, :, :r]
-        Cn[:, k:, :k] = np.swapaxes(top[:, :, :r], 1, 2)
-        Cn[:, k:, k:] = D[:, :r, :r]
-        C, Pt = Cn, Pn
-        X[:nxt] = _shift(F[:nxt], X[:nxt], k)
-    inv = np.empty_like(order)
-    inv[order] = np.arange(b)
-    return pred_obs[inv], innov[inv], S_all[inv], ll[inv], xf_last[inv], Pf_last[inv]
-
-
-def _segment_filter(F, GQG, H, Q, p, sj, head, x0, P0p, Y, L) -> SegmentOutput:
-    """The filter through every segment: eqs. (10)-(15), in three phases.
-
-    1. The leading missing rows of a segment that starts after a known state
-       (predict only): it starts with ``V = G Q G'``, so its covariances depend
-       only on the series and are computed once per series; the means of all
-       segments are shifted along (eq. 10).
-    2. The observed rows that follow, up to the next known state (or to a
-       missing row): :func:`_observed_rows`, on the shrinking compact matrix.
-    3. Anything else (the stretch from the prior at the start of a series, or
-       a segment with several gaps): the general recursions of
-       :func:`arkit._filtering.forward`.
-
-    ``P0p`` (c, M, M) holds each series' prior covariance (for its first segment).
-    """
-    b, T, k = Y.shape
-    M = F.shape[-1]
-    Fk = F[sj, :k]  # the coefficient rows of each segment's F
-    fin = np.isfinite(Y)
-    obs_row = fin[:, :, 0] if k == 1 else fin.all(axis=2)
-    missing = ~fin[:, :, 0] if k == 1 else ~fin.any(axis=2)
-    lead = np.where(missing.all(axis=1), T, np.argmax(~missing, axis=1))
-    lead = np.minimum(lead, L)
-    lead[head] = 0
-    Hmax = int(lead.max(initial=0))
-    pred_obs = np.zeros((b, T, k))
-    innov = np.full((b, T, k), np.nan)
-    S_all = np.zeros((b, T, k, k))
-    ll = np.zeros(b)
-    x_last = np.zeros((b, M))
-    P_last = np.zeros((b, M, M))
-    taus = np.arange(T)
-
-    # 1. leading missing rows
-    series, rows = np.unique(sj, return_inverse=True)
-    Pg = _gap_covariances(F[series], GQG[series], Hmax, k)
-    LB = L - lead
-    ends_missing = LB == 0  # a gap at the end of the series: no update at all
-    cur = x0.copy()
-    X1 = x0.copy()
-    for h in range(Hmax):
-        pred_obs[:, h] = cur[:, :k]
-        last = ends_missing & (L - 1 == h)
-        x_last[last] = cur[last]
-        cur = _shift(Fk, cur, k)
-        sel = lead == h + 1
-        X1[sel] = cur[sel]
-    gap = taus[None, :Hmax] < lead[:, None]
-    pred_obs[:, :Hmax] *= gap[:, :, None]
-    S_all[:, :Hmax] = np.where(gap[:, :, None, None], Pg[:, :Hmax, :k, :k][rows], 0.0)
-    P_last[ends_missing] = Pg[rows[ends_missing], L[ends_missing] - 1]
-
-    # 2. consecutive observed rows after the leading gap (not for the prior's stretch)
-    shifted_t = np.minimum(lead[:, None] + taus[None, :], T - 1)
-    runs = obs_row[np.arange(b)[:, None], shifted_t] & (taus[None, :] < LB[:, None])
-    crun = np.where(runs.all(axis=1), T, np.argmin(runs, axis=1))
-    crun = np.minimum(crun, LB)
-    i2 = np.flatnonzero(~head & (crun > 0))
-    cont = ~head & (LB > crun)  # steps remain after phases 1-2
-    P3 = {}  # the predicted covariance at the start of phase 3, when it follows phase 2
-    if i2.size:
-        Tc = int(crun[i2].max())
-        Y2 = Y[i2[:, None], np.minimum(lead[i2, None] + taus[None, :Tc], T - 1)]
-        po, inn, S2, ll2, xf, Pf = _observed_rows(Fk[i2], Q[sj[i2]], X1[i2], Pg[rows[i2], lead[i2]], Y2,
-                                                  crun[i2], p[sj[i2]])
-        ii, tau = np.nonzero(taus[None, :Tc] < crun[i2, None])
-        dst = lead[i2][ii] + tau
-        pred_obs[i2[ii], dst] = po[ii, tau]
-        innov[i2[ii], dst] = inn[ii, tau]
-        S_all[i2[ii], dst] = S2[ii, tau]
-        ll[i2] = ll2
-        x_last[i2], P_last[i2] = xf, Pf
-        more = crun[i2] < LB[i2]
-        j3 = i2[more]
-        if j3.size:  # predicted state and covariance for the rest of the segment
-            X1[j3] = _shift(Fk[j3], xf[more], k)
-            Fj = F[sj[j3]]
-            Pm = Fj @ Pf[more] @ np.swapaxes(Fj, 1, 2) + GQG[sj[j3]]
-            P3.update(zip(j3.tolist(), 0.5 * (Pm + np.swapaxes(Pm, 1, 2))))
-            lead[j3] += crun[j3]
-    # 3. the rest: the prior's stretch at the start of a series, and segments with several gaps
-    i3 = np.flatnonzero(head | cont)
-    if i3.size:
-        L3 = np.where(head[i3], L[i3], L[i3] - lead[i3])
-        off = np.where(head[i3], 0, lead[i3])
-        T3 = int(L3.max())
-        src = np.minimum(off[:, None] + taus[None, :T3], T - 1)
-        Y3 = np.where((taus[None, :T3] < L3[:, None])[:, :, None], Y[i3[:, None], src], np.nan)
-        P1 = np.stack([P0p[sj[i]] if head[i] else P3[i] if i in P3 else Pg[rows[i], lead[i]]
-                       for i in i3.tolist()])
-        fw = forward(F[sj[i3]], GQG[sj[i3]], H, np.zeros((i3.size, k, k)), X1[i3], P1, Y3, L3,
-                     r_zero=True, tol=_tol(Q), companion=True)
-        ii, tau = np.nonzero(taus[None, :T3] < L3[:, None])
-        dst = off[ii] + tau
-        pred_obs[i3[ii], dst] = fw.x_pred[ii, tau, :k]
-        innov[i3[ii], dst] = fw.innov[ii, tau]
-        S_all[i3[ii], dst] = fw.S[ii, tau]
-        ll[i3] += fw.loglike
-        x_last[i3], P_last[i3] = fw.x_last, fw.P_last
-    return SegmentOutput(pred_obs, innov, S_all, ll, x_last, P_last)
-
-
-def _masks(Y: np.ndarray, p: np.ndarray):
-    """Which states are known (``collapsed``) and which steps are trivial, per series and time."""
-    c, n, k = Y.shape
-    W = np.isfinite(Y)
-    full = W[:, :, 0] if k == 1 else W.all(axis=2)
-    tt = np.arange(n)
-    last_bad = np.maximum.accumulate(np.where(full, -1, tt[None, :]), axis=1)
-    collapsed = (tt[None, :] - last_bad) >= p[:, None]
-    trivial = np.zeros_like(collapsed)
-    trivial[:, 1:] = collapsed[:, 1:] & collapsed[:, :-1]
-    return W, collapsed, trivial
 
 
 def _lag_predictions(A: np.ndarray, Yz: np.ndarray) -> np.ndarray:
@@ -454,22 +197,6 @@ def _lag_predictions(A: np.ndarray, Yz: np.ndarray) -> np.ndarray:
     for i in range(1, min(P, n - 1) + 1):
         out[:, i:] += np.einsum("cab,ctb->cta", A[:, i - 1], Yz[:, :-i])
     return out
-
-
-def _segments(collapsed: np.ndarray, trivial: np.ndarray):
-    """(series, start, length) of the maximal runs of non-trivial steps, cut after known states."""
-    c, n = collapsed.shape
-    tt = np.arange(n)
-    nt = ~trivial
-    prev_c = np.zeros_like(collapsed)
-    prev_c[:, 1:] = collapsed[:, :-1]
-    start = nt & (prev_c | (tt == 0)[None, :])
-    end = nt & (collapsed | (tt == n - 1)[None, :])
-    sj, st = np.nonzero(start)
-    ej, et = np.nonzero(end)
-    if not (np.array_equal(sj, ej) and np.all(et >= st)):
-        raise AssertionError("segment bookkeeping failed")  # pragma: no cover
-    return sj, st, et - st + 1
 
 
 def _trivial_loglike(Q: np.ndarray, innov: np.ndarray, trivial: np.ndarray) -> np.ndarray:
@@ -520,10 +247,10 @@ def _run_bin(models, p: np.ndarray, Y: np.ndarray, x0: list[np.ndarray], P0: lis
     H = np.zeros((k, M))
     H[:, :k] = np.eye(k)
 
-    W, collapsed, trivial = _masks(Y, p)
+    W, collapsed, trivial = step_masks(Y, p)
     Yz = np.where(W, Y, 0.0)
     yhat = _lag_predictions(A, Yz)
-    sj, st, L = _segments(collapsed, trivial)
+    sj, st, L = segments(collapsed, trivial)
     b = sj.size
     T = int(L.max(initial=0))
 
@@ -537,12 +264,12 @@ def _run_bin(models, p: np.ndarray, Y: np.ndarray, x0: list[np.ndarray], P0: lis
         times = st[rest, None] - 1 - lag[None, :]
         win = Yz[sj[rest, None], np.maximum(times, 0)]  # (r, P, k)
         win = np.where((lag[None, :] < p[sj[rest], None])[:, :, None], win, 0.0).reshape(rest.size, M)
-        seg_x0[rest] = _shift(F[sj[rest], :k], win, k)
+        seg_x0[rest] = shift(F[sj[rest], :k], win, k)
     taus = np.arange(T)
     valid = taus[None, :] < L[:, None]
     seg_t = np.minimum(st[:, None] + taus[None, :], n - 1)
     seg_Y = np.where(valid[:, :, None], Y[sj[:, None], seg_t], np.nan)
-    fw = _segment_filter(F, GQG, H, Q, p, sj, head, seg_x0, P0p, seg_Y, L)
+    fw = segment_filter(F, GQG, H, Q, p, sj, head, seg_x0, P0p, seg_Y, L)
 
     # trivial steps, then the segments' steps on top
     innov = np.where(W, Y - yhat, np.nan)

@@ -21,15 +21,15 @@ means of every piece are filled in at once.
 
 The covariance of a steady step is taken as ``V*`` (a relative error below
 ``1e-13``). The engine needs a stable model whose Riccati recursion converges;
-otherwise the caller uses the plain recursions (:class:`arkit._filtering.DenseRun`).
+otherwise the caller uses the plain recursions (:class:`arkit.kalman._dense.DenseRun`).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from ._exact import _masks, _segments
-from ._filtering import LOG2PI, Forward, _sym, forward
+from ._recursions import LOG2PI, Forward, _sym, backward, forward
+from ._segments import segment_steps, segments, step_masks
 
 __all__ = ["SteadyRun", "run_steady", "CHUNK"]
 
@@ -98,9 +98,9 @@ class SteadyRun:
         A_star, B_star = F @ IKH, F @ K_star
         self.Pstar, self.Pf_star, self.K_star, self.S_star = Pstar, Pf_star, K_star, S_star
 
-        W, steady, trivial = _masks(Y, Lc)
+        W, steady, trivial = step_masks(Y, Lc)
         self.steady, self.trivial = steady, trivial
-        sj, st, L = _segments(steady, trivial)
+        sj, st, L = segments(steady, trivial)
         self.seg_series, self.seg_start, self.seg_len = sj, st, L
         b = sj.size
         T = int(L.max(initial=0))
@@ -278,18 +278,13 @@ class SteadyRun:
         pred = np.broadcast_to(self.Pstar[j, :m, :m], (n, m, m)).copy()
         filt = np.broadcast_to(self.Pf_star[j, :m, :m], (n, m, m)).copy()
         _, idx, fw = self._segment_cov(j)
-        L = self.seg_len[idx]
-        inst = np.repeat(np.arange(idx.size), L)
-        tau = np.arange(L.sum()) - np.repeat(np.cumsum(L) - L, L)
-        t = self.seg_start[idx][inst] + tau
+        inst, tau, t = segment_steps(self.seg_start[idx], self.seg_len[idx])
         pred[t] = fw.P_pred[inst, tau, :m, :m]
         filt[t] = fw.P_filt[inst, tau, :m, :m]
         return pred, filt
 
     def smooth(self, j: int):
         """The smoother runs the plain recursions over the whole series (sequential in time)."""
-        from .smoother import backward
-
         m = int(self.m[j])
         s = slice(j, j + 1)
         fw = forward(self.F[s], self.GQG[s], self.H, self.R[s], self.x0[s], self.P0[s], self.Y[s],

@@ -1,63 +1,47 @@
-"""The Kalman filter, forecasts and smoother of a state-space model (the paper's eqs. 10-17).
+"""The Kalman filter's start and the choice of engine.
 
-:class:`KalmanFilter` runs the recursions of eqs. (10)-(15) through a series
-with missing entries (NaN: for example frames in which a limb was hidden);
-:class:`KalmanResult` holds the filtered and predicted states, the innovations
-and the exact Gaussian log-likelihood, and gives :meth:`KalmanResult.forecast`
-(eqs. 16-17) and :meth:`KalmanResult.smooth` (the Rauch-Tung-Striebel
-smoother). :func:`filter_batch` filters many independent series, each with its
-own model, in one vectorised pass.
+:class:`KalmanFilter` checks its model and initialisation (``"stationary"``,
+``"known"``, ``"diffuse"``) and hands the data to one of three engines, which
+compute the same recursions (eqs. 10-15 of :mod:`arkit.kalman._recursions`)
+with different shortcuts:
 
-The data enter in their own units; the model's mean is subtracted internally.
-Every observation-space result (predictions, forecasts, smoothed values) is
-reported back in the data's units, while the state results (``*_mean``,
-``*_cov``) describe the zero-mean process.
+* :mod:`arkit.kalman._exact`: companion models with exact observations (R = 0),
+  the paper's case: only the segments around the gaps run the full recursions;
+* :mod:`arkit.kalman._steady`: stable models with observation noise (R > 0)
+  whose Riccati recursion settles: the steady-state gain between gaps;
+* :mod:`arkit.kalman._dense`: anything else, the plain recursions at every step.
 
-What is exploited
------------------
-* **Exact observations in companion form** (``R = 0``, ``H = [I, 0]``,
-  ``G = [I; 0]``, the paper's AR models and the block-companion VAR): the state
-  is known exactly after p consecutive observed rows. From then on, each
-  observed row is a *trivial* step (``V_{n|n} = 0``; the prediction is the
-  companion shift ``sum_i a_i y_{n-i}``), computed for all such rows at once.
-  Only the segments from a gap to the p-th observed row after it run the full
-  recursions, and all segments of all series run together as one batch. See
-  :mod:`arkit._exact`.
-* **Lazy covariances**: the (n, m, m) covariance arrays are built only when
-  read (the trivial steps need none), and the smoother reuses the segments.
-* Any other model (an observation variance ``R > 0``, or a general ``F``) runs
-  the full recursions at every step, vectorised over series in
-  :func:`filter_batch` but sequential in time.
+:func:`filter_batch` does the same for many univariate series at once.
 """
 
 from __future__ import annotations
 
 import logging
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
-from functools import cached_property
 
 import numpy as np
 import pandas as pd
 
+from .._validate import _numeric_array, as_frame_2d, check_finite, check_option, check_order, check_positive
+from ..ar.fit import ARFit
+from ..ar.model import ARModel, yule_walker_acov
+from ..errors import (ArkitTypeError, ArkitValueError, InsufficientDataError, ShapeError,
+                      UnstableModelError)
+from ..statespace import StateSpace, _covariance
+from ._dense import DenseRun
 from ._exact import companion_order, exact_order, run_exact
-from ._filtering import DenseRun, forecast_moments, stationary_cov
+from ._recursions import forecast_moments, stationary_cov
 from ._steady import run_steady
-from ._validate import _numeric_array, as_frame_2d, check_finite, check_option, check_order, check_positive
-from .ar.fit import ARFit
-from .ar.model import ARModel, yule_walker_acov
-from .errors import (ArkitTypeError, ArkitValueError, InsufficientDataError, ShapeError,
-                     UnstableModelError)
-from .forecast import Forecast, continue_index
-from .smoother import SmootherResult
-from .statespace import StateSpace, _covariance
+from .results import BatchResult, Forecast, KalmanResult, _Meta
 
-__all__ = ["KalmanFilter", "KalmanResult", "BatchResult", "filter_batch", "INITS"]
+__all__ = ["KalmanFilter", "filter_batch", "INITS", "DIFFUSE_VAR"]
 
 log = logging.getLogger(__name__)
 
+
 INITS = {"stationary": "stationary", "known": "known", "diffuse": "diffuse",
          "approximate_diffuse": "diffuse"}
+
 
 #: The variance of each state component under ``init="diffuse"`` (statsmodels'
 #: ``approximate_diffuse`` default).
@@ -131,37 +115,6 @@ def _initial_state(ss: StateSpace, init: str, x0, P0, diffuse_var: float):
 
 def _obs_scale(ss: StateSpace) -> float:
     return float(max(np.max(np.diag(ss.G @ ss.Q @ ss.G.T), initial=0.0), np.max(np.diag(ss.R), initial=0.0)))
-
-
-@dataclass(frozen=True)
-class _Meta:
-    """How to report observation-space results: the input's type, index and names."""
-
-    n: int
-    k: int
-    ndim: int
-    index: pd.Index | None
-    columns: pd.Index | None
-    name: object = None
-
-    @classmethod
-    def of(cls, y, arr: np.ndarray) -> "_Meta":
-        ndim = 1 if (np.ndim(y) == 1 or isinstance(y, pd.Series)) else 2
-        if isinstance(y, pd.Series):
-            return cls(arr.shape[0], 1, 1, y.index, None, y.name)
-        if isinstance(y, pd.DataFrame):
-            return cls(arr.shape[0], arr.shape[1], 2, y.index, y.columns)
-        return cls(arr.shape[0], arr.shape[1], ndim, None, None)
-
-    def out(self, arr: np.ndarray, index: pd.Index | None = None):
-        """An (rows, k) array as the input's type: (rows,) / (rows, k), Series / DataFrame."""
-        pandas = self.index is not None
-        if self.ndim == 1:
-            arr = arr[:, 0]
-            return pd.Series(arr, index=self.index if index is None else index, name=self.name) if pandas else arr
-        if pandas:
-            return pd.DataFrame(arr, index=self.index if index is None else index, columns=self.columns)
-        return arr
 
 
 class KalmanFilter:
@@ -288,7 +241,7 @@ class KalmanFilter:
 def _general_run(sss, inits, Y):
     """Models with observation noise (or of general form), embedded in one state dimension:
     the steady-state engine when every model is stable and its Riccati recursion settles
-    (:mod:`arkit._steady`), else the plain recursions at every step."""
+    (:mod:`arkit.kalman._steady`), else the plain recursions at every step."""
     c = len(sss)
     M = max(ss.k_states for ss in sss)
     k = sss[0].k_obs
@@ -335,287 +288,6 @@ def _check_data(y, k: int) -> tuple[np.ndarray, _Meta]:
     if not np.isfinite(arr).any():
         raise InsufficientDataError("y has no observed values: every entry is NaN")
     return arr, _Meta.of(y, arr)
-
-
-@dataclass(frozen=True, eq=False)
-class KalmanResult:
-    """The output of :meth:`KalmanFilter.filter` (time first throughout).
-
-    Observation-space results (``innovations``, ``innovation_var``,
-    ``predicted_obs``, ``predicted_obs_var``, ``filtered_obs``) are Series or
-    DataFrames on the input's index when the input was pandas, arrays otherwise;
-    state-space results are arrays. The (n, m, m) covariances are built when
-    first read.
-
-    Attributes
-    ----------
-    model : StateSpace
-        The filtered model.
-    loglike : float
-        The exact Gaussian log-likelihood of the observed entries (missing
-        entries are skipped; with ``init="diffuse"`` it includes the diffuse
-        prior's large-variance terms).
-    nobs : int
-        The number of observed entries.
-    predicted_mean : ndarray (n, m)
-        ``x_{t|t-1}`` (zero-mean state), eq. (10).
-    filtered_mean : ndarray (n, m)
-        ``x_{t|t}``, eq. (13).
-    predicted_cov : ndarray (n, m, m)
-        ``V_{t|t-1}``, eq. (11).
-    filtered_cov : ndarray (n, m, m)
-        ``V_{t|t}``, eq. (14).
-    innovations : (n,) or (n, k)
-        ``e_t = y_t - H x_{t|t-1} - mean``; NaN where missing.
-    innovation_cov : ndarray (n, k, k)
-        ``S_t = H V_{t|t-1} H' + R`` (defined for missing entries too).
-    innovation_var : (n,) or (n, k)
-        The diagonal of ``S_t``: the variance of each one-step prediction.
-    predicted_obs : (n,) or (n, k)
-        The one-step predictions ``H x_{t|t-1} + mean``, in the data's units.
-    predicted_obs_var : (n,) or (n, k)
-        Their variances (the innovation variances).
-    filtered_obs : (n,) or (n, k)
-        ``H x_{t|t} + mean``.
-    """
-
-    model: StateSpace
-    loglike: float
-    nobs: int
-    _run: object = field(repr=False)
-    _j: int = field(repr=False)
-    _meta: _Meta = field(repr=False)
-    _data: np.ndarray = field(repr=False)
-
-    @classmethod
-    def _from_run(cls, ss, run, j, meta, data) -> "KalmanResult":
-        return cls(ss, float(run.loglike[j]), int(np.isfinite(data).sum()), run, j, meta, data)
-
-    def __repr__(self) -> str:
-        return (f"KalmanResult(n={self._meta.n}, k={self._meta.k}, m={self.model.k_states}, "
-                f"nobs={self.nobs}, loglike={self.loglike:.6g})")
-
-    # -- states (lazy) -----------------------------------------------------------------------
-    @cached_property
-    def _means(self):
-        return self._run.means(self._j)
-
-    @cached_property
-    def _covs(self):
-        return self._run.covs(self._j)
-
-    @property
-    def predicted_mean(self) -> np.ndarray:
-        return self._means[0]
-
-    @property
-    def filtered_mean(self) -> np.ndarray:
-        return self._means[1]
-
-    @property
-    def predicted_cov(self) -> np.ndarray:
-        return self._covs[0]
-
-    @property
-    def filtered_cov(self) -> np.ndarray:
-        return self._covs[1]
-
-    # -- observation space -------------------------------------------------------------------
-    @property
-    def innovations(self):
-        return self._meta.out(self._run.innov[self._j])
-
-    @property
-    def innovation_cov(self) -> np.ndarray:
-        return self._run.S[self._j].copy()
-
-    @property
-    def innovation_var(self):
-        return self._meta.out(np.diagonal(self._run.S[self._j], axis1=1, axis2=2).copy())
-
-    @property
-    def predicted_obs(self):
-        return self._meta.out(self._run.predicted_obs[self._j] + self.model.mean)
-
-    @property
-    def predicted_obs_var(self):
-        return self.innovation_var
-
-    @property
-    def filtered_obs(self):
-        return self._meta.out(self.filtered_mean @ self.model.H.T + self.model.mean)
-
-    @property
-    def index(self) -> pd.Index:
-        """The input's index (a RangeIndex for array input)."""
-        return self._meta.index if self._meta.index is not None else pd.RangeIndex(self._meta.n)
-
-    def to_frame(self) -> pd.DataFrame:
-        """Observed, one-step predicted (with variance), innovation and filtered values.
-
-        Columns ``observed, predicted, predicted_var, innovation, filtered``, or
-        ``(channel, ...)`` when k > 1, on the input's index.
-        """
-        stats = {"observed": self._data,
-                 "predicted": self._run.predicted_obs[self._j] + self.model.mean,
-                 "predicted_var": np.diagonal(self._run.S[self._j], axis1=1, axis2=2),
-                 "innovation": self._run.innov[self._j],
-                 "filtered": self.filtered_mean @ self.model.H.T + self.model.mean}
-        if self._meta.k == 1 and self._meta.ndim == 1:
-            return pd.DataFrame({key: v[:, 0] for key, v in stats.items()}, index=self.index)
-        names = self._meta.columns if self._meta.columns is not None else range(self._meta.k)
-        data = np.stack(list(stats.values()), axis=2).reshape(self._meta.n, -1)
-        cols = pd.MultiIndex.from_product([names, list(stats)])
-        return pd.DataFrame(data, index=self.index, columns=cols)
-
-    # -- forecast and smoother ---------------------------------------------------------------
-    def forecast(self, steps: int) -> Forecast:
-        """Predict the next ``steps`` observations from the last filtered state (eqs. 16-17).
-
-        Returns a :class:`Forecast` with the mean and variance in observation
-        space, in the data's units; its index continues the input's.
-
-        Examples
-        --------
-        >>> import arkit
-        >>> model = arkit.ARModel([0.9], sigma2=1.0, mean=5.0)
-        >>> fc = arkit.KalmanFilter(model).filter([5.0, 6.0, 7.0]).forecast(2)
-        >>> fc.mean.round(3), fc.var.round(3)
-        (array([6.8 , 6.62]), array([1.  , 1.81]))
-        """
-        steps = check_order(steps, "steps", minimum=1)
-        run, j = self._run, self._j
-        s = slice(j, j + 1)
-        mean, cov = forecast_moments(run.F[s], run.GQG[s], run.H, run.R[s], run.x_last[s], run.P_last[s],
-                                     steps)
-        mean, cov = mean[0] + self.model.mean, cov[0]
-        index = continue_index(self._meta.index, self._meta.n, steps)
-        var = np.diagonal(cov, axis1=1, axis2=2).copy()
-        return Forecast(self._meta.out(mean, index), self._meta.out(var, index), cov, index)
-
-    def smooth(self) -> SmootherResult:
-        """The Rauch-Tung-Striebel smoother: every state and observation given all the data.
-
-        Returns
-        -------
-        SmootherResult
-            ``smoothed_mean`` (n, m), ``smoothed_cov`` (n, m, m), and the
-            observation-space ``smoothed_obs`` and ``smoothed_obs_var`` in the
-            data's units.
-
-        Examples
-        --------
-        >>> import numpy as np, arkit
-        >>> model = arkit.ARModel([0.9], sigma2=1.0)
-        >>> sm = arkit.KalmanFilter(model).filter([1.0, np.nan, 1.0]).smooth()
-        >>> sm.smoothed_obs.round(4), sm.smoothed_obs_var.round(4)
-        (array([1.    , 0.9945, 1.    ]), array([0.    , 0.5525, 0.    ]))
-        """
-        xs, Vs = self._run.smooth(self._j)
-        H, R = self.model.H, self.model.R
-        obs = xs @ H.T + self.model.mean
-        var = np.diagonal(H @ Vs @ H.T + R, axis1=1, axis2=2).copy()
-        var = np.maximum(var, 0.0)
-        return SmootherResult(xs, Vs, self._meta.out(obs), self._meta.out(var))
-
-
-# ---------------------------------------------------------------------------------------------
-# many independent series
-
-
-@dataclass(frozen=True, eq=False)
-class BatchResult:
-    """The output of :func:`filter_batch`: one filter per column, computed together.
-
-    Index a ``BatchResult`` by position or column name for that column's full
-    :class:`KalmanResult` (states, covariances, smoother), built on demand.
-
-    Attributes
-    ----------
-    models : tuple of StateSpace
-        One model per column.
-    loglike : ndarray or Series (c,)
-        Each column's log-likelihood (a Series on the columns for DataFrame input).
-    predicted_obs : (n, c) array or DataFrame
-        One-step predictions, in the data's units.
-    predicted_obs_var : (n, c) array or DataFrame
-        Their variances.
-    innovations : (n, c) array or DataFrame
-        The innovations, NaN where missing.
-    """
-
-    models: tuple
-    _run: object = field(repr=False)
-    _meta: _Meta = field(repr=False)
-    _data: np.ndarray = field(repr=False)
-
-    def __len__(self) -> int:
-        return len(self.models)
-
-    def __repr__(self) -> str:
-        return f"BatchResult(series={len(self)}, n={self._meta.n})"
-
-    def _position(self, key) -> int:
-        if isinstance(key, (int, np.integer)) and not isinstance(key, bool):
-            if not -len(self) <= key < len(self):
-                raise ArkitValueError(f"series index {key} out of range for {len(self)} series")
-            return int(key) % len(self)
-        if self._meta.columns is not None and key in self._meta.columns:
-            return int(self._meta.columns.get_loc(key))
-        raise ArkitValueError(f"no series {key!r}; the columns are {list(self._columns)}")
-
-    @property
-    def _columns(self) -> pd.Index:
-        return self._meta.columns if self._meta.columns is not None else pd.RangeIndex(len(self))
-
-    def __getitem__(self, key) -> KalmanResult:
-        j = self._position(key)
-        name = self._columns[j]
-        meta = _Meta(self._meta.n, 1, 1, self._meta.index, None, name)
-        return KalmanResult._from_run(self.models[j], self._run, j, meta, self._data[:, j:j + 1])
-
-    def __iter__(self):
-        return (self[j] for j in range(len(self)))
-
-    def _frame(self, arr: np.ndarray, index=None):
-        if self._meta.index is None:
-            return arr
-        return pd.DataFrame(arr, index=self._meta.index if index is None else index, columns=self._columns)
-
-    @property
-    def loglike(self):
-        ll = np.asarray(self._run.loglike, dtype=float).copy()
-        return pd.Series(ll, index=self._columns, name="loglike") if self._meta.index is not None else ll
-
-    @property
-    def predicted_obs(self):
-        mean = np.array([ss.mean[0] for ss in self.models])
-        return self._frame(self._run.predicted_obs[:, :, 0].T + mean)
-
-    @property
-    def predicted_obs_var(self):
-        return self._frame(self._run.S[:, :, 0, 0].T.copy())
-
-    @property
-    def innovations(self):
-        return self._frame(self._run.innov[:, :, 0].T.copy())
-
-    def forecast(self, steps: int) -> Forecast:
-        """Every column's forecast (eqs. 16-17), as one :class:`Forecast` with c channels.
-
-        The columns are independent, so ``cov`` is diagonal in the channels.
-        """
-        steps = check_order(steps, "steps", minimum=1)
-        run = self._run
-        mean, cov = forecast_moments(run.F, run.GQG, run.H, run.R, run.x_last, run.P_last, steps)
-        mu = np.array([ss.mean[0] for ss in self.models])
-        mean = mean[:, :, 0].T + mu
-        var = cov[:, :, 0, 0].T.copy()
-        index = continue_index(self._meta.index, self._meta.n, steps)
-        c = len(self)
-        full = np.zeros((steps, c, c))
-        full[:, np.arange(c), np.arange(c)] = var
-        return Forecast(self._frame(mean, index), self._frame(var, index), full, index)
 
 
 def filter_batch(models, data, *, init: str = "stationary",

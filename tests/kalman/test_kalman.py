@@ -26,7 +26,7 @@ from arkit.errors import (ArkitError, ArkitTypeError, ArkitValueError, Insuffici
 from arkit.kalman import filter_batch
 from arkit.statespace import companion
 
-FIXTURES = Path(__file__).parent / "fixtures"
+FIXTURES = Path(__file__).parent.parent / "fixtures"
 RTOL = 1e-9
 
 
@@ -470,7 +470,7 @@ def test_contradicting_known_state_is_an_error():
 
 @pytest.mark.parametrize("init", ["stationary", "diffuse"])
 def test_observation_noise_long_series_matches_sarimax(init):
-    """With R > 0 arkit switches to the steady-state gain between gaps (arkit._steady); statsmodels
+    """With R > 0 arkit switches to the steady-state gain between gaps (arkit.kalman._steady); statsmodels
     here runs the exact recursions at every step, so the two agree only if the switch is exact."""
     model = ARModel([1.3, -0.6, 0.15], sigma2=1.0, mean=2.0)
     rng = np.random.default_rng(8)

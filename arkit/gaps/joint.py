@@ -1,0 +1,134 @@
+"""Joint prediction through occlusion: one vector AR model for all channels (the paper's future work).
+
+:func:`predict_gaps_var` is the multivariate sibling of :func:`arkit.predict_gaps`.
+All channels share one VAR model, written in block-companion form, and the
+Kalman filter runs through every *episode* (a maximal run of frames in which
+any channel is missing). Frames in which only some channels are hidden are
+updated with the observed ones, so the visible joints steer the prediction of
+the hidden ones through the model's cross-lag and innovation correlations.
+
+Choices, as in :func:`arkit.predict_gaps`: causally, each episode's model is
+fitted (:func:`arkit.fit_var`) on the longest run of complete frames before it;
+observations are exact (R = 0), so filtering starts ``p`` frames before the
+episode. A model that is not stable starts from a diffuse state.
+"""
+
+from __future__ import annotations
+
+import logging
+import warnings
+
+import numpy as np
+import pandas as pd
+
+from .._validate import as_frame_2d, check_option, check_order
+from ..ar.fit import METHODS
+from ..errors import ArkitError, GapWarning, InsufficientDataError
+from ..kalman import KalmanFilter
+from ..var import fit_var, max_var_order
+from .result import GapPrediction
+
+__all__ = ["predict_gaps_var"]
+
+log = logging.getLogger(__name__)
+
+
+def _episodes(complete: np.ndarray) -> list[tuple[int, int]]:
+    d = np.diff(np.r_[1, complete.astype(int), 1])
+    return list(zip(np.flatnonzero(d == -1), np.flatnonzero(d == 1)))
+
+
+def _longest_complete_run(complete: np.ndarray, stop: int) -> tuple[int, int]:
+    d = np.diff(np.r_[0, complete[:stop].astype(int), 0])
+    a, b = np.flatnonzero(d == 1), np.flatnonzero(d == -1)
+    if a.size == 0:
+        return 0, 0
+    i = int(np.argmax(b - a))
+    return int(a[i]), int(b[i])
+
+
+def predict_gaps_var(frame, *, method: str = "burg", order: int | None = None, max_order: int | None = None,
+                     criterion: str = "aic", shrinkage: float = 0.0) -> GapPrediction:
+    """Predict the hidden entries of several channels with one vector AR model and the Kalman filter.
+
+    Parameters
+    ----------
+    frame : DataFrame or array-like (n, k)
+        Joint angles, NaN where a channel was hidden. Channels observed during
+        a gap (the visible joints) update the prediction of the hidden ones.
+    method, order, max_order, criterion, shrinkage :
+        As in :func:`arkit.fit_var` (``max_order`` is also clipped to what each
+        fitting run supports).
+
+    Returns
+    -------
+    GapPrediction
+        ``values``, ``variance`` (0 where observed) and ``mask`` on the input's
+        index and columns; ``models[(start, stop)]`` is the VAR model of each episode.
+
+    Examples
+    --------
+    Two channels driven by the same oscillation; the first is hidden for 20 frames
+    while the second stays visible:
+
+    >>> import numpy as np, pandas as pd
+    >>> t = np.arange(400)
+    >>> rng = np.random.default_rng(0)
+    >>> base = np.sin(2 * np.pi * t / 50) + 0.05 * rng.standard_normal(400).cumsum() * 0.1
+    >>> frame = pd.DataFrame({"arm": base + 0.01 * rng.standard_normal(400),
+    ...                       "leg": -base + 0.01 * rng.standard_normal(400)})
+    >>> hidden = frame.copy()
+    >>> hidden.iloc[300:320, 0] = np.nan
+    >>> gp = predict_gaps_var(hidden, max_order=4)
+    >>> bool(gp.mask["arm"].iloc[300:320].all()), bool(gp.mask["leg"].any())
+    (True, False)
+    >>> err = np.abs(gp.values["arm"] - frame["arm"]).iloc[300:320].max()
+    >>> bool(err < 0.1)
+    True
+    """
+    method = check_option(method, "method", METHODS)
+    order = check_order(order, "order", allow_none=True)
+    max_order = check_order(max_order, "max_order", allow_none=True)
+    arr, df = as_frame_2d(frame, "frame", allow_nan=True)
+    n, k = arr.shape
+    finite = np.isfinite(arr)
+    empty = ~finite.any(axis=0)
+    if empty.any():
+        names = list(df.columns) if df is not None else list(range(k))
+        raise InsufficientDataError(f"channel {names[int(np.argmax(empty))]!r} has no observed values")
+    complete = finite.all(axis=1)
+    values, var, mask = arr.copy(), np.zeros_like(arr), np.zeros(arr.shape, dtype=bool)
+    models = {}
+    for s, e in _episodes(complete):
+        a, b = _longest_complete_run(complete, s)
+        try:
+            if b - a < 3:
+                raise InsufficientDataError(f"only {b - a} complete frames before it")
+            cap = None if max_order is None or order is not None else min(max_order, max_var_order(b - a, k, method))
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                fit = fit_var(arr[a:b], order=order, method=method, criterion=criterion, shrinkage=shrinkage,
+                              max_order=cap)
+        except ArkitError as exc:
+            warnings.warn(f"frames {s}:{e} were not predicted: {exc}", GapWarning, stacklevel=2)
+            continue
+        ss = fit.model.to_statespace()
+        start = max(a, s - max(fit.order, 1))
+        # p exact, complete frames before the episode pin the state down whatever the prior,
+        # so the (costly) stationary Lyapunov start is only needed when fewer are available
+        exact_start = s - start >= fit.order
+        kf = KalmanFilter(ss, init="stationary" if ss.is_stable and not exact_start else "diffuse")
+        res = kf.filter(arr[start:e])
+        rows = slice(s - start, e - start)
+        pred = res.filtered_mean[rows, :k] + fit.mean
+        pvar = np.diagonal(res.filtered_cov[rows, :k, :k], axis1=1, axis2=2)
+        hidden = ~finite[s:e]
+        values[s:e][hidden] = pred[hidden]
+        var[s:e][hidden] = np.maximum(pvar[hidden], 0.0)
+        mask[s:e] = hidden
+        models[(int(s), int(e))] = fit.model
+        log.debug("episode %d:%d predicted with VAR(%d) fitted on %d:%d", s, e, fit.order, a, b)
+    if df is not None:
+        wrap = lambda x: pd.DataFrame(x, index=df.index, columns=df.columns)  # noqa: E731
+        return GapPrediction(wrap(values), wrap(var), wrap(mask), models)
+    return GapPrediction(values, var, mask, models)
