@@ -79,19 +79,45 @@ def _deterministic(window: Window, col, on: str) -> tuple[np.ndarray, np.ndarray
                                 "of history")
 
 
+#: Root moduli within this of 1 count as on the unit circle, not explosive: ``sqrt(eps)``, the
+#: accuracy of a computed simple root. A sinusoid (or the drift of ``on="velocity"``) has
+#: roots exactly on the circle, and rounding puts their computed moduli at ``1 +- 1e-15``.
+ROOT_TOLERANCE = float(np.sqrt(np.finfo(float).eps))
+
+
+def explosive(model) -> bool:
+    """Whether an :class:`~arkit.ARModel` or :class:`~arkit.VARModel` has a root outside the
+    unit circle by more than :data:`ROOT_TOLERANCE`, so its forecasts grow without bound.
+
+    ``model.is_stable`` is the strict test ``|root| < 1``; it is the right test for the
+    stationary quantities, but not for replacing a model: a root *on* the circle (a
+    persistent oscillation) forecasts a bounded path, and whether rounding places it at
+    ``1 - 1e-15`` or ``1 + 1e-15`` depends on the BLAS, not on the data.
+
+    Examples
+    --------
+    >>> from arkit import ARModel
+    >>> w = 2 * np.pi / 23
+    >>> explosive(ARModel([2 * np.cos(w), -1.0], 1.0)), explosive(ARModel([1.06], 1.0))
+    (False, True)
+    """
+    roots = np.asarray(model.roots)
+    return bool(roots.size and np.abs(roots).max() > 1.0 + ROOT_TOLERANCE)
+
+
 def _stable_order(x: np.ndarray, method: str, max_order: int | None, on: str) -> int:
-    """The order of least AIC among the orders whose fitted model is stable, with predict_gaps'
-    order cap. Order 0 is always stable, so there is always an answer."""
+    """The order of least AIC among the orders whose fitted model is not :func:`explosive`, with
+    predict_gaps' order cap. Order 0 never is, so there is always an answer."""
     data = np.diff(x) if on == "velocity" else x
     limit = data.size - 1 if method != "lsq" else (data.size - 1) // 2
     M = None if max_order is None else min(max_order, limit)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         fit = fit_ar(data, method=method, max_order=M)
-        if fit.is_stable:
+        if not explosive(fit.model):
             return fit.order
         for p in fit.criteria["aic"].sort_values(kind="stable").index:
-            if p == 0 or fit_ar(data, order=int(p), method=method, max_order=M).is_stable:
+            if p == 0 or not explosive(fit_ar(data, order=int(p), method=method, max_order=M).model):
                 return int(p)
     return 0
 
@@ -112,8 +138,9 @@ class ARKalman:
         The largest order AIC may choose (default: ``fit_ar``'s).
     stabilise : bool
         Least squares has no stability guarantee, and an explosive model fitted on a short
-        seed diverges through a gap. When AIC's model is unstable, use the stable order of
-        least AIC instead (order 0 always is). Burg and Levinson are stable by construction.
+        seed diverges through a gap. When AIC's model is :func:`explosive` (a root outside
+        the unit circle beyond rounding), use the non-explosive order of least AIC instead
+        (order 0 always is). Burg and Levinson are stable by construction.
     calibrate : bool
         Multiply the Kalman variance by :func:`small_sample_factor` ``(n + p) / (n - p)``
         for the ``p`` coefficients fitted on ``n`` samples (parameter uncertainty and the
@@ -169,7 +196,7 @@ class ARKalman:
                 mean[:, j], var[:, j] = _deterministic(window, col, self.on)
                 continue
             (_, _, model), = gp.models[col]
-            if self.stabilise and not model.is_stable:
+            if self.stabilise and explosive(model):
                 x = window.history[col].to_numpy(dtype=float)
                 order = _stable_order(x, self.method, self.max_order, self.on)
                 one = self._predict(data[[col]], order)
@@ -303,11 +330,11 @@ class VARKalman:
             warnings.simplefilter("ignore")  # near-collinear channels, Yule-Walker's bias: reported in docs
             fit = fit_var(H, order, method=self.method, max_order=M, criterion=self.criterion,
                           shrinkage=self.shrinkage)
-            if not fit.is_stable and order is None:
+            if explosive(fit.model) and order is None:
                 # the stable order of least criterion (order 0 always is), as ARKalman(stabilise=True)
                 for p in fit.criteria[self.criterion].sort_values(kind="stable").index:
                     cand = fit_var(H, int(p), method=self.method, max_order=M, shrinkage=self.shrinkage)
-                    if cand.is_stable or p == 0:
+                    if not explosive(cand.model) or p == 0:
                         fit = cand
                         break
         return fit

@@ -8,7 +8,7 @@ import pytest
 from arkit import ARModel, fit_ar, predict_gaps
 from arkit.errors import ArkitTypeError, UnknownOptionError
 from arkit.evaluate import Window, occlusion_benchmark
-from arkit.evaluate.predictors import (ARKalman, VARKalman, _mirror, _stable_order, default_predictors,
+from arkit.evaluate.predictors import (ARKalman, VARKalman, _mirror, _stable_order, default_predictors, explosive,
                                        small_sample_factor)
 
 
@@ -29,6 +29,16 @@ def test_noiseless_ar2_is_predicted_exactly(on):
     mean, var = ARKalman("lsq", on=on, calibrate=False)(w)
     np.testing.assert_allclose(mean[:, 0], y[100:], atol=1e-8)
     assert np.all(var < 1e-12)
+
+
+def test_roots_on_the_unit_circle_are_not_explosive():
+    # rounding puts a unit-modulus root at 1 +- 1e-15 depending on the BLAS: neither is explosive
+    w = 2 * np.pi / 23
+    for eps in (-1e-15, 0.0, 1e-15):
+        r = (1 + eps) * np.exp(1j * w)
+        assert not explosive(ARModel([2 * r.real, -abs(r) ** 2], 1.0))
+    assert explosive(ARModel([1.0 + 1e-6], 1.0))
+    assert not explosive(ARModel([], 1.0))
 
 
 def _psi_variance(coef, sigma2, steps):
