@@ -104,6 +104,8 @@ def mutate(r: random.Random, text: str) -> bytes:
             if cand:
                 k = r.choice(cand)
                 toks = lines[k].split()
+                if len(toks) < 2:  # an earlier mutation may have left "CHANNELS" without its count
+                    toks.append("3")
                 toks[1] = str(max(-1, int(toks[1]) + r.choice([-2, -1, 1, 2]))) if toks[1].lstrip("-").isdigit() \
                     else "3"
                 lines[k] = " ".join(toks)

@@ -26,7 +26,7 @@ def fuzz_path(tmp_path_factory):
     return tmp_path_factory.mktemp("fuzz") / "fuzz.bvh"
 
 
-@settings(max_examples=FUZZ_EXAMPLES, deadline=None, database=None,
+@settings(max_examples=FUZZ_EXAMPLES, deadline=None, database=None, derandomize=True,
           suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture,
                                  HealthCheck.data_too_large])
 @given(r=st.randoms(use_true_random=False))
