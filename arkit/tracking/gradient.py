@@ -74,8 +74,7 @@ def build_pyramid(frame: np.ndarray, camera: Camera, levels: int = 3, sigma: flo
     for level in range(levels):
         if level > 0:
             image = cv2.pyrDown(image)  # pixel i of the result is centred on pixel 2i of its source
-            cam = Camera(cam.f / 2.0, cam.cx / 2.0, cam.cy / 2.0, R=cam.R, t=cam.t,
-                         size=None if cam.size is None else ((cam.size[0] + 1) // 2, (cam.size[1] + 1) // 2))
+            cam = cam.scaled(0.5, pyramid=True)
         smooth = cv2.GaussianBlur(image, (0, 0), sigma) if sigma > 0 else image
         if operator == "scharr":
             ex = cv2.Scharr(smooth, cv2.CV_32F, 1, 0, scale=1.0 / 32.0, borderType=cv2.BORDER_REPLICATE)

@@ -11,7 +11,7 @@ one limb behind another, as in the paper's Fig. 2.
 from __future__ import annotations
 
 import zlib
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import pandas as pd
@@ -296,8 +296,7 @@ def render_motion(body: Body, angles: pd.DataFrame, camera: Camera, size=(320, 2
     rate = frame_rate or angles.attrs.get("frame_rate") or _rate_from_index(angles.index) or 30.0
     texture = _Texture(body)
     ss = supersample
-    fine = camera if ss == 1 else Camera(camera.f * ss, (camera.cx + 0.5) * ss - 0.5, (camera.cy + 0.5) * ss - 0.5,
-                                         R=camera.R, t=camera.t, size=(w * ss, h * ss))
+    fine = camera if ss == 1 else replace(camera, size=(w, h)).scaled(float(ss))
     background = _background((w * ss, h * ss), seed, scale=ss)
     rng = np.random.default_rng(seed + 1)
     frames = np.empty((len(Q), h, w), dtype=np.uint8)
