@@ -284,6 +284,8 @@ def _node_value(node):
             if isinstance(data, list) and len(data) == rows * cols:
                 return np.asarray(data, dtype=float).reshape(rows, cols).tolist()
             return {"rows": rows, "cols": cols, "data": data}
+        if {"sizes", "data"} <= set(keys):  # an opencv-nd-matrix: keep the data, flat
+            return _node_value(node.getNode("data"))
         return {k: _node_value(node.getNode(k)) for k in keys}
     if node.isSeq():
         return [_node_value(node.at(i)) for i in range(node.size())]
