@@ -16,9 +16,10 @@ from .frames import read_frames, video_info
 from .initfile import TrackInit, make_body, read_init
 from .render import Occluder, SyntheticVideo, draw_overlay, render_motion
 from .tracker import GradientTracker, TrackResult
+from .options import TrackerOptions
 from .video import full_poses, overlay_frame, read_video_for, track_video, write_overlay_video, write_overlays
 
 __all__ = ["Body", "Camera", "GradientTracker", "KeyframeBank", "Occluder", "Shape", "SyntheticVideo",
-           "TrackInit", "TrackResult", "draw_overlay", "full_poses", "make_body", "overlay_frame", "read_frames",
+           "TrackInit", "TrackResult", "TrackerOptions", "draw_overlay", "full_poses", "make_body", "overlay_frame", "read_frames",
            "read_init", "read_video_for", "render_motion", "track_video", "video_info", "write_overlay_video",
            "write_overlays"]

@@ -252,6 +252,19 @@ class Body:
         return other
 
     # -- set-up ----------------------------------------------------------------------------
+    def check_dofs(self, dofs) -> tuple[tuple[str, str], ...]:
+        """``dofs`` checked against the body's channels, as a tuple of (joint, channel) pairs.
+
+        None means every channel. Unknown joints or channels and repeats raise an
+        :class:`~arkit.errors.ArkitValueError` that names them.
+
+        Examples
+        --------
+        >>> Body.human().check_dofs([["RightLeg", "Xrotation"]])
+        (('RightLeg', 'Xrotation'),)
+        """
+        return self._check_dofs(dofs)
+
     def _check_dofs(self, dofs) -> tuple[tuple[str, str], ...]:
         if dofs is None:
             return self.channels
@@ -399,6 +412,62 @@ class Body:
         y = np.einsum("nij,nj->ni", Einv[self.point_shape], self.local_points - self.shape_centre[self.point_shape])
         nrm = np.einsum("nji,nj->ni", Einv[self.point_shape], y)
         self.local_normals = nrm / np.linalg.norm(nrm, axis=1, keepdims=True)
+
+    # -- read-only views of the tree, for the tracker ---------------------------------------
+    def joint_index(self, joint: str) -> int:
+        """Position of ``joint`` in :attr:`names`.
+
+        Examples
+        --------
+        >>> Body.human().joint_index("Hips")
+        0
+        """
+        if joint not in self._index:
+            raise UnknownNameError(f"{joint!r} is not a joint of the body (joints: {list(self.names[:4])}, ...)")
+        return self._index[joint]
+
+    def channel_index(self, dof) -> int:
+        """Position of the (joint, channel) pair ``dof`` in :attr:`channels`.
+
+        Examples
+        --------
+        >>> body = Body.human()
+        >>> body.channels[body.channel_index(("Hips", "Yposition"))]
+        ('Hips', 'Yposition')
+        """
+        key = tuple(dof) if isinstance(dof, (tuple, list)) else dof
+        if key not in self._channel_index:
+            raise UnknownNameError(f"{dof!r} is not a (joint, channel) pair of the body")
+        return self._channel_index[key]
+
+    def has_channel(self, dof) -> bool:
+        """Whether ``dof`` is a (joint, channel) pair of the body."""
+        return isinstance(dof, (tuple, list)) and tuple(dof) in self._channel_index
+
+    @property
+    def descendants(self) -> np.ndarray:
+        """``descendants[a, b]``: joint ``b`` is ``a`` or below it (a read-only (J, J) bool array)."""
+        view = self._descendants.view()
+        view.flags.writeable = False
+        return view
+
+    @property
+    def segment_joints(self) -> np.ndarray:
+        """The joint index of every segment (:attr:`segments` are named by their joint)."""
+        return np.array([self._index[s] for s in self.segments])
+
+    def moved_points(self, channel_ids) -> np.ndarray:
+        """A bool mask over the sample points: moved by at least one of the channels ``channel_ids``.
+
+        Examples
+        --------
+        >>> body = Body.human()
+        >>> moved = body.moved_points([body.channel_index(("RightLeg", "Xrotation"))])
+        >>> sorted(set(body.point_segments[moved]))
+        ['RightFoot', 'RightLeg']
+        """
+        ids = np.asarray(channel_ids, dtype=int).reshape(-1)
+        return self._descendants[self.channel_joint[ids]][:, self.point_joint].any(axis=0)
 
     # -- poses -----------------------------------------------------------------------------
     @property
@@ -604,6 +673,26 @@ class Body:
         p, n = self._surface(q)
         return (p.copy(), n.copy()) if normals else p.copy()
 
+    def surface(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """All sample points and their outward normals (N, 3) at the pose vector ``q`` (read-only).
+
+        The fast path of :meth:`points` for a numeric pose vector: the result is
+        memoised for the last two poses and must not be modified.
+
+        Examples
+        --------
+        >>> body = Body.human()
+        >>> p, n = body.surface(body.vector(body.rest_pose()))
+        >>> p.shape == n.shape, p.flags.writeable
+        (True, False)
+        """
+        return self._surface(np.asarray(q, dtype=float))
+
+    def kinematics(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Forward kinematics (eq. (2)) at the pose vector ``q``: global rotations (J, 3, 3),
+        joint positions (J, 3) and the world axis (n, 3) of every channel (memoised; read-only)."""
+        return self._forward(np.asarray(q, dtype=float))
+
     def _surface(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """All sample points and normals at ``q`` (memoised for the last two poses; read-only)."""
         key = q.tobytes()
@@ -659,7 +748,12 @@ class Body:
         cols = np.where(rot[None, :, None], np.cross(A[None, :, :], lever) * (np.pi / 180.0), A[None, :, :])
         return np.transpose(cols * mask[:, :, None], (0, 2, 1))
 
-    def _jacobian_rows(self, w: np.ndarray, p: np.ndarray, subset: np.ndarray, pg, axes, channel_ids) -> np.ndarray:
+    def point_positions(self, Rg: np.ndarray, pg: np.ndarray, subset: np.ndarray) -> np.ndarray:
+        """World positions (n, 3) of the sample points ``subset`` for joint frames ``Rg, pg``
+        (from :meth:`kinematics`): eq. (2) for a few points."""
+        return self._points(Rg, pg, subset)
+
+    def jacobian_rows(self, w: np.ndarray, p: np.ndarray, subset: np.ndarray, pg, axes, channel_ids) -> np.ndarray:
         """``w_i . J_i`` for row vectors ``w`` (N, 3) at points ``p``: an (N, K) array, without forming J.
 
         For a rotation channel, ``w . (a x (p - o)) = a . (p x w) - w . (a x o)``.

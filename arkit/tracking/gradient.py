@@ -32,7 +32,7 @@ from ..errors import ArkitValueError
 from .body import Body
 from .camera import Camera
 
-__all__ = ["Pyramid", "build_pyramid", "sample", "robust_weights", "ViewTerms", "SolveResult",
+__all__ = ["Pyramid", "build_pyramid", "sample", "robust_weights", "ViewTerms", "SolveResult", "covariance_diag",
            "gauss_newton", "LOSSES"]
 
 LOSSES = ("huber", "tukey", "l2")
@@ -239,9 +239,9 @@ def gauss_newton(body: Body, q0: np.ndarray, channel_ids, views: list[ViewTerms]
 
 def _project_rows(body: Body, q: np.ndarray, ids: np.ndarray, view: ViewTerms, level: int, need_rows: bool,
                   min_radius: float = 0.0):
-    Rg, pg, axes = body._forward(q)
+    Rg, pg, axes = body.kinematics(q)
     idx = view.points
-    p = body._points(Rg, pg, idx)
+    p = body.point_positions(Rg, pg, idx)
     cam = view.pyramid.cameras[level]
     Xc = cam.to_camera(p)
     z = Xc[:, 2]
@@ -260,7 +260,7 @@ def _project_rows(body: Body, q: np.ndarray, ids: np.ndarray, view: ViewTerms, l
     ex, ey = vals[:, 1] * inv, vals[:, 2] * inv
     x, y = Xc[:, 0] / np.where(front, z, 1.0), Xc[:, 1] / np.where(front, z, 1.0)
     w = np.column_stack([ex, ey, -(x * ex + y * ey)]) @ cam.R
-    G = body._jacobian_rows(w, p, idx, pg, axes, ids)
+    G = body.jacobian_rows(w, p, idx, pg, axes, ids)
     return vals, ok, G
 
 
@@ -320,3 +320,21 @@ def _final_residuals(body, q, views):
         residuals.append([value - t[:, 0] for t in view.templates])
         intensity.append(value)
     return residuals, intensity
+
+
+def covariance_diag(result: SolveResult) -> np.ndarray:
+    """Diagonal of ``s^2 (G^T W G)^-1``, the least-squares variance of the solved DOFs.
+
+    Examples
+    --------
+    >>> r = SolveResult(np.zeros(2), [], [], 2.0, np.diag([4.0, 1.0]), 1)
+    >>> covariance_diag(r).round(6).tolist()
+    [1.0, 4.0]
+    """
+    H = result.hessian
+    K = len(H)
+    reg = 1e-9 * max(float(np.trace(H)), 1e-12) * np.eye(K)
+    try:
+        return np.diag(np.linalg.inv(H + reg)) * result.scale ** 2
+    except np.linalg.LinAlgError:
+        return np.full(K, np.inf)

@@ -26,7 +26,6 @@ free text.
 
 from __future__ import annotations
 
-import inspect
 import json
 import math
 from dataclasses import dataclass, field
@@ -38,14 +37,12 @@ import pandas as pd
 from ..errors import ArkitError, DataFormatError
 from .body import Body
 from .camera import Camera
-from .tracker import GradientTracker
+from .options import TrackerOptions
 
 __all__ = ["TrackInit", "read_init", "make_body"]
 
 _KEYS = {"video", "size", "start", "stop", "body", "camera", "initial", "dofs", "limits", "known", "tracker",
          "how", "note"}
-#: GradientTracker arguments that the file does not set through "tracker"
-_NOT_OPTIONS = {"self", "body", "camera", "dofs", "predictor", "limits"}
 
 
 @dataclass(frozen=True, eq=False)
@@ -161,7 +158,7 @@ def _camera(spec, size, source: str) -> Camera:
 def _tracker_options(spec, source: str) -> dict:
     if not isinstance(spec, dict):
         raise _fail(source, "tracker must be an object of GradientTracker options")
-    allowed = set(inspect.signature(GradientTracker.__init__).parameters) - _NOT_OPTIONS
+    allowed = set(TrackerOptions.names())
     extra = sorted(set(spec) - allowed)
     if extra:
         raise _fail(source, f"tracker: unknown option(s) {extra}; GradientTracker takes {sorted(allowed)}")

@@ -1,0 +1,358 @@
+"""The tracker's frame loop: one :meth:`GradientTracker.track` call, frame by frame.
+
+Per frame: a starting pose (the last one extrapolated, or the prediction for an
+occluded group), the points each camera sees there, the templates (the previous
+frame, and the keyframe closest in orientation, both corrected for shading), the
+robust solve of eq. (1) over the tracked DOFs, the support test that declares
+groups lost, the attempt to regain occluded groups, the hand-off of the rest to
+prediction, and the templates for the next frame.
+"""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import Callable
+
+import numpy as np
+import pandas as pd
+
+from ..errors import ArkitValueError
+from .appearance import KeyframeBank
+from .gradient import Pyramid, ViewTerms, build_pyramid, covariance_diag, gauss_newton, sample
+from .handoff import Forecaster
+from .light import LightModel
+from .result import PREDICTED, TRACKED, TrackResult
+from .visibility import segment_orientations, visible_points
+
+__all__ = ["FrameLoop"]
+
+log = logging.getLogger(__name__)
+
+
+class FrameLoop:
+    """The state of one :meth:`GradientTracker.track` call; runs the frames on construction.
+
+    Parameters
+    ----------
+    tracker : GradientTracker
+        Body, cameras, tracked DOFs, options, predictor and limits.
+    frames : list of (T, H, W) arrays
+        One video per camera.
+    base : (T, n_channels) array
+        Per-frame base poses: the initial pose, with ``known=`` applied.
+    rate : float
+        Frames per second.
+    progress : callable, optional
+        ``progress(done, total)`` after each frame.
+    """
+
+    def __init__(self, tracker, frames: list[np.ndarray], base: np.ndarray, rate: float,
+                 progress: Callable[[int, int], None] | None = None):
+        self.tr = tracker
+        self.opt = opt = tracker.options
+        self.body = body = tracker.body
+        self.videos = frames
+        self.base = base
+        self.rate = rate
+        ids = tracker.channel_ids
+        self.ids = ids
+        T, K = len(frames[0]), len(ids)
+        self.T = T
+        n_seg, n_pts = len(body.segments), len(body.local_points)
+        self.n_seg = n_seg
+        self._tau = opt.min_inlier
+        self._noise: float | None = None  # typical robust scale of the residuals of good frames
+        # DOFs that share their deciding segments form one group; a group is tracked or predicted
+        groups: dict[tuple, list[int]] = {}
+        for k, segs in enumerate(tracker.dof_segments):
+            groups.setdefault(tuple(sorted(segs)), []).append(k)
+        self.groups = [(np.array(segs), np.array(ks)) for segs, ks in groups.items()]
+        self.angles = np.zeros((T, K))
+        self.variance = np.zeros((T, K))
+        self.predicted = np.zeros((T, K), dtype=bool)
+        self.support = np.full((T, n_seg), np.nan)
+        self.occluded = np.zeros(len(self.groups), dtype=bool)
+        self.forecast = Forecaster(tracker.predictor, tracker.dofs, rate, opt.min_history, tracker.limits)
+        self.banks = [KeyframeBank(n_pts, body.point_segment_index, n_seg, capacity=opt.keyframes,
+                                   min_points=opt.min_points) for _ in tracker.cameras]
+        self.previous = [np.full((n_pts, opt.levels), np.nan) for _ in tracker.cameras]
+        # shading: grey level = albedo (1 + light . normal), light estimated from brightness changes
+        self.light = LightModel(opt.light_memory)
+        self.prev_normals = np.zeros((n_pts, 3))
+        q = base[0].copy()  # the initial pose, with known= applied
+        self._start(q)
+        if progress is not None:
+            progress(1, T)
+        for t in range(1, T):
+            q = self._step(t, q)
+            if progress is not None:
+                progress(t + 1, T)
+
+    # -- helpers ---------------------------------------------------------------------------
+    def _visible(self, q: np.ndarray) -> list[np.ndarray]:
+        tr = self.tr
+        return [visible_points(self.body, q, cam, video.shape[1:3], candidates=tr.point_moves,
+                               min_facing=self.opt.min_facing) for cam, video in zip(tr.cameras, self.videos)]
+
+    def _sample_levels(self, q: np.ndarray, pyr: Pyramid, idx: np.ndarray) -> np.ndarray:
+        p = self.body.surface(q)[0][idx]
+        out = np.full((len(idx), pyr.levels), np.nan)
+        for level, (image, cam) in enumerate(zip(pyr.images, pyr.cameras)):
+            vals, inside = sample(image, cam.project(p))
+            out[:, level] = np.where(inside, vals[:, 0], np.nan)
+        return out
+
+    def _forecast_value(self, k: int, t: int) -> tuple[float, float]:
+        return self.forecast.value(k, t, self.angles)
+
+    # -- frame 0 ---------------------------------------------------------------------------
+    def _start(self, q: np.ndarray) -> None:
+        tr = self.tr
+        pyramids = self._pyramids_at(0)
+        visible = self._visible(q)
+        seen = sum(int((vis & tr.point_moves).sum()) for vis in visible)
+        if seen == 0:
+            raise ArkitValueError("no sample point of the tracked segments is visible in the first frame; "
+                                  "check the camera (is the body in view?) and the initial pose")
+        self._templates = self.previous
+        self._remember(0, q, pyramids, visible)
+        self.angles[0] = q[self.ids]
+
+    # -- one frame -------------------------------------------------------------------------
+    def _step(self, t: int, q_last: np.ndarray) -> np.ndarray:
+        tr, opt, body, ids = self.tr, self.opt, self.body, self.ids
+        guess = self.base[t].copy()
+        last = self.angles[t - 1]
+        before = self.angles[t - 2] if t > 1 else last
+        guess[ids] = last + opt.velocity * (last - before)
+        for g in np.flatnonzero(self.occluded):
+            for k in self.groups[g][1]:
+                guess[ids[k]] = self._forecast_value(k, t)[0]
+        pyramids = self._pyramids_at(t)
+        visible = self._visible(guess)
+        counts = sum(np.bincount(body.point_segment_index[vis], minlength=self.n_seg) for vis in visible)
+        memory, previous = self._templates_at(guess)
+        self._templates = previous
+        hidden = self._hidden_segments()
+        tracked = [k for g in np.flatnonzero(~self.occluded) for k in self.groups[g][1]]
+        q, result, sup, cnt = self._solve(guess, tracked, visible, hidden, pyramids, memory)
+        if opt.shading and result is not None and t % 2 == 1:
+            self._update_light(q, visible, hidden)
+        # groups that are lost now
+        lost = []
+        for g in np.flatnonzero(~self.occluded):
+            segs = self.groups[g][0]
+            if all(cnt[s] < opt.min_points or not sup[s] >= opt.lose_support for s in segs):
+                lost.append(g)
+        for g in lost:
+            self.occluded[g] = True
+            for k in self.groups[g][1]:
+                self.forecast.drop(k)
+        if lost:
+            hidden = self._hidden_segments()
+            tracked = [k for g in np.flatnonzero(~self.occluded) for k in self.groups[g][1]]
+            if tracked:
+                q, result, sup2, cnt2 = self._solve(q, tracked, visible, hidden, pyramids, memory, final_only=True)
+                keep = np.isfinite(sup2)
+                sup[keep], cnt[keep] = sup2[keep], cnt2[keep]
+        if result is not None:
+            diag = covariance_diag(result)
+            for j, k in enumerate(sorted(tracked)):
+                self.variance[t, k] = diag[j]
+        # occluded groups: try to regain them, else hold them at the prediction
+        for g in np.flatnonzero(self.occluded):
+            segs, ks = self.groups[g]
+            regained = False
+            if g not in lost and all(counts[s] >= opt.min_points for s in segs):
+                regained = self._regain(t, q, g, visible, pyramids, memory, sup, cnt)
+            if regained:
+                self.occluded[g] = False
+                q = self._regained_q
+                diag = covariance_diag(self._regained_result)
+                for j, k in enumerate(sorted(ks)):
+                    self.variance[t, k] = diag[j]
+            else:
+                for k in ks:
+                    value, var = self._forecast_value(k, t)
+                    q[ids[k]] = value
+                    self.variance[t, k] = var
+                    self.predicted[t, k] = True
+        for g in np.flatnonzero(~self.occluded):
+            for k in self.groups[g][1]:
+                self.forecast.drop(k)
+        self.support[t] = sup
+        if log.isEnabledFor(logging.DEBUG):
+            log.debug("frame %d scale %.1f support %s predicted %s", t, result.scale if result else -1,
+                      {body.segments[s]: round(float(sup[s]), 2) for s in range(self.n_seg) if np.isfinite(sup[s])},
+                      [tr.dofs[k] for k in np.flatnonzero(self.predicted[t])])
+        self.angles[t] = q[ids]
+        self._remember(t, q, pyramids, visible)
+        return q
+
+    def _templates_at(self, guess: np.ndarray) -> tuple[list[np.ndarray], list[np.ndarray]]:
+        """Per camera, the keyframe templates and the previous frame's, both shaded for ``guess``."""
+        tr, opt, body = self.tr, self.opt, self.body
+        normals = body.surface(guess)[1]
+        shade_now = self.light.shading(normals)
+        memory, previous = [], []
+        for v, cam in enumerate(tr.cameras):
+            mem = np.full((len(body.local_points), opt.levels), np.nan)
+            values, key = self.banks[v].lookup(segment_orientations(body, guess, cam), return_index=True)
+            n_key = np.zeros_like(normals)
+            have = key >= 0
+            rot = self.banks[v].rotations[key[have], body.point_segment_index[have]]  # camera frame
+            n_key[have] = np.einsum("nij,nj->ni", rot, body.local_normals[have]) @ cam.R
+            mem[:, 0] = values * shade_now / self.light.shading(n_key) if opt.shading else values
+            memory.append(mem)
+            factor = shade_now / self.light.shading(self.prev_normals) if opt.shading else 1.0
+            previous.append(self.previous[v] * np.asarray(factor)[..., None] if opt.shading else self.previous[v])
+        return memory, previous
+
+    def _pyramids_at(self, t: int) -> list[Pyramid]:
+        opt = self.opt
+        self._pyramids = [build_pyramid(video[t], cam, opt.levels, opt.sigma)
+                          for cam, video in zip(self.tr.cameras, self.videos)]
+        return self._pyramids
+
+    def _hidden_segments(self) -> np.ndarray:
+        hidden = np.zeros(self.n_seg, dtype=bool)
+        for g in np.flatnonzero(self.occluded):
+            hidden[self.groups[g][0]] = True
+        return hidden
+
+    def _remember(self, t: int, q: np.ndarray, pyramids, visible) -> None:
+        """Store the points' grey levels as the next frame's template, and as a keyframe.
+
+        Keyframes keep only segments that fitted well in this frame, so that an
+        occluder never becomes a limb's remembered appearance.
+        """
+        tr, opt, body = self.tr, self.opt, self.body
+        hidden = self._hidden_segments()
+        self.prev_normals = body.surface(q)[1]
+        doubtful = ~(np.nan_to_num(self.support[t], nan=1.0) >= opt.regain_support)
+        for v, pyr in enumerate(pyramids):
+            idx = np.flatnonzero(visible[v] & ~hidden[body.point_segment_index])
+            self.previous[v][:] = np.nan
+            self.previous[v][idx] = self._sample_levels(q, pyr, idx)
+            if t % opt.keyframe_every == 0:
+                values = self.previous[v][:, 0].copy()
+                values[doubtful[body.point_segment_index]] = np.nan
+                self.banks[v].add(segment_orientations(body, q, tr.cameras[v]), values)
+
+    def _update_light(self, q, visible, hidden) -> None:
+        """Refine the shading model from the tracked points' brightness changes (:mod:`.light`)."""
+        body, tr = self.body, self.tr
+        p1, n1 = body.surface(q)
+        pairs = []
+        for v, cam in enumerate(tr.cameras):
+            idx = np.flatnonzero(visible[v] & ~hidden[body.point_segment_index] & tr.point_moves)
+            vals, inside = sample(self._pyramids[v].images[0], cam.project(p1[idx]))
+            pairs.append((self.prev_normals[idx], n1[idx], self.previous[v][idx, 0],
+                          np.where(inside, vals[:, 0], np.nan)))
+        self.light.update(pairs)
+        log.debug("light %s", np.round(self.light.light, 3))
+
+    def _views(self, active_ids, visible, keep_segments, pyramids, memory):
+        body = self.body
+        moves = body.moved_points(active_ids)
+        views = []
+        for v, pyr in enumerate(pyramids):
+            idx = np.flatnonzero(visible[v] & moves & keep_segments[body.point_segment_index])
+            views.append(ViewTerms(pyr, idx, [self._templates[v][idx], memory[v][idx]],
+                                   [self.opt.previous_weight, self.opt.memory_weight],
+                                   radius=body.shape_radius[body.point_shape[idx]]))
+        return views
+
+    def _solve(self, q0, dofs, visible, hidden, pyramids, memory, final_only=False, segments=None,
+               iterations=None):
+        """Gauss-Newton over ``dofs`` (indices into the tracked DOFs); support per segment."""
+        tr, opt = self.tr, self.opt
+        if not dofs:
+            return q0.copy(), None, np.full(self.n_seg, np.nan), np.zeros(self.n_seg)
+        act_ids = self.ids[np.asarray(sorted(dofs))]
+        keep = ~hidden if segments is None else segments
+        views = self._views(act_ids, visible, keep, pyramids, memory)
+        if iterations is None:
+            iterations = (0,) * (opt.levels - 1) + (2,) if final_only else opt.iterations
+        bounds = None
+        if tr.limits is not None:
+            order = np.asarray(sorted(dofs))
+            bounds = (tr.limits[0][order], tr.limits[1][order])
+        result = gauss_newton(self.body, q0, act_ids, views, iterations=iterations, loss=opt.loss,
+                              min_radius=opt.min_radius, bounds=bounds,
+                              max_scale=None if self._noise is None else 2.0 * self._noise)
+        if segments is None:  # the main solve updates the noise level that inliers are judged by
+            if self._noise is None:
+                self._noise = result.scale
+            self._tau = max(opt.inlier * self._noise, opt.min_inlier)
+            self._noise = 0.9 * self._noise + 0.1 * min(result.scale, 1.5 * self._noise)
+        sup, cnt = self._support(result, views)
+        return result.q, result, sup, cnt
+
+    def _support(self, result, views):
+        """Per segment: the fraction of its visible points that are inliers, and their count.
+
+        A point is an inlier when its grey level matches both the previous frame
+        (consecutive frames differ little, so an occluder shows at once) and its
+        remembered appearance (so that an occluder that slipped in is not taken for
+        the limb), whichever of the two is known.
+        """
+        body, opt, n_seg = self.body, self.opt, self.n_seg
+        inl = np.zeros(n_seg)
+        cnt = np.zeros(n_seg)
+        tau = self._tau
+        for view, res in zip(views, result.residuals):
+            if view.points.size == 0:
+                continue
+            r_prev, r_mem = res
+            known = np.isfinite(r_prev) | np.isfinite(r_mem)
+            good = (known & ~(np.abs(np.nan_to_num(r_prev)) >= tau)
+                    & ~(np.abs(np.nan_to_num(r_mem)) >= opt.memory_slack * tau))
+            seg = body.point_segment_index[view.points]
+            cnt += np.bincount(seg[known], minlength=n_seg)
+            inl += np.bincount(seg[good], minlength=n_seg)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            sup = np.where(cnt > 0, inl / np.maximum(cnt, 1), np.nan)
+        return sup, cnt
+
+    def _regain(self, t, q, g, visible, pyramids, memory, sup, cnt) -> bool:
+        """Try to track an occluded group again, from its prediction and a few other starts."""
+        tr, opt, ids = self.tr, self.opt, self.ids
+        segs, ks = self.groups[g]
+        only = np.zeros(self.n_seg, dtype=bool)
+        only[segs] = True
+        forecast = np.array([self._forecast_value(k, t)[0] for k in ks])
+        start = self.forecast.start(ks[0])
+        held = self.angles[start - 1, ks] if start > 0 else forecast
+        step = opt.regain_step
+        starts = [forecast, held] + ([forecast + d for d in (-step, step)] if step > 0 else [])
+        best = None
+        for s0 in starts:
+            q0 = q.copy()
+            q0[ids[ks]] = s0
+            q1, result, s1, c1 = self._solve(q0, list(ks), visible, None, pyramids, memory, segments=only,
+                                             iterations=tuple(max(1, i - 1) for i in opt.iterations))
+            if result is None:
+                continue
+            score = min(float(np.nan_to_num(s1[s])) if c1[s] >= opt.min_points else 0.0 for s in segs)
+            if best is None or score > best[0]:
+                best = (score, q1, result, s1, c1)
+        log.debug("frame %d regain %s: best support %s", t, [tr.dofs[k] for k in ks],
+                  None if best is None else round(best[0], 2))
+        if best is None or best[0] < opt.regain_support:
+            return False
+        _, self._regained_q, self._regained_result, s1, c1 = best
+        sup[segs], cnt[segs] = s1[segs], c1[segs]
+        return True
+
+    def result(self):
+        """The :class:`~arkit.tracking.TrackResult` of the run."""
+        tr, T = self.tr, self.T
+        index = pd.timedelta_range(0, periods=T, freq=pd.Timedelta(seconds=1.0 / self.rate), name="time")
+        columns = pd.MultiIndex.from_tuples(tr.dofs, names=["joint", "channel"])
+        angles = pd.DataFrame(self.angles, index=index, columns=columns)
+        angles.attrs["frame_rate"] = self.rate
+        status = pd.DataFrame(np.where(self.predicted, PREDICTED, TRACKED), index=index, columns=columns)
+        variance = pd.DataFrame(self.variance, index=index, columns=columns)
+        support = pd.DataFrame(self.support, index=index, columns=pd.Index(self.body.segments, name="segment"))
+        return TrackResult(angles, status, variance, support)

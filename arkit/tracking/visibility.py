@@ -1,0 +1,76 @@
+"""Which sample points a camera sees: facing it, inside the image and not covered by another segment.
+
+A point is used in eq. (1) only where the model says it is seen. Visibility is
+decided on the model itself: its normal must face the camera (a cosine above
+``min_facing`` with the line of sight, which drops the limbs' rims), its image
+must fall inside the frame, and the z-buffered segment label at that pixel
+(:func:`arkit.tracking.render.segment_map`) must be its own segment.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .body import Body
+from .camera import Camera
+from .render import segment_map
+
+__all__ = ["visible_points", "segment_orientations"]
+
+
+def visible_points(body: Body, q: np.ndarray, camera: Camera, shape: tuple[int, int], *,
+                   candidates: np.ndarray | None = None, min_facing: float = 0.3) -> np.ndarray:
+    """A boolean mask over the body's sample points: seen by ``camera`` at pose ``q``.
+
+    Parameters
+    ----------
+    body : Body
+    q : ndarray
+        The pose, every channel.
+    camera : Camera
+    shape : (height, width)
+        The image size.
+    candidates : bool array, optional
+        Only these points are tested (the others are reported unseen).
+    min_facing : float
+        Smallest cosine between a point's normal and its line of sight.
+
+    Examples
+    --------
+    >>> body = Body.human()
+    >>> cam = Camera.side_view(body, (160, 120), side="right")
+    >>> seen = visible_points(body, body.vector(body.rest_pose()), cam, (120, 160))
+    >>> segs = body.point_segments
+    >>> bool(seen[segs == "RightArm"].any()), bool(seen[segs == "LeftArm"].sum() < seen[segs == "RightArm"].sum())
+    (True, True)
+    """
+    h, w = shape
+    labels = segment_map(body, q, camera, (w, h))
+    p_all, n_all = body.surface(q)
+    idx = np.arange(len(p_all)) if candidates is None else np.flatnonzero(candidates)
+    p, n = p_all[idx], n_all[idx]
+    view = camera.center - p
+    facing = np.einsum("ij,ij->i", n, view) > min_facing * np.linalg.norm(view, axis=1)
+    uv = camera.project(p)
+    u = np.rint(uv[:, 0])
+    v = np.rint(uv[:, 1])
+    inside = np.isfinite(u) & (u >= 0) & (u < w) & (v >= 0) & (v < h)
+    lab = np.full(len(p), -2)
+    lab[inside] = labels[v[inside].astype(int), u[inside].astype(int)]
+    out = np.zeros(len(p_all), dtype=bool)
+    out[idx] = facing & inside & (lab == body.point_segment_index[idx])
+    return out
+
+
+def segment_orientations(body: Body, q: np.ndarray, camera: Camera) -> np.ndarray:
+    """Every segment's rotation in the camera's coordinates (S, 3, 3) at pose ``q``.
+
+    Examples
+    --------
+    >>> body = Body.human()
+    >>> cam = Camera.side_view(body, (160, 120))
+    >>> segment_orientations(body, body.vector(body.rest_pose()), cam).shape == (len(body.segments), 3, 3)
+    True
+    """
+    Rg, _ = body.transforms(q)
+    return camera.R @ Rg[body.segment_joints]
