@@ -8,6 +8,7 @@ the body stays visible. Errors are in the data's units (degrees).
 from __future__ import annotations
 
 import logging
+import time
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 
@@ -36,12 +37,16 @@ class Window:
         The other channels during the gap (observed: a live tracker still sees them).
     steps : int
         The gap length in frames.
+    after : DataFrame or None
+        Every channel, frames after the gap: given to offline fillers
+        (``occlusion_benchmark(mode="offline")``), None for causal prediction.
     """
 
     history: pd.DataFrame
     hidden: list
     visible: pd.DataFrame
     steps: int
+    after: pd.DataFrame | None = None
 
 
 Predictor = Callable[[Window], "tuple[np.ndarray, np.ndarray | None]"]
@@ -72,19 +77,24 @@ def _normalise_groups(groups) -> dict[str, list]:
 
 
 def _groups_in(named: dict[str, list], frame: pd.DataFrame, seq: str) -> dict[str, list]:
-    """The groups' channels present in one sequence; a group with none of them is an error.
+    """The groups' channels present in one sequence.
 
     Rigs differ (a channel constant in one file may be dropped from it), so a
-    group keeps the channels a sequence has.
+    group keeps the channels a sequence has. A group none of whose channels a sequence has (an OpenSim gait model has no arms) is
+    skipped for that sequence; a sequence with none of the groups is an error.
     """
     out = {}
     for name, cols in named.items():
         have = [c for c in cols if c in frame.columns]
         if not have:
-            raise ShapeError(f"group {name!r}: sequence {seq!r} has none of its channels {cols[:4]}")
+            log.info("group %s: sequence %s has none of its channels; skipped", name, seq)
+            continue
         if len(have) < len(cols):
             log.info("group %s: sequence %s lacks %s", name, seq, [c for c in cols if c not in have])
         out[name] = have
+    if not out:
+        name, cols = next(iter(named.items()))
+        raise ShapeError(f"group {name!r}: sequence {seq!r} has none of its channels {cols[:4]}")
     return out
 
 
@@ -95,7 +105,8 @@ def _window_starts(n: int, seed: int, gap: int, step: int) -> range:
 def occlusion_benchmark(frames, groups, gaps=(6, 15, 30), seed_frames: int = 60, history: str = "seed",
                         step: int = 15, predictors: Mapping[str, Predictor] | None = None,
                         names: Sequence[str] | None = None, alpha: float = 0.05,
-                        n_boot: int = 1000, seed: int = 0, reuse: bool = True) -> OcclusionResult:
+                        n_boot: int = 1000, seed: int = 0, reuse: bool = True,
+                        mode: str = "causal") -> OcclusionResult:
     """Measure prediction through occlusion over sliding windows of real motion.
 
     Parameters
@@ -128,13 +139,20 @@ def occlusion_benchmark(frames, groups, gaps=(6, 15, 30), seed_frames: int = 60,
         longest gap that fits, and the shorter gaps are scored on its first frames:
         the same numbers as predicting each gap separately, in a fraction of the
         time. Pass ``False`` for a predictor that looks ahead within the gap.
+        Offline mode never reuses.
+    mode : {"causal", "offline"}
+        ``"offline"``: gap *filling*, as when cleaning a recording. The filler also gets
+        ``Window.after``, every channel after the gap (``history="seed"``: as many frames
+        as the seed; ``"all"``: to the end), on the same windows as causal prediction.
 
     Returns
     -------
     OcclusionResult
         ``errors``: one row per (predictor, gap, sequence, group, window) with
         ``rmse`` (degrees over the gap and the group's channels), ``end_error``
-        (RMSE over the group at the last gap frame) and ``coverage``.
+        (RMSE over the group at the last gap frame), ``coverage``, ``after`` (frames
+        the filler saw after the gap) and ``seconds`` (the predictor's time for the
+        window; with ``reuse``, the time of the one prediction shared by its gaps).
         ``summary``: :func:`pooled_summary` of it.
 
     Examples
@@ -157,6 +175,7 @@ def occlusion_benchmark(frames, groups, gaps=(6, 15, 30), seed_frames: int = 60,
             raise ArkitTypeError(f"frames[{i}] must be a DataFrame, got {type(f).__name__}")
         as_frame_2d(f, f"frames[{i}]")
     history = check_option(history, "history", ("seed", "all"))
+    mode = check_option(mode, "mode", ("causal", "offline"))
     seed_frames = check_order(seed_frames, "seed_frames", minimum=3)
     step = check_order(step, "step", minimum=1)
     if isinstance(gaps, (int, np.integer)) and not isinstance(gaps, (bool, np.bool_)):
@@ -178,6 +197,7 @@ def occlusion_benchmark(frames, groups, gaps=(6, 15, 30), seed_frames: int = 60,
     alpha = check_probability(alpha, "alpha")
     if not isinstance(reuse, (bool, np.bool_)):
         raise ArkitTypeError(f"reuse must be True or False, got {reuse!r}")
+    reuse = bool(reuse) and mode == "causal"
     n_boot = check_order(n_boot, "n_boot", minimum=1)
     make_rng(seed)
     names = list(names) if names is not None else [f"seq{i}" for i in range(len(frames))]
@@ -202,12 +222,20 @@ def occlusion_benchmark(frames, groups, gaps=(6, 15, 30), seed_frames: int = 60,
                 for pname, predict in predictors.items():
                     runs = [max(fits)] if reuse else fits
                     for g_run in runs:
-                        window = Window(frame.iloc[lo:s], list(cols), frame[others].iloc[s:s + g_run], g_run)
+                        after = None
+                        if mode == "offline":
+                            hi = len(frame) if history == "all" else s + g_run + seed_frames
+                            after = frame.iloc[s + g_run:hi]
+                        window = Window(frame.iloc[lo:s], list(cols), frame[others].iloc[s:s + g_run], g_run, after)
+                        t0 = time.perf_counter()
                         mean, var = _checked(pname, predict(window), g_run, len(cols))
+                        took = time.perf_counter() - t0
                         for gap in (fits if reuse else [g_run]):
                             truth = values[s:s + gap, idx]
-                            scored[gap, gname, w, pname] = _score(pname, gap, seq, gname, w, s, truth, mean[:gap],
-                                                                  None if var is None else var[:gap], z)
+                            row = _score(pname, gap, seq, gname, w, s, truth, mean[:gap],
+                                         None if var is None else var[:gap], z)
+                            row.update(after=0 if after is None else len(after), seconds=took)
+                            scored[gap, gname, w, pname] = row
         for gap in gaps:  # the layout of predicting each gap in turn
             for gname in named:
                 for w in range(len(_window_starts(len(frame), seed_frames, gap, step))):

@@ -137,8 +137,8 @@ def test_reuse_gives_the_same_errors_as_predicting_each_gap():
     groups = {"left leg": ["l_hip/Xrotation"]}
     preds = {k: v for k, v in default_predictors().items() if k in ("zero velocity", "AR burg", "VAR updating")}
     kw = dict(gaps=(5, 12), seed_frames=60, step=20, predictors=preds, n_boot=20, history="all")
-    fast = occlusion_benchmark(frame, groups, reuse=True, **kw).errors
-    slow = occlusion_benchmark(frame, groups, reuse=False, **kw).errors
+    fast = occlusion_benchmark(frame, groups, reuse=True, **kw).errors.drop(columns="seconds")
+    slow = occlusion_benchmark(frame, groups, reuse=False, **kw).errors.drop(columns="seconds")
     pd.testing.assert_frame_equal(fast, slow)
 
 
