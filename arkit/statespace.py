@@ -22,7 +22,7 @@ import numpy as np
 from ._validate import _numeric_array, check_finite, check_positive
 from .errors import ArkitTypeError, ArkitValueError, ShapeError
 
-__all__ = ["StateSpace", "companion"]
+__all__ = ["StateSpace", "companion", "companion_order"]
 
 
 def companion(blocks: np.ndarray) -> np.ndarray:
@@ -50,6 +50,32 @@ def companion(blocks: np.ndarray) -> np.ndarray:
         F[:k, :] = np.concatenate(list(A), axis=1)
         F[k:, :-k] = np.eye((p - 1) * k)
     return F
+
+
+def companion_order(ss: "StateSpace") -> int | None:
+    """The order p when ``ss`` has the (block-)companion form of eqs. 5-9, else None.
+
+    That is ``H = [I_k, 0]``, ``G = [I_k; 0]`` and ones (identity blocks) on the
+    block subdiagonal of ``F``; ``R`` may be anything. The Kalman engines use the
+    form's structure where they find it.
+
+    Examples
+    --------
+    >>> companion_order(StateSpace.from_coefficients(np.zeros((3, 2, 2)), np.eye(2)))
+    3
+    """
+    k, m = ss.k_obs, ss.k_states
+    if k == 0 or m == 0 or m % k or ss.k_noise != k:
+        return None
+    p = m // k
+    H = np.zeros((k, m))
+    H[:, :k] = np.eye(k)
+    if not (np.array_equal(ss.H, H) and np.array_equal(ss.G, H.T)):
+        return None
+    F = ss.F
+    if p > 1 and not (np.array_equal(F[k:, : m - k], np.eye(m - k)) and not np.any(F[k:, m - k:])):
+        return None
+    return p
 
 
 def _matrix(value, name: str, shape: tuple[int, int]) -> np.ndarray:
@@ -170,26 +196,72 @@ class StateSpace:
         return bool(np.all(np.abs(self.poles) < 1.0))
 
     @classmethod
-    def from_ar(cls, model, obs_var: float = 0.0, dt: float | None = None) -> "StateSpace":
-        """The companion form of an :class:`~arkit.ARModel` (eqs. 5-9).
+    def from_coefficients(cls, coef, sigma, mean=0.0, obs_var=0.0, dt: float | None = None) -> "StateSpace":
+        """The (block-)companion form of AR or vector AR coefficients (eqs. 5-9).
 
-        An AR(0) model gets a one-dimensional state with ``F = 0``, so that the
-        filter still has a state to carry.
+        The one builder of the paper's state-space form, for AR and VAR models
+        alike. For a VAR(p) in k channels the state is
+        ``x_n = (y_n', ..., y_{n-p+1}')'`` of the zero-mean process; ``F`` has
+        ``A_1..A_p`` in its first block row and identities below (eq. 7),
+        ``G = [I_k; 0]`` (eq. 8), ``H = [I_k, 0]`` (eq. 9), ``Q = sigma`` and
+        ``R = obs_var I_k`` (a scalar) or ``obs_var`` itself (a (k, k) matrix). An
+        AR(p) is the case k = 1 (``G = e_1``, ``H = e_1'``). An order-0 model gets
+        a k-dimensional state with ``F = 0``, so that the filter still has a state
+        to carry.
+
+        Parameters
+        ----------
+        coef : array-like (p,) or (p, k, k)
+            ``a_1..a_p`` (univariate) or ``A_1..A_p``.
+        sigma : float or array-like (k, k)
+            The innovation variance (``sigma2``) or covariance.
+        mean : float or array-like (k,)
+            The process mean.
+        obs_var : float or array-like (k, k)
+            The observation noise: 0 for exact observations (the paper's ``w_n = 0``).
+        dt : float, optional
+            The sample period in seconds.
+
+        Examples
+        --------
+        >>> ss = StateSpace.from_coefficients([0.5, 0.2], 1.0, mean=3.0)
+        >>> ss.F, ss.G.ravel(), ss.mean
+        (array([[0.5, 0.2],
+               [1. , 0. ]]), array([1., 0.]), array([3.]))
+        >>> StateSpace.from_coefficients(np.zeros((2, 3, 3)), np.eye(3), obs_var=0.1).F.shape
+        (6, 6)
         """
-        from .ar.model import ARModel
+        A = _numeric_array(coef, "coef")
+        univariate = A.ndim == 1
+        if univariate:
+            A = A[:, None, None]
+        if A.ndim != 3 or A.shape[1] != A.shape[2] or A.shape[1] == 0:
+            raise ShapeError(f"coef must have shape (p,) or (p, k, k) with k >= 1, got {np.shape(coef)}")
+        k = A.shape[1]
+        if A.shape[0] == 0:
+            A = np.zeros((1, k, k))
+        m = A.shape[0] * k
+        G = np.zeros((m, k))
+        G[:k] = np.eye(k)
+        if np.ndim(obs_var):
+            R = _numeric_array(obs_var, "obs_var")
+        else:
+            R = check_positive(obs_var, "obs_var") * np.eye(k)
+        Q = np.atleast_2d(_numeric_array(sigma, "sigma2" if univariate else "sigma"))
+        return cls(companion(A), G, G.T.copy(), Q, R, mean, dt)
 
-        if not isinstance(model, ARModel):
-            raise ArkitTypeError(f"model must be an ARModel, got {type(model).__name__}")
-        obs_var = check_positive(obs_var, "obs_var")
-        coef = np.asarray(model.coef, dtype=float)
-        a = coef if coef.size else np.zeros(1)
-        m = a.size
-        G = np.zeros((m, 1))
-        G[0, 0] = 1.0
-        H = np.zeros((1, m))
-        H[0, 0] = 1.0
-        return cls(companion(a), G, H, np.array([[model.sigma2]]), np.array([[obs_var]]),
-                   np.array([model.mean]), dt)
+    @classmethod
+    def from_ar(cls, model, obs_var: float = 0.0, dt: float | None = None) -> "StateSpace":
+        """The companion form of an :class:`~arkit.ARModel` (eqs. 5-9); see :meth:`from_coefficients`.
+
+        ``model`` is anything with the AR model's ``coef``, ``sigma2`` and ``mean``
+        (an ARModel or an ARFit).
+        """
+        if not all(hasattr(model, name) for name in ("coef", "sigma2", "mean")):
+            raise ArkitTypeError(f"model must be an ARModel (with coef, sigma2 and mean), got "
+                                 f"{type(model).__name__}")
+        return cls.from_coefficients(np.asarray(model.coef, dtype=float).reshape(-1), model.sigma2,
+                                     model.mean, obs_var, dt)
 
     def to_control(self, dt: float | None = None):
         """A discrete-time ``control.StateSpace`` (python-control) of the zero-mean model.

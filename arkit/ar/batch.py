@@ -7,6 +7,8 @@ which costs O(n M) per channel.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 import pandas as pd
 
@@ -19,24 +21,23 @@ from .lsq import lsq_path
 __all__ = ["select_order_frame"]
 
 
-def select_order_frame(frame: pd.DataFrame, max_order: int | None, methods: tuple[str, ...],
-                       criterion: str) -> pd.DataFrame:
-    """The ``select_order`` table of every column of ``frame``: columns ``(channel, method)``."""
-    from .fit import _check_orders, default_max_order
+def select_order_frame(frame: pd.DataFrame, methods: tuple[str, ...], criterion: str,
+                       orders: Callable[[int], tuple[int, dict[str, int]]]) -> pd.DataFrame:
+    """The ``select_order`` table of every column of ``frame``: columns ``(channel, method)``.
 
+    ``orders(n)`` gives the table's largest order and each method's, for series of length n
+    (:func:`arkit.ar.fit.select_order` passes its defaults, so that they live in one place).
+    """
     X, _ = as_frame_2d(frame, "y")
     n, c = X.shape
     for j, name in enumerate(frame.columns):
         check_not_constant(X[:, j], f"channel {name!r}")
-    if max_order is None:
-        max_order = default_max_order(n)
-        if "lsq" in methods:
-            max_order = min(max_order, (n - 1) // 2)
+    max_order, orders_by_method = orders(n)
     Xc, scale = unit_scale((X - X.mean(axis=0)).T.copy(), "y")  # (c, n), (c, 1)
     s2 = scale**2
     values: dict[str, np.ndarray] = {}
     for method in methods:
-        M = _check_orders(n, method, None, max_order)
+        M = orders_by_method[method]
         if method == "levinson":
             path = levinson_path(Xc, M)
             values[method] = information_criteria(path.sigma2 * s2, path.nobs)[criterion]

@@ -260,19 +260,25 @@ def _warn_about(method: str, xc: np.ndarray, p: int, n: int, model: ARModel) -> 
     warn_if_unreliable(method, "AR", lambda: toeplitz(acovf(xc, p - 1)), p, n, model.roots)
 
 
+def _method_orders(n: int, methods: tuple[str, ...], max_order: int | None) -> tuple[int, dict[str, int]]:
+    """The largest order of a ``select_order`` table (one default for all methods, so that the
+    rows line up) and each method's checked largest order."""
+    if max_order is None:
+        max_order = default_max_order(n)
+        if "lsq" in methods:
+            max_order = min(max_order, (n - 1) // 2)
+    return max_order, {m: _check_orders(n, m, None, max_order) for m in methods}
+
+
 def _select_one(x: np.ndarray, methods: tuple[str, ...], max_order: int | None, criterion: str,
                 name: str) -> tuple[dict[str, np.ndarray], int]:
     check_not_constant(x, name)
     n = x.size
     xs, scale = unit_scale(x - x.mean(), name)
-    if max_order is None:
-        max_order = default_max_order(n)
-        if "lsq" in methods:
-            max_order = min(max_order, (n - 1) // 2)
+    max_order, orders = _method_orders(n, methods, max_order)
     out = {}
     for method in methods:
-        M = _check_orders(n, method, None, max_order)
-        path = _path(xs, method, M, 1)
+        path = _path(xs, method, orders[method], 1)
         out[method] = criteria_table(path.sigma2 * scale**2, path.nobs)[criterion].to_numpy()
     return out, max_order
 
@@ -317,7 +323,7 @@ def select_order(y, max_order: int | None = None, methods=("levinson", "lsq", "b
     if isinstance(y, pd.DataFrame):
         from .batch import select_order_frame
 
-        return select_order_frame(y, max_order, methods, criterion)
+        return select_order_frame(y, methods, criterion, lambda n: _method_orders(n, methods, max_order))
     x, _ = as_series_1d(y, "y")
     values, M = _select_one(x, methods, max_order, criterion, "y")
     table = pd.DataFrame(values, index=pd.RangeIndex(M + 1, name="order"))

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import logging
 import time
-from collections.abc import Callable, Iterable, Mapping, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -17,39 +17,11 @@ import pandas as pd
 
 from .._validate import _numeric_array, as_frame_2d, check_option, check_order, check_probability, make_rng
 from ..errors import ArkitTypeError, ArkitValueError, InsufficientDataError, ShapeError
+from .window import Predictor, Window
 
 __all__ = ["Window", "OcclusionResult", "occlusion_benchmark", "pooled_summary"]
 
 log = logging.getLogger(__name__)
-
-
-@dataclass(frozen=True)
-class Window:
-    """What a predictor sees: the history before the gap and the visible channels during it.
-
-    Attributes
-    ----------
-    history : DataFrame
-        Every channel, frames before the gap (the seed, or all frames before it).
-    hidden : list
-        The columns hidden during the gap.
-    visible : DataFrame
-        The other channels during the gap (observed: a live tracker still sees them).
-    steps : int
-        The gap length in frames.
-    after : DataFrame or None
-        Every channel, frames after the gap: given to offline fillers
-        (``occlusion_benchmark(mode="offline")``), None for causal prediction.
-    """
-
-    history: pd.DataFrame
-    hidden: list
-    visible: pd.DataFrame
-    steps: int
-    after: pd.DataFrame | None = None
-
-
-Predictor = Callable[[Window], "tuple[np.ndarray, np.ndarray | None]"]
 
 
 @dataclass(frozen=True)

@@ -21,7 +21,7 @@ from ..errors import (ArkitError, ArkitTypeError, ArkitValueError,
 from ..gaps import predict_gaps, predict_gaps_var
 from ..var.fit import fit_var, max_var_order
 from . import baselines
-from .occlusion import Window
+from .window import Window
 
 __all__ = ["inertial", "ARKalman", "VARKalman", "default_predictors", "small_sample_factor"]
 

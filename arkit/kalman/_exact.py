@@ -36,31 +36,12 @@ import numpy as np
 from numpy.lib.stride_tricks import sliding_window_view
 
 from ..errors import ArkitValueError
+from ..statespace import companion_order
 from ._exact_segments import SegmentOutput, segment_filter, shift, zero_tol
 from ._recursions import LOG2PI, Forward, backward, divergence_error, forward
 from ._segments import lag_windows, segment_steps, segments, step_masks
 
-__all__ = ["companion_order", "exact_order", "ExactRun", "run_exact"]
-
-
-def companion_order(ss) -> int | None:
-    """The order p when ``ss`` has the (block-)companion form of eqs. 5-9, else None.
-
-    That is ``H = [I_k, 0]``, ``G = [I_k; 0]`` and ones (identity blocks) on the
-    block subdiagonal of ``F``; ``R`` may be anything.
-    """
-    k, m = ss.k_obs, ss.k_states
-    if k == 0 or m == 0 or m % k or ss.k_noise != k:
-        return None
-    p = m // k
-    H = np.zeros((k, m))
-    H[:, :k] = np.eye(k)
-    if not (np.array_equal(ss.H, H) and np.array_equal(ss.G, H.T)):
-        return None
-    F = ss.F
-    if p > 1 and not (np.array_equal(F[k:, : m - k], np.eye(m - k)) and not np.any(F[k:, m - k:])):
-        return None
-    return p
+__all__ = ["exact_order", "ExactRun", "run_exact"]
 
 
 def exact_order(ss) -> int | None:

@@ -23,13 +23,12 @@ import numpy as np
 import pandas as pd
 
 from .._validate import _numeric_array, as_frame_2d, check_finite, check_option, check_order, check_positive
-from ..ar.fit import ARFit
-from ..ar.model import ARModel, yule_walker_acov
+from ..ar.model import yule_walker_acov
 from ..errors import (ArkitTypeError, ArkitValueError, InsufficientDataError, ShapeError,
                       UnstableModelError)
-from ..statespace import StateSpace, _covariance
+from ..statespace import StateSpace, _covariance, companion_order
 from ._dense import DenseRun
-from ._exact import companion_order, exact_order, run_exact
+from ._exact import exact_order, run_exact
 from ._recursions import forecast_moments, stationary_cov
 from ._steady import run_steady
 from .results import BatchResult, Forecast, KalmanResult, _Meta
@@ -49,14 +48,22 @@ DIFFUSE_VAR = 1e6
 
 
 def as_statespace(model, name: str = "model") -> StateSpace:
-    """A :class:`StateSpace` from a StateSpace, an :class:`ARModel` or an :class:`ARFit` (R = 0)."""
+    """A :class:`StateSpace` from a StateSpace, or from anything with ``to_statespace()``.
+
+    ARModel and VARModel (with exact observations, R = 0), and fit results that
+    carry one (ARFit, VARFit: their ``to_statespace()``, else their ``model``'s).
+    """
     if isinstance(model, StateSpace):
         return model
-    if isinstance(model, ARFit):
-        model = model.model
-    if isinstance(model, ARModel):
-        return model.to_statespace(0.0)
-    raise ArkitTypeError(f"{name} must be a StateSpace, ARModel or ARFit, got {type(model).__name__}")
+    source = model
+    if not callable(getattr(source, "to_statespace", None)):
+        source = getattr(model, "model", None)
+    if callable(getattr(source, "to_statespace", None)):
+        ss = source.to_statespace()
+        if isinstance(ss, StateSpace):
+            return ss
+    raise ArkitTypeError(f"{name} must be a StateSpace or a model with to_statespace() (ARModel, "
+                         f"VARModel, ARFit, VARFit), got {type(model).__name__}")
 
 
 def _stationary_P0(ss: StateSpace) -> np.ndarray:
@@ -122,8 +129,9 @@ class KalmanFilter:
 
     Parameters
     ----------
-    model : StateSpace, ARModel or ARFit
-        An AR model becomes its companion form with exact observations (R = 0).
+    model : StateSpace, or anything with ``to_statespace()``
+        A StateSpace, or an ARModel, VARModel, ARFit or VARFit, which becomes its
+        (block-)companion form with exact observations (R = 0).
     init : {"stationary", "known", "diffuse"}
         The state before the first observation: ``"stationary"`` (mean 0, the
         stationary covariance from the discrete Lyapunov equation; needs a

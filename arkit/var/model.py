@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.linalg as sla
 
-from .._validate import _numeric_array, check_finite, check_order, check_positive, make_rng
+from .._validate import _numeric_array, check_finite, check_order, make_rng
 from ..errors import ArkitValueError, ShapeError, UnstableModelError
 
 __all__ = ["VARModel"]
@@ -209,12 +209,6 @@ class VARModel:
         >>> ss.F.shape, ss.G.shape, ss.H.shape, float(ss.R[1, 1])
         ((6, 6), (6, 3), (3, 6), 0.1)
         """
-        from ..statespace import StateSpace, companion
+        from ..statespace import StateSpace
 
-        p, k = self.order, self.k
-        coef = self.coef if p else np.zeros((1, k, k))
-        m = coef.shape[0] * k
-        G = np.zeros((m, k))
-        G[:k] = np.eye(k)
-        R = _numeric_array(obs_var, "obs_var") if np.ndim(obs_var) else check_positive(obs_var, "obs_var") * np.eye(k)
-        return StateSpace(companion(coef), G, G.T.copy(), self.sigma, R, self.mean, dt)
+        return StateSpace.from_coefficients(self.coef, self.sigma, self.mean, obs_var, dt)

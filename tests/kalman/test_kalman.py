@@ -533,3 +533,40 @@ def test_var_model_runs_through_the_same_filter(walk):
     # seeing the hip makes the knee's prediction more certain than with both hidden
     assert np.all(res.predicted_obs_var[gap, 1] <= blind.predicted_obs_var[gap, 1] + 1e-12)
     assert res.predicted_obs_var[200, 1] < blind.predicted_obs_var[200, 1]
+
+
+def test_filter_accepts_anything_with_to_statespace():
+    """VARModel, VARFit, ARFit and ARModel filter exactly as their StateSpace does."""
+    from arkit import VARModel, fit_ar, fit_var
+
+    A = np.array([[[0.5, 0.2], [-0.1, 0.4]]])
+    var = VARModel(A, [[1.0, 0.2], [0.2, 0.5]], mean=[1.0, 2.0])
+    Y = var.simulate(300, seed=4)
+    Y[100:120, 0] = np.nan
+    Y[200:210] = np.nan
+    want = KalmanFilter(var.to_statespace()).filter(Y)
+    for model in (var, fit_var(Y[:100], order=1)):
+        ss = model.to_statespace() if hasattr(model, "to_statespace") else model.model.to_statespace()
+        got = KalmanFilter(model).filter(Y)
+        ref = KalmanFilter(ss).filter(Y)
+        np.testing.assert_allclose(got.predicted_obs, ref.predicted_obs, rtol=0, atol=0)
+        assert got.loglike == ref.loglike
+    assert KalmanFilter(var).filter(Y).loglike == want.loglike
+    y = Y[:, 1].copy()
+    fit = fit_ar(y[:200], order=2)
+    assert KalmanFilter(fit).filter(y).loglike == KalmanFilter(fit.model.to_statespace()).filter(y).loglike
+    with pytest.raises(ArkitTypeError, match="to_statespace"):
+        KalmanFilter(np.eye(2))
+
+
+def test_old_module_paths_warn_and_still_work():
+    import importlib
+
+    for old, name, new in (("arkit.forecast", "Forecast", arkit.Forecast),
+                           ("arkit.smoother", "SmootherResult", arkit.SmootherResult),
+                           ("arkit.gaps_var", "predict_gaps_var", arkit.predict_gaps_var)):
+        module = importlib.import_module(old)
+        with pytest.warns(DeprecationWarning, match=f"{old}.{name} has moved"):
+            assert getattr(module, name) is new
+        with pytest.raises(AttributeError):
+            getattr(module, "no_such_name")

@@ -632,8 +632,8 @@ def build(tmp) -> list[Case]:
     yg[50:70] = np.nan
     kf = KalmanFilter(m)
     C += [Case("KalmanFilter", "wrong type", lambda: KalmanFilter("abc"), E.ArkitTypeError, ("model", "statespace")),
-          Case("KalmanFilter", "wrong type", lambda: KalmanFilter(VARModel(A, np.eye(2))), E.ArkitTypeError, ("model",),
-               note="a VARModel"),
+          Case("KalmanFilter", "wrong type", lambda: KalmanFilter(np.eye(2)), E.ArkitTypeError,
+               ("model", "to_statespace"), note="a matrix, not a model"),
           Case("KalmanFilter", "unstable model", lambda: KalmanFilter(ARModel([1.0], 1.0)), E.UnstableModelError,
                ("stationary", "modulus 1", "diffuse")),
           Case("KalmanFilter", "unstable model", lambda: KalmanFilter(ARModel([0.5, 0.6], 1.0)), E.UnstableModelError,
