@@ -28,6 +28,13 @@ def _axes(ax):
     return ax
 
 
+def _integer_ticks(ax) -> None:
+    """Whole-number ticks on an axis of orders or lags (no tick at 2.5)."""
+    from matplotlib.ticker import MaxNLocator
+
+    ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+
+
 def plot_criteria(table: pd.DataFrame, ax=None, *, relative: bool = True):
     """A criterion against order for each method, with the chosen orders marked.
 
@@ -51,26 +58,34 @@ def plot_criteria(table: pd.DataFrame, ax=None, *, relative: bool = True):
         raise ArkitTypeError("table must be the non-empty DataFrame that select_order returns for one series")
     if not all(pd.api.types.is_numeric_dtype(t) for t in table.dtypes):
         raise ArkitTypeError("table must hold numeric criterion values (the output of select_order)")
+    from matplotlib.legend_handler import HandlerTuple
+
     ax = _axes(ax)
     crit = table.attrs.get("criterion", "aic").upper()
     selected = table.attrs.get("selected", {})
+    handles, labels = [], []
     for method in table.columns:
         values = table[method].to_numpy(dtype=float)
         if relative:
             values = values - values.min()
         color, marker = _METHOD_STYLE.get(str(method), (None, "o"))
-        ax.plot(table.index, values, marker=marker, ms=3, lw=1.2, color=color,
-                label=_LABEL.get(str(method), str(method)))
+        label = _LABEL.get(str(method), str(method))
+        (line,) = ax.plot(table.index, values, marker=marker, ms=3, lw=1.2, color=color, label=label)
+        handle = line
         if method in selected:
             p = selected[method]
-            ax.plot([p], [values[p]], marker=marker, ms=11, mfc="none", mec=color or "k", mew=2, ls="none",
-                    label=f"chosen: p = {p}")
+            (chosen,) = ax.plot([p], [values[p]], marker=marker, ms=11, mfc="none", mec=line.get_color(), mew=2,
+                                ls="none", label=f"_chosen {method}")
+            handle, label = (line, chosen), f"{label}: chosen p = {p}"
+        handles.append(handle)
+        labels.append(label)
     ax.set_xlabel("AR order p")
+    _integer_ticks(ax)
     ax.set_ylabel(f"{crit} - min {crit} (symlog scale)" if relative else crit)
     if relative:
         ax.set_yscale("symlog", linthresh=10)
     ax.set_title(f"Order selection by {crit}")
-    ax.legend(fontsize=8, ncol=2)
+    ax.legend(handles, labels, handler_map={tuple: HandlerTuple(ndivide=None)}, fontsize=8)
     ax.grid(alpha=0.3)
     return ax
 
@@ -106,6 +121,7 @@ def plot_acf(y, nlags: int = 40, ax=None, *, alpha: float = 0.05):
     _band(ax, x.size, nlags, alpha)
     ax.vlines(np.arange(1, nlags + 1), 0, r[1:] / r[0], color="k", lw=1.5, label="ACF")
     ax.set_xlabel("lag (frames)")
+    _integer_ticks(ax)
     ax.set_ylabel("autocorrelation")
     ax.set_title("Autocorrelation")
     ax.set_xlim(0, nlags + 1)
@@ -140,6 +156,7 @@ def plot_pacf(y, nlags: int = 40, ax=None, *, alpha: float = 0.05):
     ax.vlines(lags - 0.15, 0, yw, color="tab:blue", lw=2, label="Levinson (Yule-Walker) PACF")
     ax.vlines(lags + 0.15, 0, bg, color="tab:green", lw=2, label="Burg reflection k_m")
     ax.set_xlabel("lag (frames)")
+    _integer_ticks(ax)
     ax.set_ylabel("partial autocorrelation")
     ax.set_title("PACF and PARCOR")
     ax.set_xlim(0, nlags + 1)
@@ -249,6 +266,7 @@ def plot_ljungbox(fit, ax=None, lags: int | None = None, alpha: float = 0.05):
     ax.set_ylim(-0.02, 1.02)
     ax.set_xlim(0, lags + 1)
     ax.set_xlabel("lag (frames)")
+    _integer_ticks(ax)
     ax.set_ylabel("p-value")
     ax.set_title("Residual whiteness")
     ax.legend(fontsize=8)
@@ -316,16 +334,67 @@ def _seconds(index) -> tuple[np.ndarray, str]:
     return np.asarray(index, dtype=float), "frame"
 
 
-def plot_gap_forecast(truth, prediction, variance, mask, ax=None, *, label: str = "AR-Kalman prediction",
-                      alpha: float = 0.05, units: str = "degrees"):
+def _is_gap_prediction(obj) -> bool:
+    return all(hasattr(obj, a) for a in ("values", "variance", "mask", "models")) and not isinstance(
+        obj, (pd.Series, pd.DataFrame))
+
+
+def _one_channel(value, channel, name: str):
+    """One channel of a Series or DataFrame (by ``channel``; a one-column frame needs none)."""
+    if isinstance(value, pd.Series):
+        return value
+    if isinstance(value, pd.DataFrame):
+        if channel is None:
+            if value.shape[1] != 1:
+                raise ArkitValueError(f"{name} has {value.shape[1]} channels; pass channel= (one of "
+                                      f"{[str(c) for c in value.columns[:6]]}{' ...' if value.shape[1] > 6 else ''})")
+            return value.iloc[:, 0]
+        if channel not in value.columns:
+            import difflib
+
+            close = difflib.get_close_matches(str(channel), [str(c) for c in value.columns], n=3)
+            hint = f"; did you mean {', '.join(close)}?" if close else ""
+            raise ArkitValueError(f"channel {channel!r} is not a column of {name}{hint}")
+        return value[channel]
+    raise ArkitTypeError(f"{name} must be a Series or DataFrame, got {type(value).__name__}")
+
+
+def _from_gap_prediction(gp, truth, channel):
+    """(truth, prediction, variance, mask) of one channel of a GapPrediction."""
+    values = _one_channel(gp.values, channel, "the GapPrediction")
+    channel = values.name if channel is None else channel
+    mask = _one_channel(gp.mask, channel, "the GapPrediction")
+    variance = _one_channel(gp.variance, channel, "the GapPrediction")
+    if truth is None:
+        truth = values.where(~mask.astype(bool))  # what was observed
+        truth.name = values.name
+    else:
+        truth = _one_channel(truth, channel, "truth")
+    return truth, values, variance, mask
+
+
+def plot_gap_forecast(truth, prediction=None, variance=None, mask=None, ax=None, *, channel=None,
+                      label: str = "AR-Kalman prediction", alpha: float = 0.05, units: str = "degrees",
+                      context: float | None = None):
     """A prediction through occlusion gaps: the truth, the prediction with its band, the gaps shaded.
+
+    Call it with a :class:`arkit.GapPrediction` (``plot_gap_forecast(gp, channel=...)``, and
+    optionally the true values as the second argument, ``plot_gap_forecast(gp, walk, channel=...)``),
+    or with the four series of one channel.
 
     Parameters
     ----------
-    truth : Series
-        The true angles (known everywhere in an evaluation; NaN where unknown).
+    truth : Series or GapPrediction
+        The true angles (known everywhere in an evaluation; NaN where unknown), or the result of
+        :func:`arkit.predict_gaps`.
     prediction, variance, mask : Series
-        As in :class:`arkit.GapPrediction` for one channel.
+        As in :class:`arkit.GapPrediction` for one channel. With a GapPrediction first,
+        ``prediction`` may hold the true values (a Series, or a DataFrame with ``channel``).
+    channel : column label, optional
+        The channel to draw from a multi-channel GapPrediction.
+    context : float, optional
+        Zoom on the gaps: show them with this much time (seconds on a time index, else frames)
+        before the first and after the last, with the y range of what is shown.
 
     Examples
     --------
@@ -337,11 +406,20 @@ def plot_gap_forecast(truth, prediction, variance, mask, ax=None, *, label: str 
     >>> ax = plot_gap_forecast(t, t.where(~m, 0.0), m * 0.01, m)
     >>> [l.get_label() for l in ax.lines]
     ['truth', 'AR-Kalman prediction']
+    >>> from arkit import ARModel, predict_gaps
+    >>> y = pd.Series(ARModel([1.5, -0.7], 1.0).simulate(100, seed=1))
+    >>> ax = plot_gap_forecast(predict_gaps(y.where(~m), method="burg"), y, context=10)
+    >>> [float(v) for v in ax.get_xlim()]
+    [50.0, 89.0]
     """
     from scipy.stats import norm
 
     from ._validate import _numeric_array
 
+    if _is_gap_prediction(truth):
+        truth, prediction, variance, mask = _from_gap_prediction(truth, prediction, channel)
+    elif prediction is None or variance is None or mask is None:
+        raise ArkitTypeError("pass a GapPrediction, or truth, prediction, variance and mask of one channel")
     if not isinstance(truth, pd.Series):
         raise ArkitTypeError(f"truth must be a Series (one channel on its time index), got {type(truth).__name__}")
     alpha = check_probability(alpha, "alpha")
@@ -355,6 +433,8 @@ def plot_gap_forecast(truth, prediction, variance, mask, ax=None, *, label: str 
     m = arrays["mask"].astype(bool)
     if np.any(arrays["variance"][m] < 0) or not np.all(np.isfinite(arrays["variance"][m])):
         raise ArkitValueError("variance must be finite and non-negative where mask is True")
+    if context is not None:
+        context = check_positive(context, "context")
     ax = _axes(ax)
     x, xlabel = _seconds(truth.index)
     ax.plot(x, arrays["truth"], color="k", lw=1.3, label="truth")
@@ -365,8 +445,18 @@ def plot_gap_forecast(truth, prediction, variance, mask, ax=None, *, label: str 
     ax.fill_between(x, pred - z * sd, pred + z * sd, where=m, color=line.get_color(), alpha=0.2,
                     label=f"{100 * (1 - alpha):.0f}% band")
     d = np.diff(np.r_[0, m.astype(int), 0])
-    for k, (s, e) in enumerate(zip(np.flatnonzero(d == 1), np.flatnonzero(d == -1))):
+    starts, ends = np.flatnonzero(d == 1), np.flatnonzero(d == -1)
+    for k, (s, e) in enumerate(zip(starts, ends)):
         ax.axvspan(x[s], x[e - 1], color="0.85", zorder=0, label="occluded" if k == 0 else None)
+    if context is not None and starts.size:
+        lo, hi = x[starts[0]] - context, x[ends[-1] - 1] + context
+        ax.set_xlim(max(lo, x[0]), min(hi, x[-1]))
+        shown = (x >= lo) & (x <= hi)
+        ys = np.r_[arrays["truth"][shown], (pred - z * sd)[shown & m], (pred + z * sd)[shown & m]]
+        ys = ys[np.isfinite(ys)]
+        if ys.size:
+            pad = 0.08 * (ys.max() - ys.min()) + 1e-9
+            ax.set_ylim(ys.min() - pad, ys.max() + pad)
     ax.set_xlabel(xlabel)
     ax.set_ylabel(f"angle ({units})")
     name = getattr(truth, "name", None)

@@ -65,7 +65,7 @@ def test_demo_writes_report_and_refuses_to_overwrite(capsys, tmp_path):
     report = (out / "report.md").read_text()
     assert "RMSE" in report and "![" in report
     pngs = sorted(p.name for p in out.glob("*.png"))
-    assert "aic.png" in pngs and len(pngs) == 4
+    assert pngs == ["aic.png", "gaps.png"]
     stamp = (out / "report.md").stat().st_mtime_ns
     assert main(["demo", "--out", str(out)]) == 1
     assert "not empty" in capsys.readouterr().err

@@ -20,7 +20,9 @@ def test_criteria_plot_draws_each_method_and_marks_choice(hip):
     ax = plot.plot_criteria(table)
     labels = [line.get_label() for line in ax.lines]
     assert "Burg (PARCOR)" in labels and "least squares" in labels
-    assert sum(lbl.startswith("chosen: p =") for lbl in labels) == 3
+    legend = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert len(legend) == 3 and all(": chosen p = " in t for t in legend)  # one entry: line + its marker
+    assert all(float(t).is_integer() for t in ax.get_xticks())
     assert ax.get_xlabel() == "AR order p" and "AIC" in ax.get_ylabel()
     burg = ax.lines[labels.index("Burg (PARCOR)")]
     np.testing.assert_allclose(burg.get_ydata(), table["burg"] - table["burg"].min())
@@ -114,6 +116,29 @@ def test_gap_forecast_draws_truth_prediction_band_and_gap():
     shaded = [p for p in ax.patches if p.get_label() == "occluded"]
     assert len(shaded) == 1
     assert ax.get_xlabel() == "time (s)" and ax.get_ylabel() == "angle (degrees)"
+
+
+def test_gap_forecast_takes_a_gap_prediction_and_zooms_on_the_gap():
+    from arkit import predict_gaps
+
+    n = 400
+    index = pd.to_timedelta(np.arange(n) / 100, unit="s")
+    frame = pd.DataFrame({"a": ARModel([1.6, -0.8], 1.0).simulate(n, seed=2),
+                          "b": ARModel([0.5], 1.0).simulate(n, seed=3)}, index=index)
+    hidden = frame.copy()
+    hidden.iloc[200:250] = np.nan
+    gp = predict_gaps(hidden, method="burg")
+    ax = plot.plot_gap_forecast(gp, frame, channel="b", context=0.5)
+    drawn = {line.get_label(): line for line in ax.lines}
+    np.testing.assert_allclose(drawn["truth"].get_ydata(), frame["b"])  # the truth given, not the observed
+    np.testing.assert_allclose(drawn["AR-Kalman prediction"].get_ydata()[200:250], gp.values["b"].iloc[200:250])
+    assert ax.get_xlim() == pytest.approx((1.5, 2.99))  # the gap 2.00-2.49 s with 0.5 s either side
+    observed = plot.plot_gap_forecast(gp, channel="a").lines[0].get_ydata()
+    assert np.isnan(observed[200:250]).all() and np.isfinite(observed[:200]).all()
+    with pytest.raises(ValueError, match="channel="):
+        plot.plot_gap_forecast(gp)
+    with pytest.raises(ValueError, match="did you mean a"):
+        plot.plot_gap_forecast(gp, channel="aa")
 
 
 def test_overlay_draws_outlines_bones_and_joints_over_the_frame():

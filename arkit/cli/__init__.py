@@ -1,54 +1,137 @@
 """The ``arkit`` command line: thin wrappers over the library.
 
-Exit codes: 0 success, 1 a data error (the message says what was wrong with
-the input), 2 a usage error.
+Exit codes: 0 success, 1 a data or output error (one line says what was wrong with the
+input or which output path could not be written), 2 a usage error, 130 interrupted (Ctrl-C).
+
+Start-up is kept short: this module imports only the standard library, and only the
+module of the command being run is imported (``arkit --help`` imports none of them).
 """
 
 from __future__ import annotations
 
-import argparse
-import logging
+import os
+import signal
 import sys
 
-from ..errors import ArkitError
+# Ctrl-C from the first moment: before main() is running (while Python imports the
+# command), a SIGINT prints one line and exits 130 at once; inside main() it raises
+# KeyboardInterrupt, so that staged output is cleaned up before the same line is printed.
+_running = False
 
-__all__ = ["build_parser", "main"]
+
+def _on_sigint(signum, frame):  # pragma: no cover - exercised through subprocesses
+    if _running:
+        raise KeyboardInterrupt
+    _interrupted("arkit")
+    os._exit(130)
 
 
-def build_parser() -> argparse.ArgumentParser:
-    from . import batch, demo, fit, predict, track
+def _interrupted(label: str) -> None:
+    try:
+        sys.stderr.write(f"{label}: interrupted\n")
+        sys.stderr.flush()
+    except (OSError, ValueError):
+        pass
+
+
+if signal.getsignal(signal.SIGINT) is signal.default_int_handler:  # not when a host (Jupyter) set its own
+    signal.signal(signal.SIGINT, _on_sigint)
+
+__all__ = ["COMMANDS", "build_parser", "main"]
+
+#: each command, its module and its one-line help (the module is imported only when it runs)
+COMMANDS = {
+    "demo": "run the main job on the bundled CMU walk",
+    "fit": "compare Levinson, least squares and Burg by an information criterion",
+    "predict": "predict channels through a gap (causal AR-Kalman or vector AR)",
+    "track": "track joint angles through a video with the gradient tracker",
+    "batch": "fit AR models to every BVH/CSV/.mot file in a folder",
+}
+
+
+def _command_in(argv: list[str]) -> str | None:
+    """The command word of ``argv`` (the first word that is not an option of ``arkit`` itself)."""
+    for word in argv:
+        if word == "--":
+            return None
+        if not word.startswith("-"):
+            return word if word in COMMANDS else None
+    return None
+
+
+def build_parser(commands=tuple(COMMANDS)):
+    """The parser of ``arkit``, with the full parsers of ``commands`` (their modules are imported)
+    and the other commands as one-line entries of ``arkit --help``."""
+    import argparse
+    import importlib
 
     parser = argparse.ArgumentParser(
         prog="arkit",
         description="Predict human joint angles through occlusion with AR models and Kalman filters.",
         epilog="run 'arkit COMMAND --help' for the options and an example of each command")
-    parser.add_argument("-v", "--verbose", action="store_true", help="log progress details")
+    parser.add_argument("-v", "--verbose", action="store_true", help="log progress details and show "
+                        "the traceback of an unexpected error")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
-    for module in (demo, fit, predict, track, batch):
-        module.add_parser(sub)
+    for name, text in COMMANDS.items():
+        if name in commands:
+            importlib.import_module(f".{name}", __name__).add_parser(sub)
+        else:
+            sub.add_parser(name, help=text, add_help=False)
     return parser
 
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``arkit`` command."""
-    parser = build_parser()
+    global _running
+    argv = sys.argv[1:] if argv is None else list(argv)
+    command = _command_in(argv)
+    label = f"arkit {command}" if command else "arkit"
+    was_running, _running = _running, True
+    try:
+        return _main(argv, command, label)
+    except KeyboardInterrupt:
+        _interrupted(label)
+        return 130
+    finally:
+        _running = was_running
+
+
+def _main(argv: list[str], command: str | None, label: str) -> int:
+    parser = build_parser((command,) if command else ())
     args = parser.parse_args(argv)
     if not getattr(args, "run", None):
         parser.print_help(sys.stderr)
         return 2
+    import logging
+
+    from ..errors import ArkitError
+
     logging.basicConfig(level=logging.INFO if args.verbose else logging.WARNING,
                         format="%(levelname)s %(name)s: %(message)s")
     try:
         return args.run(args)
     except ArkitError as exc:
-        print(f"arkit {args.command}: error: {exc}", file=sys.stderr)
+        print(f"{label}: error: {exc}", file=sys.stderr)
         return 1
     except BrokenPipeError:  # output piped into head and the like
-        sys.stderr.close()
+        try:
+            sys.stdout = open(os.devnull, "w")  # no second error when Python flushes stdout at exit
+        except OSError:
+            pass
         return 0
-    except KeyboardInterrupt:
-        print(f"arkit {args.command}: interrupted", file=sys.stderr)
-        return 130
+    except OSError as exc:  # a file the command reads or writes, named by the OS error
+        text = f"{exc.filename}: {exc.strerror}" if exc.filename and exc.strerror else str(exc)
+        print(f"{label}: error: {text}", file=sys.stderr)
+        return 1
+    except (MemoryError, RecursionError) as exc:
+        print(f"{label}: error: out of memory ({type(exc).__name__}); try a shorter input", file=sys.stderr)
+        return 1
+    except Exception as exc:  # a bug: one line, and the traceback with -v
+        if args.verbose:
+            raise
+        print(f"{label}: internal error: {type(exc).__name__}: {exc} (rerun with -v for the traceback, "
+              "and please report it)", file=sys.stderr)
+        return 1
 
 
 if __name__ == "__main__":

@@ -11,7 +11,8 @@ import pandas as pd
 
 from ..errors import ShapeError
 
-__all__ = ["Progress", "flatten", "jobs_arg", "load_angles", "order_arg", "pick_channels", "rate_arg"]
+__all__ = ["Progress", "baseline_fill", "flatten", "group_warnings", "jobs_arg", "load_angles", "order_arg", "pick_channels",
+           "rate_arg", "rmse"]
 
 
 class Progress:
@@ -91,6 +92,8 @@ def pick_channels(frame: pd.DataFrame, channels: list[str] | None) -> list[str]:
     cols = [str(c) for c in frame.columns]
     if not channels:
         return [c for c in cols if "position" not in c.lower() and _varies(frame[c].to_numpy(dtype=float))]
+    import difflib
+
     out = []
     for want in channels:
         if want in cols:
@@ -98,6 +101,53 @@ def pick_channels(frame: pd.DataFrame, channels: list[str] | None) -> list[str]:
             continue
         joint = [c for c in cols if c.split("/")[0] == want and "rotation" in c.lower()]
         if not joint:
-            raise ShapeError(f"unknown channel {want!r}; channels look like {cols[:4]}")
+            names = cols + sorted({c.split("/")[0] for c in cols if "/" in c})
+            close = difflib.get_close_matches(want, names, n=4, cutoff=0.5)
+            hint = (f"did you mean {', '.join(close)}?" if close
+                    else f"channels look like {', '.join(cols[:4])}")
+            raise ShapeError(f"unknown channel {want!r}; {hint}")
         out += joint
     return list(dict.fromkeys(out))
+
+
+def group_warnings(caught) -> list[tuple[str, int, str]]:
+    """(category, count, first message) for each category of the recorded warnings, most frequent first.
+
+    Examples
+    --------
+    >>> import warnings
+    >>> with warnings.catch_warnings(record=True) as caught:
+    ...     warnings.simplefilter("always")
+    ...     for k in range(3):
+    ...         warnings.warn(f"channel {k} is short", UserWarning)
+    >>> group_warnings(caught)
+    [('UserWarning', 3, 'channel 0 is short')]
+    """
+    groups: dict[str, list[str]] = {}
+    for w in caught:
+        groups.setdefault(w.category.__name__, []).append(str(w.message))
+    return sorted(((k, len(v), v[0]) for k, v in groups.items()), key=lambda g: (-g[1], g[0]))
+
+
+def baseline_fill(truth: pd.DataFrame, mask: pd.DataFrame, rule: str) -> pd.DataFrame:
+    """``truth`` with each masked run replaced by the zero- or constant-velocity prediction from the
+    frames before it (:mod:`arkit.evaluate.baselines`)."""
+    from ..evaluate.baselines import constant_velocity, zero_velocity
+
+    predict, need = {"zero": (zero_velocity, 1), "constant": (constant_velocity, 2)}[rule]
+    values, m = truth.to_numpy(dtype=float).copy(), mask.to_numpy(dtype=bool)
+    for j in range(values.shape[1]):
+        d = np.diff(np.r_[0, m[:, j].astype(int), 0])
+        for s, e in zip(np.flatnonzero(d == 1), np.flatnonzero(d == -1)):
+            history = values[max(s - need, 0):s, j, None]
+            if s >= need and np.isfinite(history).all():
+                values[s:e, j] = predict(history, e - s)[:, 0]
+            else:
+                values[s:e, j] = np.nan
+    return pd.DataFrame(values, index=truth.index, columns=truth.columns)
+
+
+def rmse(pred: pd.DataFrame, truth: pd.DataFrame, mask: pd.DataFrame) -> float:
+    """Root mean square of ``pred - truth`` over the masked entries."""
+    err = (pred.to_numpy(dtype=float) - truth.to_numpy(dtype=float))[mask.to_numpy(dtype=bool)]
+    return float(np.sqrt(np.mean(err**2))) if err.size else float("nan")

@@ -3,20 +3,27 @@
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 
 from ..errors import DataFormatError
+from . import COMMANDS
 from ._common import Progress, jobs_arg, order_arg, rate_arg
+
+
+FORMATS = {".csv": "CSV", ".parquet": "Parquet"}
 
 
 def add_parser(sub) -> None:
     p = sub.add_parser(
-        "batch", help="fit AR models to every BVH/CSV/.mot file in a folder",
+        "batch", help=COMMANDS["batch"],
         description="Fit AR models by each method to every channel of every motion file under DIR and write "
-                    "one table (Parquet, or CSV when pyarrow is missing or --out ends in .csv).",
+                    "one table, in the format --out names: .parquet (needs pyarrow: pip install "
+                    "\"arkit[parquet]\") or .csv. Files that arkit itself wrote (predict outputs, demo "
+                    "tables, track status and variance tables) are skipped, and listed.",
         epilog="example: arkit batch mocap/ --out results.parquet --scheduler tcp://scheduler:8786")
     p.add_argument("dir", help="folder searched recursively for .bvh, .csv and .mot files")
-    p.add_argument("--out", required=True, help="output table (.parquet or .csv)")
+    p.add_argument("--out", required=True, help="output table: a .parquet or .csv path")
     p.add_argument("--method", nargs="+", default=["levinson", "lsq", "burg"])
     p.add_argument("--max-order", type=order_arg, default=None, metavar="N")
     p.add_argument("--fps", type=rate_arg, default=None, help="resample every sequence to this rate first")
@@ -24,22 +31,39 @@ def add_parser(sub) -> None:
                    help="a Dask scheduler address (needs pip install 'arkit[dask]'); default: local processes")
     p.add_argument("--jobs", type=jobs_arg, default=None, help="local processes (default: one per core)")
     p.add_argument("--force", action="store_true", help="overwrite --out if it exists")
-    p.set_defaults(run=run)
+    p.set_defaults(run=run, parser=p)
 
 
 def run(args: argparse.Namespace) -> int:
-    from .._files import OutputExistsError, atomic_write
-    from ..batch import fit_many
+    from ._own import arkit_output_kind
+    from ._output import OutputPlan
 
+    out = Path(args.out)
+    fmt = FORMATS.get(out.suffix.lower())
+    if fmt is None:
+        args.parser.error(f"--out {args.out}: name a .parquet or .csv file (the format is the extension)")
+    if fmt == "Parquet" and not _has_pyarrow():
+        raise DataFormatError(f"--out {out}: writing Parquet needs pyarrow: pip install \"arkit[parquet]\" "
+                              "(or name a .csv file)")
     root = Path(args.dir)
     if not root.is_dir():
         raise DataFormatError(f"{root}: not a folder")
-    out = Path(args.out)
-    if out.exists() and not args.force:
-        raise OutputExistsError(f"{out} exists; pass --force to overwrite it")
-    files = sorted(p for p in root.rglob("*") if p.suffix.lower() in (".bvh", ".csv", ".mot"))
+    plan = OutputPlan(force=args.force)
+    target = plan.add_file(out, "--out")
+    plan.check()
+    found = sorted(p for p in root.rglob("*") if p.suffix.lower() in (".bvh", ".csv", ".mot") and p.is_file())
+    own = {p: arkit_output_kind(p) for p in found}
+    files = [p for p in found if own[p] is None and p.resolve() != target]
+    skipped = [p for p in found if own[p] is not None]
+    if skipped:
+        shown = ", ".join(f"{p.relative_to(root)} ({own[p]})" for p in skipped[:5])
+        print(f"skipping {len(skipped)} file(s) that arkit wrote: {shown}{' ...' if len(skipped) > 5 else ''}",
+              file=sys.stderr)
     if not files:
-        raise DataFormatError(f"{root}: no .bvh, .csv or .mot files")
+        raise DataFormatError(f"{root}: no .bvh, .csv or .mot files" + (" besides arkit's own outputs" if skipped
+                                                                         else ""))
+    from ..batch import fit_many
+
     client = None
     if args.scheduler:
         try:
@@ -53,21 +77,17 @@ def run(args: argparse.Namespace) -> int:
     finally:
         if client is not None:
             client.close()
-    parquet = out.suffix.lower() != ".csv" and _has_pyarrow()
-    if not parquet and out.suffix.lower() != ".csv":
-        out = out.with_suffix(".csv")
-    if parquet:
-        atomic_write(out, lambda p: table.to_parquet(p, index=False), force=args.force)
-    else:
-        atomic_write(out, lambda p: table.to_csv(p, index=False), force=args.force)
+    with plan:
+        if fmt == "Parquet":
+            table.to_parquet(plan.path(target), index=False)
+        else:
+            table.to_csv(plan.path(target), index=False)
     failed = int(table["error"].notna().sum())
-    print(f"wrote {out}: {len(table)} rows from {len(files)} files ({failed} with errors)")
+    print(f"wrote {out} ({fmt}): {len(table)} rows from {len(files)} files ({failed} with errors)")
     return 0
 
 
 def _has_pyarrow() -> bool:
-    try:
-        import pyarrow  # noqa: F401
-    except ImportError:
-        return False
-    return True
+    import importlib.util
+
+    return importlib.util.find_spec("pyarrow") is not None

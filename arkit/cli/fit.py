@@ -7,14 +7,15 @@ import json
 import warnings
 
 from ..errors import ArkitError, ConstantSeriesError
-from ._common import load_angles, order_arg, pick_channels
+from . import COMMANDS
+from ._common import group_warnings, load_angles, order_arg, pick_channels
 
 METHODS = ("levinson", "lsq", "burg")
 
 
 def add_parser(sub) -> None:
     p = sub.add_parser(
-        "fit", help="compare Levinson, least squares and Burg by an information criterion",
+        "fit", help=COMMANDS["fit"],
         description="Fit AR models to joint-angle channels of a BVH, CSV or OpenSim .mot file and print "
                     "the order-selection table and the fitted models.",
         epilog="example: arkit fit walk.bvh --channels RightArm/Xrotation --method all --max-order 30",
@@ -49,21 +50,32 @@ def run(args: argparse.Namespace) -> int:
             except ArkitError as exc:  # say which channel of which file
                 raise type(exc)(f"{args.file}, channel {ch}: {exc}") from None
             result[ch] = (table, fits)
-    notes = sorted({str(w.message) for w in caught})
+    grouped = group_warnings(caught)
     if args.json:
+        notes = sorted({str(w.message) for w in caught})
         print(json.dumps(_as_json(args, frame, result, notes), indent=2))
         return 0
     print(f"{args.file}: {len(frame)} frames at {frame.attrs.get('frame_rate', float('nan')):g} fps, "
           f"{len(channels)} channel(s), criterion {args.criterion.upper()}")
+    crit = args.criterion.upper()
+    at_max = []
     for ch, (table, fits) in result.items():
         print(f"\n== {ch}")
-        if len(channels) <= 3:
-            print(table.to_string(float_format=lambda v: f"{v:10.2f}"))
+        top = len(table) - 1
+        if len(channels) <= 3:  # each method against its own minimum: their levels are not comparable
+            print(f"{crit} - min {crit}, per method (compare orders within a column, not across):")
+            print((table - table.min()).to_string(float_format=lambda v: f"{v:10.2f}"))
         for m, fit in fits.items():
             coef = " ".join(f"{a:+.4f}" for a in fit.coef[:6]) + (" ..." if fit.order > 6 else "")
-            print(f"  {m:<9} order {fit.order:>3}  sigma2 {fit.sigma2:.5g}  stable {fit.is_stable!s:<5}  {coef}")
-    for note in notes:
-        print(f"\nwarning: {note}")
+            flag = "*" if fit.order == top and top > 0 else " "
+            if flag == "*":
+                at_max.append(f"{ch} ({m})")
+            print(f"  {m:<9} order {fit.order:>3}{flag} sigma2 {fit.sigma2:.5g}  stable {fit.is_stable!s:<5}  {coef}")
+    if at_max:
+        print(f"\n* chosen at the search maximum (max order {top}): {', '.join(at_max)}; the criterion may "
+              "still fall beyond it, so raise --max-order")
+    for kind, count, message in grouped:
+        print(f"\nwarning: {kind} x{count}, e.g.: {message}")
     return 0
 
 

@@ -9,7 +9,8 @@ import numpy as np
 import pandas as pd
 
 from ..errors import ArkitValueError
-from ._common import load_angles, order_arg, pick_channels
+from . import COMMANDS
+from ._common import baseline_fill, load_angles, order_arg, pick_channels, rmse
 
 
 def _span(text: str) -> tuple[float, float]:
@@ -24,11 +25,12 @@ def _span(text: str) -> tuple[float, float]:
 
 def add_parser(sub) -> None:
     p = sub.add_parser(
-        "predict", help="predict channels through a gap (causal AR-Kalman or vector AR)",
+        "predict", help=COMMANDS["predict"],
         description="Hide the chosen channels between START and END seconds, predict them causally "
                     "through the gap with an AR model and the Kalman filter (or one vector AR model "
-                    "updated by the other channels with --var), and write the predictions with 95%% "
-                    "intervals as CSV, plus a plot.",
+                    "updated by the other channels with --var), print the error against the hidden "
+                    "truth next to zero- and constant-velocity baselines on the same gap, and write the "
+                    "predictions with 95% intervals as CSV, plus a plot zoomed on the gap.",
         epilog="example: arkit predict walk.bvh --gap 1.2:1.7 --channels RightArm --out arm.csv")
     p.add_argument("file", help="a .bvh, .csv (with a 'time' column in seconds) or .mot file")
     p.add_argument("--gap", type=_span, required=True, metavar="START:END", help="the hidden span, seconds")
@@ -40,59 +42,102 @@ def add_parser(sub) -> None:
                    help="one vector AR model of the hidden channels and --visible ones, updated by the visible")
     p.add_argument("--visible", nargs="*", default=None, metavar="CH",
                    help="visible channels that inform the prediction with --var (default: none)")
-    p.add_argument("--out", default="prediction.csv", help="output CSV (a PNG plot is written beside it)")
+    p.add_argument("--out", default="prediction.csv",
+                   help="output CSV (a .csv path; the PNG plot is written beside it, same name)")
     p.add_argument("--force", action="store_true", help="overwrite existing output")
-    p.set_defaults(run=run)
+    p.set_defaults(run=run, parser=p)
 
 
 def run(args: argparse.Namespace) -> int:
-    import matplotlib
+    from ._output import OutputPlan
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    if args.visible is not None and not args.var:
+        args.parser.error("--visible needs --var (visible channels inform only the vector AR prediction)")
+    out = Path(args.out)
+    if out.suffix.lower() != ".csv":
+        args.parser.error(f"--out {args.out}: name a .csv file (the plot is written beside it as .png)")
+    plan = OutputPlan(force=args.force, inputs=(args.file,))
+    table_path = plan.add_file(out, "--out")
+    png_path = plan.add_file(out.with_suffix(".png"), "the plot")
+    plan.check()
 
-    from .. import plot
-    from .._files import OutputExistsError, atomic_write
+    frame = load_angles(args.file)
+    hidden = pick_channels(frame, args.channels)
+    visible = pick_channels(frame, args.visible) if args.visible else []
+    seconds = np.round(frame.index.total_seconds().to_numpy(), 6)  # nanosecond index steps, whole microseconds
+    start, end = args.gap
+    duration = seconds[-1] - seconds[0]
+    step = float(np.median(np.diff(seconds))) if len(seconds) > 1 else 0.0
+    if start >= seconds[-1] or end > seconds[-1] + step:
+        raise ArkitValueError(f"--gap {start:g}:{end:g} s lies outside {args.file}, which spans "
+                              f"{seconds[0]:g}-{seconds[-1]:.3f} s ({duration:.3f} s, {len(seconds)} frames)")
+    inside = (seconds >= start) & (seconds < end)
+    if not inside.any():
+        raise ArkitValueError(f"--gap {start:g}:{end:g} s holds no frame of {args.file} (frames every {step:g} s)")
+    if inside[0]:
+        raise ArkitValueError("--gap starts at the first frame: a causal prediction needs frames before it")
+    gp, values, variance = _predict(args, frame, hidden, visible, inside)
+    table = pd.DataFrame({"time": seconds})
+    sd = np.sqrt(variance)
+    for c in hidden:
+        table[c] = values[c].to_numpy()
+        table[f"{c} lower95"] = (values[c] - 1.96 * sd[c]).to_numpy()
+        table[f"{c} upper95"] = (values[c] + 1.96 * sd[c]).to_numpy()
+        table[f"{c} predicted"] = gp.mask[c].to_numpy()
+    truth, mask = frame[hidden], gp.mask[hidden]
+    scores = {("VAR" if args.var else "AR") + f" {args.method} (Kalman)": rmse(values, truth, mask),
+              "zero velocity": rmse(baseline_fill(truth, mask, "zero"), truth, mask),
+              "constant velocity": rmse(baseline_fill(truth, mask, "constant"), truth, mask)}
+    with plan:
+        table.to_csv(plan.path(table_path), index=False, float_format="%.6f")
+        _plot(args, frame, hidden, values, variance, gp.mask, start, end, plan.path(png_path))
+    units = _units(hidden)
+    print(f"predicted {len(hidden)} channel(s) over {inside.sum()} frames ({start:g}-{end:g} s); "
+          f"RMSE against the hidden truth, {units}:")
+    for name, value in scores.items():
+        print(f"  {name:<28} {value:8.3f}")
+    print(f"wrote {table_path} and {png_path}")
+    return 0
+
+
+def _units(channels: list[str]) -> str:
+    kinds = {"mm/cm (positions)" if "position" in c.lower() else "degrees" for c in channels}
+    return "degrees" if kinds == {"degrees"} else "in each channel's units (degrees; positions as in the file)"
+
+
+def _predict(args, frame, hidden, visible, inside):
     from ..gaps import predict_gaps
     from ..gaps_var import predict_gaps_var
 
-    out = Path(args.out)
-    png = out.with_suffix(".png")
-    for path in (out, png):
-        if path.exists() and not args.force:
-            raise OutputExistsError(f"{path} exists; pass --force to overwrite it")
-    frame = load_angles(args.file)
-    hidden = pick_channels(frame, args.channels)
-    visible = pick_channels(frame, args.visible) if args.var and args.visible else []
-    seconds = np.round(frame.index.total_seconds().to_numpy(), 6)  # nanosecond index steps, whole microseconds
-    start, end = args.gap
-    inside = (seconds >= start) & (seconds < end)
-    if not inside.any():
-        raise ArkitValueError(f"--gap {start}:{end} s holds no frame (the data span 0-{seconds[-1]:.3f} s)")
-    if inside[0]:
-        raise ArkitValueError("--gap starts at the first frame: a causal prediction needs frames before it")
     data = frame[hidden + [c for c in visible if c not in hidden]].copy()
     data.loc[inside, hidden] = np.nan
     if args.var:
         gp = predict_gaps_var(data, method=args.method, max_order=args.max_order)
     else:
         gp = predict_gaps(data[hidden], method=args.method, max_order=args.max_order)
-    values, variance = gp.values[hidden], gp.variance[hidden]
-    sd = np.sqrt(variance)
-    table = pd.DataFrame({"time": seconds})
-    for c in hidden:
-        table[c] = values[c].to_numpy()
-        table[f"{c} lower95"] = (values[c] - 1.96 * sd[c]).to_numpy()
-        table[f"{c} upper95"] = (values[c] + 1.96 * sd[c]).to_numpy()
-        table[f"{c} predicted"] = gp.mask[c].to_numpy()
-    atomic_write(out, lambda p: table.to_csv(p, index=False, float_format="%.6f"), force=args.force)
-    fig, axes = plt.subplots(len(hidden), 1, figsize=(8, 2.8 * len(hidden)), layout="constrained", squeeze=False)
-    for ax, c in zip(axes[:, 0], hidden):
-        plot.plot_gap_forecast(frame[c], values[c], variance[c], gp.mask[c], ax=ax,
-                               label=("VAR" if args.var else "AR") + f" {args.method} (Kalman)")
-    atomic_write(png, lambda p: fig.savefig(p, format="png", dpi=100), force=args.force)
-    plt.close(fig)
-    err = (values - frame[hidden]).to_numpy()[gp.mask[hidden].to_numpy()]
-    print(f"predicted {len(hidden)} channel(s) over {inside.sum()} frames ({start:g}-{end:g} s); "
-          f"RMSE against the hidden truth {np.sqrt(np.mean(err**2)):.3f}; wrote {out} and {png}")
-    return 0
+    return gp, gp.values[hidden], gp.variance[hidden]
+
+
+def _plot(args, frame, hidden, values, variance, mask, start, end, path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from .. import plot
+
+    context = max(1.0, end - start)  # seconds shown either side of the gap
+    n = len(hidden)
+    cols = 1 if n < 4 else 2
+    rows = -(-n // cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(8 if cols == 1 else 12, 2.8 * rows), layout="constrained",
+                             squeeze=False)
+    label = ("VAR" if args.var else "AR") + f" {args.method} (Kalman)"
+    for ax, c in zip(axes.flat, hidden):
+        plot.plot_gap_forecast(frame[c], values[c], variance[c], mask[c], ax=ax, label=label, context=context)
+    for ax in list(axes.flat)[n:]:
+        ax.set_visible(False)
+    try:
+        fig.savefig(path, format="png", dpi=100)
+    finally:
+        plt.close(fig)

@@ -18,20 +18,21 @@ end, so a failed run leaves no partial output.
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
+from . import COMMANDS
 from ._common import Progress, flatten, jobs_arg
 
 #: show a progress bar from this many frames on
 LONG_VIDEO = 60
 
 EXAMPLE = """\
-example:
-  arkit track ../shared/datasets/video/sports2d_demo.mp4 --body human \\
-      --init datasets/sports2d_walker_init.json --out walker --max-frames 60 --scale 0.5
+example: the Sports2D demo video (BSD-3-Clause; not bundled, 4 MB; get it with
+  pip download sports2d==0.8.34 --no-deps -d . && unzip -j sports2d-0.8.34-*.whl Sports2D/Demo/demo.mp4):
+  arkit track demo.mp4 --body human --init "$(python -c 'import arkit.datasets as d; \\
+      print(d.data_dir() / "sports2d_walker_init.json")')" --out walker --max-frames 60 --scale 0.5
 
-The init file (JSON) gives the camera, the initial pose and the DOFs to track; see
-datasets/sports2d_walker_init.json and the docs ("The gradient tracker")."""
+The init file (JSON) gives the camera, the initial pose and the DOFs to track; the one above ships
+with arkit (datasets/sports2d_walker_init.json in a clone); see the docs ("The gradient tracker")."""
 
 
 def _scale(text: str) -> float:
@@ -46,7 +47,7 @@ def _scale(text: str) -> float:
 
 def add_parser(sub) -> None:
     p = sub.add_parser(
-        "track", help="track joint angles through a video with the gradient tracker",
+        "track", help=COMMANDS["track"],
         description="Track an articulated body through VIDEO by the spatio-temporal gradient method, from\n"
                     "the camera and initial pose of --init; occluded limbs are predicted by AR models and\n"
                     "the Kalman filter until they can be tracked again. Writes angles.csv (time in seconds,\n"
@@ -86,26 +87,17 @@ class _Throttled:
             self.bar(done, total)
 
 
-def _check_out(out: Path, force: bool) -> None:
-    from .._files import OutputExistsError
-
-    if out.exists() and not out.is_dir():
-        raise OutputExistsError(f"{out} exists and is not a folder")
-    if out.exists() and any(out.iterdir()) and not force:
-        raise OutputExistsError(f"{out} is not empty; pass --force to write into it")
-
-
 def run(args: argparse.Namespace) -> int:
     import dataclasses
-    import shutil
 
-    from .._files import commit_dir, staged_dir
     from ..errors import ShapeError
+    from ._output import OutputPlan
     from ..tracking import GradientTracker, make_body, read_init, video_info
     from ..tracking.video import full_poses, read_video_for, write_overlay_video, write_overlays
 
-    out = Path(args.out)
-    _check_out(out, args.force)
+    plan = OutputPlan(force=args.force, inputs=(args.video, args.init))
+    out = plan.add_folder(args.out, "--out")
+    plan.check()
     init = read_init(args.init)
     body = make_body(args.body if args.body is not None else init.body)
     camera = init.camera
@@ -135,8 +127,8 @@ def run(args: argparse.Namespace) -> int:
     result = tracker.track(frames, init.initial, known=known, frame_rate=rate, progress=progress)
 
     seconds = start / rate + result.angles.index.total_seconds().to_numpy()
-    stage = staged_dir(out)
-    try:
+    with plan:
+        stage = plan.path(out)
         for name, table, fmt in (("angles", result.angles, "%.4f"), ("status", result.status, None),
                                  ("variance", result.variance, "%.6g")):
             flat = flatten(table).copy()
@@ -149,10 +141,6 @@ def run(args: argparse.Namespace) -> int:
             else:
                 write_overlays(frames, body, poses, camera, stage / "overlay", every=args.every, result=result,
                                first_frame=start)
-        commit_dir(stage, out)
-    finally:
-        if stage.exists():
-            shutil.rmtree(stage, ignore_errors=True)
     print(result.summary())
     what = {"png": f"overlay/ (every {args.every} frames)", "video": "overlay.mp4", "none": "no overlay"}
     print(f"wrote {out}/angles.csv, status.csv, variance.csv and {what[args.overlay]}")

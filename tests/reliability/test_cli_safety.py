@@ -58,7 +58,7 @@ CLI_CASES = [
     ("missing file", ["batch", "{tmp}/nowhere", "--out", "{tmp}/o.csv"], 1, ["not a folder"]),
     ("empty", ["batch", "{tmp}/emptydir", "--out", "{tmp}/o.csv"], 1, ["no .bvh"]),
     ("bad value", ["batch", "{tmp}/in", "--out", "{tmp}/keep.csv"], 1, ["keep.csv", "exists", "--force"]),
-    ("bad value", ["batch", "{tmp}/in", "--out", "{tmp}/in", "--force"], 1, ["directory"]),
+    ("bad value", ["batch", "{tmp}/in", "--out", "{tmp}/in", "--force"], 2, ["--out", ".parquet or .csv"]),
     ("bad value", ["batch", "{tmp}/in", "--out", "{tmp}/o.csv", "--fps", "-3"], 2, ["--fps", "positive"]),
     ("str dtype", ["batch", "{tmp}/in", "--out", "{tmp}/o.csv", "--fps", "abc"], 2, ["--fps", "number"]),
     ("negative order", ["batch", "{tmp}/in", "--out", "{tmp}/o.csv", "--jobs", "0"], 2, ["--jobs", ">= 1"]),
@@ -131,15 +131,15 @@ def test_batch_never_overwrites_without_force_and_replaces_with_it(inputs, tmp_p
     assert _listing(tmp_path) == ["in", "in/walk.csv", "res.csv"]  # no temporary file left
 
 
-def test_batch_refuses_a_pyarrow_less_fallback_onto_an_existing_csv(inputs, tmp_path, capsys, monkeypatch):
-    """Without pyarrow, --out x.parquet becomes x.csv: an existing x.csv is a user's file too."""
+def test_batch_without_pyarrow_refuses_parquet_and_writes_nothing_else(inputs, tmp_path, capsys, monkeypatch):
+    """Without pyarrow, --out x.parquet is refused with how to get it (no quiet x.csv instead)."""
     import arkit.cli.batch as cli_batch
 
     monkeypatch.setattr(cli_batch, "_has_pyarrow", lambda: False)
     (tmp_path / "res.csv").write_text("user data")
     code, err = _run(["batch", str(inputs), "--out", str(tmp_path / "res.parquet"), "--jobs", "1"], capsys)
-    assert code == 1 and "exists" in err
-    assert (tmp_path / "res.csv").read_text() == "user data"
+    assert code == 1 and 'pip install "arkit[parquet]"' in err
+    assert (tmp_path / "res.csv").read_text() == "user data" and not (tmp_path / "res.parquet").exists()
 
 
 @pytest.mark.parametrize("failure", ["fit", "write", "interrupt"])
@@ -181,8 +181,8 @@ def test_a_failed_forced_batch_keeps_the_old_output(inputs, tmp_path, capsys, mo
         real(self.iloc[:0], path, *a, **k)
         raise OSError(28, "No space left on device")
     monkeypatch.setattr(pd.DataFrame, "to_csv", half)
-    with pytest.raises(OSError):
-        main(["batch", str(inputs), "--out", str(out), "--jobs", "1", "--force"])
+    code, err = _run(["batch", str(inputs), "--out", str(out), "--jobs", "1", "--force"], capsys)
+    assert code == 1 and f"cannot write {out}: No space left on device" in err
     assert out.read_text() == "previous results"
     assert _listing(tmp_path) == ["in", "in/walk.csv", "res.csv"]
 
@@ -195,8 +195,8 @@ def test_a_failed_demo_leaves_no_output(tmp_path, capsys, monkeypatch):
     def boom(*a, **k):
         raise RuntimeError("simulated failure while drawing")
     monkeypatch.setattr(arkit.plot, "plot_criteria", boom)
-    with pytest.raises(RuntimeError, match="simulated"):
-        main(["demo", "--out", str(tmp_path / "demo")])
+    code, err = _run(["demo", "--out", str(tmp_path / "demo")], capsys)
+    assert code == 1 and "simulated failure while drawing" in err and "Traceback" not in err
     assert _listing(tmp_path) == []
 
 
