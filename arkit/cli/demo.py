@@ -136,8 +136,7 @@ def _flag(chosen: pd.DataFrame, max_order: int) -> pd.DataFrame:
 
 
 def _predict(observed: pd.DataFrame, truth: pd.DataFrame, hmask: pd.DataFrame):
-    from ..gaps import predict_gaps
-    from ..gaps_var import predict_gaps_var
+    from ..gaps import predict_gaps, predict_gaps_var
     from ._common import baseline_fill
 
     hidden = list(truth.columns)

@@ -106,8 +106,7 @@ def _units(channels: list[str]) -> str:
 
 
 def _predict(args, frame, hidden, visible, inside):
-    from ..gaps import predict_gaps
-    from ..gaps_var import predict_gaps_var
+    from ..gaps import predict_gaps, predict_gaps_var
 
     data = frame[hidden + [c for c in visible if c not in hidden]].copy()
     data.loc[inside, hidden] = np.nan
