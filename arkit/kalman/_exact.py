@@ -37,9 +37,9 @@ from numpy.lib.stride_tricks import sliding_window_view
 
 from ..errors import ArkitValueError
 from ..statespace import companion_order
-from ._exact_segments import SegmentOutput, segment_filter, shift, zero_tol
-from ._recursions import LOG2PI, Forward, backward, divergence_error, forward
-from ._segments import lag_windows, segment_steps, segments, step_masks
+from ._exact_segments import Companions, segment_filter, zero_tol
+from ._recursions import FilterOutput, Forward, backward, companion_predict, divergence_error, forward, gaussian_loglike
+from ._segments import Segments, lag_windows, step_masks
 
 __all__ = ["exact_order", "ExactRun", "run_exact"]
 
@@ -64,42 +64,29 @@ class _ExactShapes:
 
 @dataclass
 class ExactRun(_ExactShapes):
-    """The filter of c series, each an exact-observation companion model."""
+    """The filter of c series, each an exact-observation companion model (the :class:`Engine`)."""
 
-    F: np.ndarray  # (c, M, M) embedded
-    GQG: np.ndarray  # (c, M, M)
-    H: np.ndarray  # (k, M)
-    A: np.ndarray  # (c, P, k, k) lag coefficients, zero beyond each order
-    Q: np.ndarray  # (c, k, k)
-    p: np.ndarray  # (c,)
-    Y: np.ndarray  # (c, n, k) zero-mean, NaN missing
-    Yz: np.ndarray  # (c, n, k) NaN -> 0
-    yhat: np.ndarray  # (c, n, k) one-step predictions of the trivial steps
-    collapsed: np.ndarray  # (c, n): x_{t|t} known exactly
-    trivial: np.ndarray  # (c, n): collapsed[t-1] and collapsed[t]
-    seg_series: np.ndarray  # (b,)
-    seg_start: np.ndarray
-    seg_len: np.ndarray
-    seg_x0: np.ndarray  # (b, M)
+    model: Companions
+    Yz: np.ndarray  # (c, n, k) zero-mean data, NaN -> 0
+    settled: np.ndarray  # (c, n): x_{t|t} known exactly
+    seg: Segments  # the segments, with each one's start state x0
     P0: np.ndarray  # (c, M, M) the prior covariance of each series
-    seg_Y: np.ndarray  # (b, T, k)
-    fw: SegmentOutput
-    predicted_obs: np.ndarray  # (c, n, k) H x_{t|t-1}, zero-mean
-    innov: np.ndarray  # (c, n, k)
-    S: np.ndarray  # (c, n, k, k)
-    loglike: np.ndarray  # (c,)
-    x_last: np.ndarray  # (c, M)
-    P_last: np.ndarray  # (c, M, M)
+    out: FilterOutput  # (c, n, ...) every step's output, and the last state
     _cov_cache: dict = field(default_factory=dict, repr=False)
 
+    F = property(lambda self: self.model.F)
+    GQG = property(lambda self: self.model.GQG)
+    H = property(lambda self: self.model.H)
+    Q = property(lambda self: self.model.Q)
+    p = property(lambda self: self.model.p)
+    predicted_obs = property(lambda self: self.out.predicted_obs)
+    innov = property(lambda self: self.out.innov)
+    S = property(lambda self: self.out.S)
+    loglike = property(lambda self: self.out.loglike)
+    x_last = property(lambda self: self.out.x_last)
+    P_last = property(lambda self: self.out.P_last)
+
     # -- per-series views, in each model's own state dimension ------------------------------
-    def _segments_of(self, j: int) -> np.ndarray:
-        return np.flatnonzero(self.seg_series == j)
-
-    def _seg_steps(self, idx: np.ndarray):
-        """(instance, tau, time) of every step of the given segments."""
-        return segment_steps(self.seg_start[idx], self.seg_len[idx])
-
     def means(self, j: int) -> tuple[np.ndarray, np.ndarray]:
         """x_{t|t-1} and x_{t|t} of series j, (n, m_j) each."""
         p, k = int(self.p[j]), self.H.shape[0]
@@ -107,15 +94,15 @@ class ExactRun(_ExactShapes):
         Yz = self.Yz[j]
         filt = lag_windows(Yz, p, 0)
         pred = np.empty_like(filt)
-        pred[:, :k] = self.yhat[j]
+        pred[:, :k] = self.out.predicted_obs[j]
         if p > 1:
             pred[:, k:] = lag_windows(Yz, p - 1, 1)
-        idx = self._segments_of(j)
+        idx = self.seg.of(j)
         if idx.size:
             fw = self._segment_forward(idx)
-            inst, tau, t = self._seg_steps(idx)
+            inst, tau, t = self.seg.steps(idx)
             pred[t] = fw.x_pred[inst, tau, :m]
-            keep = ~self.collapsed[j, t]
+            keep = ~self.settled[j, t]
             filt[t[keep]] = fw.x_filt[inst[keep], tau[keep], :m]
         return pred, filt
 
@@ -123,28 +110,28 @@ class ExactRun(_ExactShapes):
         key = ("fw", tuple(idx.tolist()))
         if key not in self._cov_cache:
             self._cov_cache.clear()
-            s = self.seg_series[idx]
+            seg, s = self.seg, self.seg.series[idx]
             k = self.H.shape[0]
             self._cov_cache[key] = forward(
-                self.F[s], self.GQG[s], self.H, np.zeros((idx.size, k, k)), self.seg_x0[idx],
-                np.where((self.seg_start[idx] == 0)[:, None, None], self.P0[s], self.GQG[s]),
-                self.seg_Y[idx][:, : int(self.seg_len[idx].max(initial=1))],
-                self.seg_len[idx], keep_cov=True, r_zero=True, tol=zero_tol(self.Q[s]), companion=True)
+                self.F[s], self.GQG[s], self.H, np.zeros((idx.size, k, k)), seg.x0[idx],
+                np.where(seg.head[idx][:, None, None], self.P0[s], self.GQG[s]),
+                seg.Y[idx][:, : int(seg.length[idx].max(initial=1))],
+                seg.length[idx], keep_cov=True, r_zero=True, tol=zero_tol(self.Q[s]), companion=True)
         return self._cov_cache[key]
 
     def covs(self, j: int) -> tuple[np.ndarray, np.ndarray]:
         """V_{t|t-1} and V_{t|t} of series j, (n, m_j, m_j) each."""
         p, k = int(self.p[j]), self.H.shape[0]
         m = p * k
-        n = self.Y.shape[1]
+        n = self.Yz.shape[1]
         pred = np.broadcast_to(self.GQG[j, :m, :m], (n, m, m)).copy()
         filt = np.zeros((n, m, m))
-        idx = self._segments_of(j)
+        idx = self.seg.of(j)
         if idx.size:
             fw = self._segment_forward(idx)
-            inst, tau, t = self._seg_steps(idx)
+            inst, tau, t = self.seg.steps(idx)
             pred[t] = fw.P_pred[inst, tau, :m, :m]
-            keep = ~self.collapsed[j, t]
+            keep = ~self.settled[j, t]
             filt[t[keep]] = fw.P_filt[inst[keep], tau[keep], :m, :m]
         return pred, filt
 
@@ -152,15 +139,15 @@ class ExactRun(_ExactShapes):
         """x_{t|n} and V_{t|n} of series j."""
         p, k = int(self.p[j]), self.H.shape[0]
         m = p * k
-        n = self.Y.shape[1]
+        n = self.Yz.shape[1]
         xs = lag_windows(self.Yz[j], p, 0)
         Vs = np.zeros((n, m, m))
-        idx = self._segments_of(j)
+        idx = self.seg.of(j)
         if idx.size:
             fw = self._segment_forward(idx)
-            sx, sV = backward(self.F[self.seg_series[idx]], self.H, fw)
-            inst, tau, t = self._seg_steps(idx)
-            keep = ~self.collapsed[j, t]
+            sx, sV = backward(self.F[self.seg.series[idx]], self.H, fw)
+            inst, tau, t = self.seg.steps(idx)
+            keep = ~self.settled[j, t]
             xs[t[keep]] = sx[inst[keep], tau[keep], :m]
             Vs[t[keep]] = sV[inst[keep], tau[keep], :m, :m]
         return xs, Vs
@@ -182,17 +169,9 @@ def _lag_predictions(A: np.ndarray, Yz: np.ndarray) -> np.ndarray:
 
 def _trivial_loglike(Q: np.ndarray, innov: np.ndarray, trivial: np.ndarray) -> np.ndarray:
     """Each series' log-likelihood terms of its trivial steps (S = Q)."""
-    c, n, k = innov.shape
-    if k == 1:
-        q = Q[:, 0, 0]
-        e = np.where(trivial, innov[:, :, 0], 0.0)
-        cnt = trivial.sum(axis=1)
-        return -0.5 * (cnt * (LOG2PI + np.log(q)) + np.sum(e * e, axis=1) / q)
-    Lq = np.linalg.cholesky(Q)
+    k = innov.shape[-1]
     e = np.where(trivial[:, :, None], innov, 0.0)
-    z = np.linalg.solve(Lq[:, None], e[..., None])[..., 0]
-    logdet = 2 * np.log(np.diagonal(Lq, axis1=1, axis2=2)).sum(1)
-    return -0.5 * (trivial.sum(1) * (k * LOG2PI + logdet) + np.sum(z ** 2, axis=(1, 2)))
+    return gaussian_loglike(e, Q[:, None], trivial * k).sum(axis=1)
 
 
 def _run_bin(models, p: np.ndarray, Y: np.ndarray, x0: list[np.ndarray], P0: list[np.ndarray]) -> ExactRun:
@@ -228,15 +207,15 @@ def _run_bin(models, p: np.ndarray, Y: np.ndarray, x0: list[np.ndarray], P0: lis
     H = np.zeros((k, M))
     H[:, :k] = np.eye(k)
 
-    W, collapsed, trivial = step_masks(Y, p)
+    model = Companions(F, GQG, H, Q, p)
+    W, settled, trivial = step_masks(Y, p)
     Yz = np.where(W, Y, 0.0)
     yhat = _lag_predictions(A, Yz)
-    sj, st, L = segments(collapsed, trivial)
+    seg = Segments.between(settled, trivial, Y)
+    sj, st, L, head = seg.series, seg.start, seg.length, seg.head
     b = sj.size
-    T = int(L.max(initial=0))
 
     # start of each segment: the prior (head) or one step after a known state
-    head = st == 0
     seg_x0 = np.zeros((b, M))
     seg_x0[head] = x0p[sj[head]]
     rest = np.flatnonzero(~head)
@@ -245,12 +224,9 @@ def _run_bin(models, p: np.ndarray, Y: np.ndarray, x0: list[np.ndarray], P0: lis
         times = st[rest, None] - 1 - lag[None, :]
         win = Yz[sj[rest, None], np.maximum(times, 0)]  # (r, P, k)
         win = np.where((lag[None, :] < p[sj[rest], None])[:, :, None], win, 0.0).reshape(rest.size, M)
-        seg_x0[rest] = shift(F[sj[rest], :k], win, k)
-    taus = np.arange(T)
-    valid = taus[None, :] < L[:, None]
-    seg_t = np.minimum(st[:, None] + taus[None, :], n - 1)
-    seg_Y = np.where(valid[:, :, None], Y[sj[:, None], seg_t], np.nan)
-    fw = segment_filter(F, GQG, H, Q, p, sj, head, seg_x0, P0p, seg_Y, L)
+        seg_x0[rest] = companion_predict(F[sj[rest], :k], win)[0]
+    seg.x0 = seg_x0
+    fw = segment_filter(model, seg, P0p)
 
     # trivial steps, then the segments' steps on top
     innov = np.where(W, Y - yhat, np.nan)
@@ -258,9 +234,9 @@ def _run_bin(models, p: np.ndarray, Y: np.ndarray, x0: list[np.ndarray], P0: lis
     predicted_obs = yhat
     S = np.empty((c, n, k, k))
     S[:] = Q[:, None]
-    inst, tau = np.nonzero(valid)
+    inst, tau = np.nonzero(seg.valid)
     jj, t = sj[inst], st[inst] + tau
-    predicted_obs[jj, t] = fw.pred_obs[inst, tau]
+    predicted_obs[jj, t] = fw.predicted_obs[inst, tau]
     innov[jj, t] = fw.innov[inst, tau]
     S[jj, t] = fw.S[inst, tau]
     loglike += np.bincount(sj, weights=fw.loglike, minlength=c)
@@ -268,7 +244,7 @@ def _run_bin(models, p: np.ndarray, Y: np.ndarray, x0: list[np.ndarray], P0: lis
     # final filtered state: the data window when known, else the last segment's
     x_last = np.zeros((c, M))
     P_last = np.zeros((c, M, M))
-    known = collapsed[:, n - 1]
+    known = settled[:, n - 1]
     if known.any():
         lag = np.arange(P)
         win = Yz[:, np.maximum(n - 1 - lag, 0)]  # (c, P, k)
@@ -277,8 +253,8 @@ def _run_bin(models, p: np.ndarray, Y: np.ndarray, x0: list[np.ndarray], P0: lis
     tail = np.flatnonzero(st + L == n)
     tail = tail[~known[sj[tail]]]
     x_last[sj[tail]], P_last[sj[tail]] = fw.x_last[tail], fw.P_last[tail]
-    return ExactRun(F, GQG, H, A, Q, p, Y, Yz, yhat.copy(), collapsed, trivial, sj, st, L, seg_x0, P0p,
-                    seg_Y, fw, predicted_obs, innov, S, loglike, x_last, P_last)
+    return ExactRun(model=model, Yz=Yz, settled=settled, seg=seg, P0=P0p,
+                    out=FilterOutput(predicted_obs, innov, S, loglike, x_last, P_last))
 
 
 def order_bins(p: np.ndarray, ratio: float = 1.5) -> list[np.ndarray]:
@@ -308,7 +284,7 @@ class ExactBatch(_ExactShapes):
                 self.where[j] = (r, pos)
         k = runs[0].H.shape[0]
         M = max(run.F.shape[-1] for run in runs)
-        n = runs[0].Y.shape[1]
+        n = runs[0].Yz.shape[1]
         self.H = np.zeros((k, M))
         self.H[:, :k] = np.eye(k)
         self.F = np.zeros((c, M, M))

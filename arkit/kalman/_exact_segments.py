@@ -14,9 +14,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._recursions import LOG2PI, forward
+from ._recursions import FilterOutput, companion_predict, forward, gaussian_loglike, symmetrize
+from ._segments import Segments
 
-__all__ = ["SegmentOutput", "segment_filter", "shift", "zero_tol"]
+__all__ = ["Companions", "segment_filter", "zero_tol"]
 
 
 def zero_tol(Q: np.ndarray) -> float:
@@ -24,28 +25,20 @@ def zero_tol(Q: np.ndarray) -> float:
     return 1e-13 * float(np.max(np.diagonal(Q, axis1=-2, axis2=-1), initial=0.0))
 
 
-def shift(F: np.ndarray, X: np.ndarray, k: int) -> np.ndarray:
-    """F X for companion matrices F (b, M, M), or their first k rows (b, k, M), and states
-    X (b, M): eq. (10) as a shift."""
-    out = np.empty_like(X)
-    if k == 1:
-        out[:, 0] = np.einsum("bi,bi->b", F[:, 0], X)
-    else:
-        out[:, :k] = (F[:, :k] @ X[:, :, None])[:, :, 0]
-    out[:, k:] = X[:, : X.shape[1] - k]
-    return out
-
-
 @dataclass
-class SegmentOutput:
-    """The observation-space output of every segment step, (b, T, ...)."""
+class Companions:
+    """c companion models with exact observations, padded to one order P (state dimension M = P k)."""
 
-    pred_obs: np.ndarray  # (b, T, k) H x_{t|t-1}
-    innov: np.ndarray  # (b, T, k)
-    S: np.ndarray  # (b, T, k, k)
-    loglike: np.ndarray  # (b,)
-    x_last: np.ndarray  # (b, M) x_{t|t} at each segment's last step
-    P_last: np.ndarray  # (b, M, M)
+    F: np.ndarray  # (c, M, M)
+    GQG: np.ndarray  # (c, M, M), nonzero in its leading k x k block (Q)
+    H: np.ndarray  # (k, M) = [I_k, 0]
+    Q: np.ndarray  # (c, k, k)
+    p: np.ndarray  # (c,) each model's own order
+
+    @property
+    def A(self) -> np.ndarray:
+        """(c, k, M): the coefficient rows of each F, ``[A_1 ... A_P]``."""
+        return self.F[:, : self.H.shape[0]]
 
 
 def _gap_covariances(F, GQG, Hmax: int, k: int) -> np.ndarray:
@@ -56,14 +49,7 @@ def _gap_covariances(F, GQG, Hmax: int, k: int) -> np.ndarray:
     for h in range(Hmax + 1):
         Pg[:, h] = Pcur
         if h < Hmax:
-            top = F[:, :k] @ Pcur
-            Pn = np.empty_like(Pcur)
-            tl = top @ np.swapaxes(F[:, :k], 1, 2) + GQG[:, :k, :k]
-            Pn[:, :k, :k] = 0.5 * (tl + np.swapaxes(tl, 1, 2))
-            Pn[:, :k, k:] = top[:, :, : M - k]
-            Pn[:, k:, :k] = np.swapaxes(top[:, :, : M - k], 1, 2)
-            Pn[:, k:, k:] = Pcur[:, : M - k, : M - k]
-            Pcur = Pn
+            Pcur = companion_predict(F[:, :k], P=Pcur, Q=GQG[:, :k, :k])[1]
     return Pg
 
 
@@ -110,20 +96,16 @@ def _observed_rows(F, Q, X, P, Y, c, p):
             s = S[:, 0, 0]
             K = C[:, :, 0] / s[:, None]  # (nb, d)
             X[np.arange(nb)[:, None], J[None, :]] += K * v
-            ll[:nb] += -0.5 * (LOG2PI + np.log(s) + v[:, 0] ** 2 / s)
+            ll[:nb] += gaussian_loglike(v, S, np.ones(nb, dtype=int))
             P1 = C - K[:, :, None] * C[:, None, 0, :]
             Cf = P1 - P1[:, :, 0:1] * K[:, None, :]
         else:
-            Lc = np.linalg.cholesky(S)
-            Sinv = np.linalg.inv(S)
-            K = C[:, :, :k] @ Sinv
+            ll[:nb] += gaussian_loglike(v, S, np.full(nb, k))
+            K = C[:, :, :k] @ np.linalg.inv(S)
             X[np.arange(nb)[:, None], J[None, :]] += (K @ v[:, :, None])[:, :, 0]
-            quad = np.einsum("bi,bij,bj->b", v, Sinv, v)
-            ll[:nb] += -0.5 * (k * LOG2PI + 2 * np.log(np.diagonal(Lc, axis1=1, axis2=2)).sum(1) + quad)
             P1 = C - K @ C[:, :k, :]
             Cf = P1 - P1[:, :, :k] @ np.swapaxes(K, 1, 2)
-        D = Cf[:, k:, k:]
-        D = 0.5 * (D + np.swapaxes(D, 1, 2))  # over blocks t+1..Pt-1
+        D = symmetrize(Cf[:, k:, k:])  # over blocks t+1..Pt-1
         nxt = int(n_active[t + 1])
         if nxt < nb:  # rows end here: keep the filtered state, V embedded
             xf_last[nxt:nb] = X[nxt:nb]
@@ -133,22 +115,16 @@ def _observed_rows(F, Q, X, P, Y, c, p):
         Pn = int(pmax[nxt - 1])
         r = k * (Pn - t - 2)
         A = F[:nxt, :k, (t + 1) * k: Pt * k]  # coefficients of blocks t+1..Pt-1
-        D = D[:nxt]
-        top = A @ D
-        Cn = np.empty((nxt, k + r, k + r))
-        tl = top @ np.swapaxes(A, 1, 2) + Q[:nxt]
-        Cn[:, :k, :k] = 0.5 * (tl + np.swapaxes(tl, 1, 2))
-        Cn[:, :k, k:] = top[:, :, :r]
-        Cn[:, k:, :k] = np.swapaxes(top[:, :, :r], 1, 2)
-        Cn[:, k:, k:] = D[:, :r, :r]
-        C, Pt = Cn, Pn
-        X[:nxt] = shift(F[:nxt], X[:nxt], k)
+        # eq. (11) on the compact matrix: the new block 0 and blocks t+2..Pn-1 (old t+1..Pn-2)
+        C = companion_predict(A, P=D[:nxt], Q=Q[:nxt])[1][:, : k + r, : k + r]
+        Pt = Pn
+        X[:nxt] = companion_predict(F[:nxt], X[:nxt])[0]
     inv = np.empty_like(order)
     inv[order] = np.arange(b)
     return pred_obs[inv], innov[inv], S_all[inv], ll[inv], xf_last[inv], Pf_last[inv]
 
 
-def segment_filter(F, GQG, H, Q, p, sj, head, x0, P0p, Y, L) -> SegmentOutput:
+def segment_filter(model: Companions, seg: Segments, P0p: np.ndarray) -> FilterOutput:
     """The filter through every segment: eqs. (10)-(15), in three phases.
 
     1. The leading missing rows of a segment that starts after a known state
@@ -161,8 +137,11 @@ def segment_filter(F, GQG, H, Q, p, sj, head, x0, P0p, Y, L) -> SegmentOutput:
        a segment with several gaps): the general recursions of
        :func:`arkit.kalman._recursions.forward`.
 
-    ``P0p`` (c, M, M) holds each series' prior covariance (for its first segment).
+    ``P0p`` (c, M, M) holds each series' prior covariance (for its first segment);
+    ``seg.x0`` each segment's predicted state at its first step.
     """
+    F, GQG, H, Q, p = model.F, model.GQG, model.H, model.Q, model.p
+    sj, head, x0, Y, L = seg.series, seg.head, seg.x0, seg.Y, seg.length
     b, T, k = Y.shape
     M = F.shape[-1]
     Fk = F[sj, :k]  # the coefficient rows of each segment's F
@@ -192,7 +171,7 @@ def segment_filter(F, GQG, H, Q, p, sj, head, x0, P0p, Y, L) -> SegmentOutput:
         pred_obs[:, h] = cur[:, :k]
         last = ends_missing & (L - 1 == h)
         x_last[last] = cur[last]
-        cur = shift(Fk, cur, k)
+        cur = companion_predict(Fk, cur)[0]
         sel = lead == h + 1
         X1[sel] = cur[sel]
     gap = taus[None, :Hmax] < lead[:, None]
@@ -223,10 +202,8 @@ def segment_filter(F, GQG, H, Q, p, sj, head, x0, P0p, Y, L) -> SegmentOutput:
         more = crun[i2] < LB[i2]
         j3 = i2[more]
         if j3.size:  # predicted state and covariance for the rest of the segment
-            X1[j3] = shift(Fk[j3], xf[more], k)
-            Fj = F[sj[j3]]
-            Pm = Fj @ Pf[more] @ np.swapaxes(Fj, 1, 2) + GQG[sj[j3]]
-            P3.update(zip(j3.tolist(), 0.5 * (Pm + np.swapaxes(Pm, 1, 2))))
+            X1[j3], Pm = companion_predict(Fk[j3], xf[more], Pf[more], Q[sj[j3]])
+            P3.update(zip(j3.tolist(), Pm))
             lead[j3] += crun[j3]
     # 3. the rest: the prior's stretch at the start of a series, and segments with several gaps
     i3 = np.flatnonzero(head | cont)
@@ -247,4 +224,4 @@ def segment_filter(F, GQG, H, Q, p, sj, head, x0, P0p, Y, L) -> SegmentOutput:
         S_all[i3[ii], dst] = fw.S[ii, tau]
         ll[i3] += fw.loglike
         x_last[i3], P_last[i3] = fw.x_last, fw.P_last
-    return SegmentOutput(pred_obs, innov, S_all, ll, x_last, P_last)
+    return FilterOutput(pred_obs, innov, S_all, ll, x_last, P_last)

@@ -58,36 +58,138 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
-from ..errors import ArkitValueError, UnstableModelError
+from ..errors import ArkitValueError
 
-__all__ = ["Forward", "forward", "backward", "stationary_cov", "forecast_moments", "divergence_error"]
+__all__ = ["Forward", "forward", "backward", "companion_predict", "gaussian_loglike", "observed_block",
+           "stationary_cov", "forecast_moments", "divergence_error", "symmetrize", "FilterOutput"]
 
 LOG2PI = float(np.log(2.0 * np.pi))
 
 
-def _sym(P: np.ndarray) -> np.ndarray:
+def symmetrize(P: np.ndarray) -> np.ndarray:
+    """``(P + P') / 2`` over the last two axes: every covariance update ends with it."""
     return 0.5 * (P + np.swapaxes(P, -1, -2))
+
+
+def companion_predict(A: np.ndarray, x: np.ndarray | None = None, P: np.ndarray | None = None,
+                      Q: np.ndarray | None = None) -> tuple[np.ndarray | None, np.ndarray | None]:
+    """Eqs. (10)-(11) for the (block-)companion form, as a shift: the one place they are written so.
+
+    With ``F`` holding ``A = [A_1 ... A_p]`` in its first k rows and the block shift
+    below (eq. 7), and ``G Q G'`` nonzero only in its leading k x k block,
+
+        x_{n|n-1} = (A x, x_1, ..., x_{p-1})                                   (10)
+        V_{n|n-1} = [[A V A' + Q, A V[:, :-k]], [V[:-k, :] A', V[:-k, :-k]]]   (11)
+
+    in O(M^2 k) instead of O(M^3).
+
+    Parameters
+    ----------
+    A : (b, k, M) the first k rows of each F.
+    x : (b, M), optional, the filtered states.
+    P : (b, M, M), optional, their (symmetric) covariances.
+    Q : (b, k, k), the state noise (needed with ``P``).
+
+    Returns
+    -------
+    (x_next, P_next), None where the input was None.
+
+    Examples
+    --------
+    >>> A = np.array([[[0.5, 0.2]]])
+    >>> x, P = companion_predict(A, np.array([[1.0, 2.0]]), np.eye(2)[None], np.ones((1, 1, 1)))
+    >>> x, P[0]
+    (array([[0.9, 1. ]]), array([[1.29, 0.5 ],
+           [0.5 , 1.  ]]))
+    """
+    k = A.shape[1]
+    xn = Pn = None
+    if x is not None:
+        M = x.shape[1]
+        xn = np.empty_like(x)
+        if k == 1:
+            xn[:, 0] = np.einsum("bi,bi->b", A[:, 0], x)
+        else:
+            xn[:, :k] = (A @ x[:, :, None])[:, :, 0]
+        xn[:, k:] = x[:, : M - k]
+    if P is not None:
+        M = P.shape[-1]
+        Pn = np.empty_like(P)
+        if k == 1:
+            a = A[:, 0]
+            top = np.einsum("bi,bij->bj", a, P)
+            Pn[:, 0, 0] = np.einsum("bi,bi->b", top, a) + Q[:, 0, 0]
+            Pn[:, 0, 1:] = top[:, :-1]
+            Pn[:, 1:, 0] = top[:, :-1]
+        else:
+            top = A @ P  # the first block row of F P
+            Pn[:, :k, :k] = symmetrize(top @ np.swapaxes(A, 1, 2) + Q)
+            Pn[:, :k, k:] = top[:, :, : M - k]
+            Pn[:, k:, :k] = np.swapaxes(top[:, :, : M - k], 1, 2)
+        Pn[:, k:, k:] = P[:, : M - k, : M - k]
+    return xn, Pn
+
+
+def observed_block(S: np.ndarray, used: np.ndarray) -> np.ndarray:
+    """``S`` restricted to the entries ``used`` (..., k), with the identity on the others.
+
+    Its Cholesky factor, inverse and log-determinant are those of the observed block
+    alone, so a partly missing row needs no reshuffling.
+    """
+    k = S.shape[-1]
+    both = used[..., :, None] & used[..., None, :]
+    return np.where(both, S, 0.0) + np.eye(k) * (~used)[..., :, None]
+
+
+def gaussian_loglike(e: np.ndarray, S: np.ndarray, nobs: np.ndarray) -> np.ndarray:
+    """The Gaussian log-density of innovations (eq. 15), by Cholesky: the one place it is written.
+
+        log p(e_n) = -0.5 (k_n log 2 pi + log det S_n + e_n' S_n^{-1} e_n)
+
+    Parameters
+    ----------
+    e : (..., k) innovations, 0 in the entries not used.
+    S : (..., k, k) their covariances, broadcastable to ``e``'s leading shape, restricted to
+        the used entries (:func:`observed_block`) when a row is partly missing.
+    nobs : (...) how many entries each ``e`` uses (``k_n``); 0 gives 0.
+
+    Raises
+    ------
+    numpy.linalg.LinAlgError
+        If a used ``S`` is not positive definite (the caller says why).
+
+    Examples
+    --------
+    >>> float(gaussian_loglike(np.array([1.0]), np.array([[2.0]]), np.array(1)))  # N(0, 2) at 1
+    -1.5155121234846454
+    """
+    k = e.shape[-1]
+    if k == 1:  # log and division on S's own shape: a constant S costs one log per instance
+        s = S[..., 0, 0]
+        s = np.where(s > 0, s, 1.0)
+        logdet = np.log(s)
+        quad = e[..., 0] ** 2 / s
+    else:
+        L = np.linalg.cholesky(S)
+        logdet = 2.0 * np.sum(np.log(np.diagonal(L, axis1=-2, axis2=-1)), axis=-1)
+        shape = np.broadcast_shapes(L.shape[:-2], e.shape[:-1])
+        z = np.linalg.solve(np.broadcast_to(L, shape + (k, k)), np.broadcast_to(e, shape + (k,))[..., None])
+        quad = np.sum(z[..., 0] ** 2, axis=-1)
+    return np.where(nobs > 0, -0.5 * (nobs * LOG2PI + logdet + quad), 0.0)
 
 
 def stationary_cov(F: np.ndarray, GQG: np.ndarray) -> np.ndarray:
     """The stationary state covariance: the solution of ``P = F P F' + G Q G'``.
 
-    Raises
-    ------
-    UnstableModelError
-        If ``F`` has an eigenvalue on or outside the unit circle.
+    ``F`` must be stable (every eigenvalue inside the unit circle); the caller
+    checks that (:func:`arkit.kalman.filter.stationary_start`).
     """
     m = F.shape[0]
     if m == 0:
         return np.zeros((0, 0))
-    rho = float(np.max(np.abs(np.linalg.eigvals(F))))
-    if not rho < 1.0:
-        raise UnstableModelError(
-            f"init='stationary' needs a stable model, but the transition matrix has an eigenvalue "
-            f"of modulus {rho:.6g} >= 1 (a unit or explosive root); use init='diffuse' or "
-            "init='known'")
     P = scipy.linalg.solve_discrete_lyapunov(F, GQG, method="direct" if m <= 24 else "bilinear")
-    return _sym(P)
+    return symmetrize(P)
+
 
 @dataclass
 class Forward:
@@ -104,8 +206,23 @@ class Forward:
     P_filt: np.ndarray | None = None
     K: np.ndarray | None = None  # (b, T, M, k) the gain of the entries used (0 elsewhere)
     Sinv: np.ndarray | None = None  # (b, T, k, k) inverse of S on the used entries (0 elsewhere)
-    logdet: np.ndarray | None = None  # (b, T) log det of S on the used entries
     used: np.ndarray | None = None  # (b, T, k) the entries used in the update
+
+
+@dataclass
+class FilterOutput:
+    """The observation-space output of a filter run and its last state, instance first.
+
+    What every engine exposes (:class:`arkit.kalman._engine.Engine`), and what a
+    segment run of an engine returns.
+    """
+
+    predicted_obs: np.ndarray  # (b, T, k) H x_{t|t-1}, zero-mean
+    innov: np.ndarray  # (b, T, k) e_t, NaN where missing
+    S: np.ndarray  # (b, T, k, k)
+    loglike: np.ndarray  # (b,)
+    x_last: np.ndarray  # (b, M) x_{t|t} at each instance's last step
+    P_last: np.ndarray  # (b, M, M)
 
 
 def forward(F: np.ndarray, GQG: np.ndarray, H: np.ndarray, R: np.ndarray, x0: np.ndarray,
@@ -123,8 +240,8 @@ def forward(F: np.ndarray, GQG: np.ndarray, H: np.ndarray, R: np.ndarray, x0: np
     Y : (b, T, k), zero-mean data, NaN where missing.
     lengths : (b,) steps of each instance (default T); steps beyond are ignored.
     keep_cov : keep every covariance and gain (for the lazy covariances and the smoother).
-    keep_gain : keep the gains, inverse innovation covariances, their log-determinants and
-        the entries used (enough to rerun the means from another start).
+    keep_gain : keep the gains, inverse innovation covariances and the entries used (enough
+        to rerun the means from another start).
     r_zero : R is zero (skips the ``K R K'`` term).
     tol : an observed entry with ``S_ii <= tol`` is degenerate (see the module docstring).
     companion : the model has the companion form of eqs. 5-9: F has its coefficients in its
@@ -159,7 +276,6 @@ def forward(F: np.ndarray, GQG: np.ndarray, H: np.ndarray, R: np.ndarray, x0: np
     if keep_gain:
         K_all = np.zeros((b, T, M, k))
         Sinv_all = np.zeros((b, T, k, k))
-        logdet_all = np.zeros((b, T))
         used_all = np.zeros((b, T, k), dtype=bool)
     # active instances at step t: the first nb (sorted by decreasing length)
     n_active = np.searchsorted(-srt, -np.arange(T + 1), side="left")  # #(srt > t)
@@ -200,9 +316,8 @@ def forward(F: np.ndarray, GQG: np.ndarray, H: np.ndarray, R: np.ndarray, x0: np
                     sinv = w0 / s
                     K = PHt * sinv[:, None, None]  # (nb, M, 1)
                     Xf = X + K[:, :, 0] * vw
-                    ll[:nb] += np.where(w0, -0.5 * (LOG2PI + np.log(s) + vw[:, 0] ** 2 / s), 0.0)
+                    ll[:nb] += gaussian_loglike(vw, S, w0.astype(int))
                     Sinv = sinv[:, None, None]
-                    logdet = np.where(w0, np.log(s), 0.0)
                     KT = np.swapaxes(K, 1, 2)  # (nb, 1, M)
                     P1 = Pt - K * np.swapaxes(PHt, 1, 2)  # (I - K h') P;  h'P = (P h)'
                     P1h = P1[:, :, :1] if companion else P1 @ HT
@@ -211,9 +326,9 @@ def forward(F: np.ndarray, GQG: np.ndarray, H: np.ndarray, R: np.ndarray, x0: np
                         Pf = Pf + (K * KT) * R[:nb, 0:1, 0:1]
                 else:
                     Wm = w[:, :, None] & w[:, None, :]
-                    So = np.where(Wm, S, 0.0) + np.eye(k) * (~w)[:, :, None]
+                    So = observed_block(S, w)
                     try:
-                        L = np.linalg.cholesky(So)
+                        ll[:nb] += gaussian_loglike(vw, So, w.sum(1))
                     except np.linalg.LinAlgError:
                         raise ArkitValueError(
                             f"the innovation covariance at step {t} is not positive definite; the "
@@ -222,19 +337,15 @@ def forward(F: np.ndarray, GQG: np.ndarray, H: np.ndarray, R: np.ndarray, x0: np
                     Sinv = np.where(Wm, np.linalg.inv(So), 0.0)
                     K = (PHt * w[:, None, :]) @ Sinv  # (nb, M, k)
                     Xf = X + (K @ vw[:, :, None])[:, :, 0]
-                    logdet = 2.0 * np.sum(np.log(np.diagonal(L, axis1=1, axis2=2)), axis=1)
-                    quad = np.einsum("bi,bij,bj->b", vw, Sinv, vw)
-                    ll[:nb] += np.where(w.any(1), -0.5 * (w.sum(1) * LOG2PI + logdet + quad), 0.0)
                     KT = np.swapaxes(K, 1, 2)
                     P1 = Pt - K @ np.swapaxes(PHt, 1, 2)  # K has zero columns for unused entries
                     Pf = P1 - (P1 @ HT) @ KT
                     if not r_zero:
                         Pf = Pf + K @ np.where(Wm, R[:nb], 0.0) @ np.swapaxes(K, 1, 2)
-                Pf = _sym(Pf)
+                Pf = symmetrize(Pf)
                 if keep_gain:
                     K_all[:nb, t] = K
                     Sinv_all[:nb, t] = Sinv
-                    logdet_all[:nb, t] = logdet
                     used_all[:nb, t] = w
             else:
                 Xf, Pf = X, Pt
@@ -249,30 +360,10 @@ def forward(F: np.ndarray, GQG: np.ndarray, H: np.ndarray, R: np.ndarray, x0: np
                 break
             Xf, Pf = Xf[:nxt], Pf[:nxt]
             if companion:  # eqs. (10)-(11) as the companion shift, O(M^2 k)
-                Ftop = F[:nxt, :kc]  # (nxt, kc, M)
-                xn = np.empty_like(Xf)
-                Pn = np.empty_like(Pf)
-                if kc == 1:
-                    a = Ftop[:, 0]
-                    top = np.einsum("bi,bij->bj", a, Pf)
-                    xn[:, 0] = np.einsum("bi,bi->b", a, Xf)
-                    Pn[:, 0, 0] = np.einsum("bi,bi->b", top, a) + GQG[:nxt, 0, 0]
-                    Pn[:, 0, 1:] = top[:, :-1]
-                    Pn[:, 1:, 0] = top[:, :-1]
-                else:
-                    top = Ftop @ Pf  # first block row of F P
-                    xn[:, :kc] = (Ftop @ Xf[:, :, None])[:, :, 0]
-                    tl = top @ np.swapaxes(Ftop, 1, 2) + GQG[:nxt, :kc, :kc]
-                    Pn[:, :kc, :kc] = 0.5 * (tl + np.swapaxes(tl, 1, 2))
-                    Pn[:, :kc, kc:] = top[:, :, : M - kc]
-                    Pn[:, kc:, :kc] = np.swapaxes(top[:, :, : M - kc], 1, 2)
-                xn[:, kc:] = Xf[:, : M - kc]
-                Pn[:, kc:, kc:] = Pf[:, : M - kc, : M - kc]
-                x[:nxt] = xn
-                P[:nxt] = Pn  # symmetric: a shift of the symmetric V_{n|n}
+                x[:nxt], P[:nxt] = companion_predict(F[:nxt, :kc], Xf, Pf, GQG[:nxt, :kc, :kc])
             else:
                 x[:nxt] = (F[:nxt] @ Xf[:, :, None])[:, :, 0]
-                P[:nxt] = _sym(F[:nxt] @ Pf @ FT[:nxt] + GQG[:nxt])
+                P[:nxt] = symmetrize(F[:nxt] @ Pf @ FT[:nxt] + GQG[:nxt])
     if not (np.isfinite(ll).all() and np.isfinite(P_last).all() and np.isfinite(x_last).all()):
         raise divergence_error(bool(np.isfinite(P_last).all() and np.isfinite(S_all).all()))
     inv = np.empty_like(order)
@@ -281,7 +372,7 @@ def forward(F: np.ndarray, GQG: np.ndarray, H: np.ndarray, R: np.ndarray, x0: np
     if keep_cov:
         out.P_pred, out.P_filt = P_pred[inv], P_filt[inv]
     if keep_gain:
-        out.K, out.Sinv, out.logdet, out.used = K_all[inv], Sinv_all[inv], logdet_all[inv], used_all[inv]
+        out.K, out.Sinv, out.used = K_all[inv], Sinv_all[inv], used_all[inv]
     return out
 
 
@@ -325,7 +416,7 @@ def forecast_moments(F: np.ndarray, GQG: np.ndarray, H: np.ndarray, R: np.ndarra
     with np.errstate(over="ignore", invalid="ignore"):
         for j in range(steps):
             x = (F @ x[:, :, None])[:, :, 0]
-            P = _sym(F @ P @ FT + GQG)
+            P = symmetrize(F @ P @ FT + GQG)
             mean[:, j] = x @ H.T
             cov[:, j] = H @ P @ H.T + R
     if not (np.isfinite(mean).all() and np.isfinite(cov).all()):
@@ -357,7 +448,7 @@ def backward(F: np.ndarray, H: np.ndarray, fw: Forward) -> tuple[np.ndarray, np.
         Lt = F @ (I - K @ H)  # (b, M, M)
         LtT = np.swapaxes(Lt, 1, 2)
         r = (HT @ (Sinv @ e[:, t, :, None]))[:, :, 0] + (LtT @ r[:, :, None])[:, :, 0]
-        N = _sym(HT @ Sinv @ H + LtT @ N @ Lt)
+        N = symmetrize(HT @ Sinv @ H + LtT @ N @ Lt)
         xs[:, t] = fw.x_pred[:, t] + (P @ r[:, :, None])[:, :, 0]
-        Vs[:, t] = _sym(P - P @ N @ P)
+        Vs[:, t] = symmetrize(P - P @ N @ P)
     return xs, Vs

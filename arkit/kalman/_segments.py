@@ -13,38 +13,89 @@ all segments of all series together as one batch.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
-__all__ = ["step_masks", "segments", "segment_steps", "lag_windows"]
+__all__ = ["Segments", "step_masks", "lag_windows"]
 
 
 def step_masks(Y: np.ndarray, p: np.ndarray):
-    """Which states are known (``collapsed``) and which steps are trivial, per series and time."""
+    """Which states are settled and which steps are trivial, per series and time.
+
+    A state is settled after ``p`` consecutive fully observed rows (``p`` per series);
+    a step is trivial when the states before and after it are settled. Returns the
+    observed entries ``W`` (c, n, k), ``settled`` and ``trivial`` (c, n).
+    """
     c, n, k = Y.shape
     W = np.isfinite(Y)
     full = W[:, :, 0] if k == 1 else W.all(axis=2)
     tt = np.arange(n)
     last_bad = np.maximum.accumulate(np.where(full, -1, tt[None, :]), axis=1)
-    collapsed = (tt[None, :] - last_bad) >= p[:, None]
-    trivial = np.zeros_like(collapsed)
-    trivial[:, 1:] = collapsed[:, 1:] & collapsed[:, :-1]
-    return W, collapsed, trivial
+    settled = (tt[None, :] - last_bad) >= p[:, None]
+    trivial = np.zeros_like(settled)
+    trivial[:, 1:] = settled[:, 1:] & settled[:, :-1]
+    return W, settled, trivial
 
 
-def segments(collapsed: np.ndarray, trivial: np.ndarray):
-    """(series, start, length) of the maximal runs of non-trivial steps, cut after known states."""
-    c, n = collapsed.shape
-    tt = np.arange(n)
-    nt = ~trivial
-    prev_c = np.zeros_like(collapsed)
-    prev_c[:, 1:] = collapsed[:, :-1]
-    start = nt & (prev_c | (tt == 0)[None, :])
-    end = nt & (collapsed | (tt == n - 1)[None, :])
-    sj, st = np.nonzero(start)
-    ej, et = np.nonzero(end)
-    if not (np.array_equal(sj, ej) and np.all(et >= st)):
-        raise AssertionError("segment bookkeeping failed")  # pragma: no cover
-    return sj, st, et - st + 1
+@dataclass
+class Segments:
+    """The segments of every series: the maximal runs of non-trivial steps, cut after settled states.
+
+    Segment ``i`` belongs to series ``series[i]`` and covers its times
+    ``start[i] .. start[i] + length[i] - 1``; ``Y[i]`` holds those rows (NaN beyond its
+    length). The engines fill in ``x0`` and ``P0``, each segment's predicted state and
+    covariance at its first step.
+    """
+
+    series: np.ndarray  # (b,)
+    start: np.ndarray  # (b,)
+    length: np.ndarray  # (b,)
+    Y: np.ndarray  # (b, T, k)
+    x0: np.ndarray | None = None  # (b, M)
+    P0: np.ndarray | None = None  # (b, M, M)
+
+    @classmethod
+    def between(cls, settled: np.ndarray, trivial: np.ndarray, Y: np.ndarray) -> "Segments":
+        """The segments of the series ``Y`` (c, n, k), given :func:`step_masks`' ``settled`` and ``trivial``."""
+        c, n = settled.shape
+        tt = np.arange(n)
+        nt = ~trivial
+        prev = np.zeros_like(settled)
+        prev[:, 1:] = settled[:, :-1]
+        start = nt & (prev | (tt == 0)[None, :])
+        end = nt & (settled | (tt == n - 1)[None, :])
+        sj, st = np.nonzero(start)
+        ej, et = np.nonzero(end)
+        if not (np.array_equal(sj, ej) and np.all(et >= st)):
+            raise AssertionError("segment bookkeeping failed")  # pragma: no cover
+        L = et - st + 1
+        T = int(L.max(initial=0))
+        taus = np.arange(T)
+        valid = taus[None, :] < L[:, None]
+        rows = np.minimum(st[:, None] + taus[None, :], n - 1)
+        return cls(sj, st, L, np.where(valid[:, :, None], Y[sj[:, None], rows], np.nan))
+
+    @property
+    def head(self) -> np.ndarray:
+        """(b,) True for a segment that starts its series (from the prior)."""
+        return self.start == 0
+
+    @property
+    def valid(self) -> np.ndarray:
+        """(b, T) True on each segment's own steps."""
+        return np.arange(self.Y.shape[1])[None, :] < self.length[:, None]
+
+    def of(self, j: int) -> np.ndarray:
+        """The segments of series j."""
+        return np.flatnonzero(self.series == j)
+
+    def steps(self, idx: np.ndarray):
+        """(instance, tau, time) of every step of the segments ``idx``: instance indexes ``idx``."""
+        L = self.length[idx]
+        inst = np.repeat(np.arange(idx.size), L)
+        tau = np.arange(L.sum()) - np.repeat(np.cumsum(L) - L, L)
+        return inst, tau, self.start[idx][inst] + tau
 
 
 def lag_windows(Yz: np.ndarray, p: int, shift: int) -> np.ndarray:
@@ -56,9 +107,3 @@ def lag_windows(Yz: np.ndarray, p: int, shift: int) -> np.ndarray:
         out[:, i] = pad[p - i: p - i + n]
     return out.reshape(n, p * k)
 
-
-def segment_steps(start: np.ndarray, length: np.ndarray):
-    """(instance, tau, time) of every step of the segments with the given starts and lengths."""
-    inst = np.repeat(np.arange(length.size), length)
-    tau = np.arange(length.sum()) - np.repeat(np.cumsum(length) - length, length)
-    return inst, tau, start[inst] + tau

@@ -28,8 +28,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._recursions import LOG2PI, Forward, _sym, backward, forward
-from ._segments import segment_steps, segments, step_masks
+from ._recursions import Forward, backward, forward, gaussian_loglike, observed_block, symmetrize
+from ._segments import Segments, step_masks
 
 __all__ = ["SteadyRun", "run_steady", "CHUNK"]
 
@@ -47,7 +47,7 @@ def _riccati_step(F, GQG, H, R, P):
     K = np.swapaxes(K, 1, 2)
     A = np.eye(P.shape[-1]) - K @ H
     Pf = A @ P @ np.swapaxes(A, 1, 2) + K @ R @ np.swapaxes(K, 1, 2)
-    return _sym(F @ Pf @ np.swapaxes(F, 1, 2) + GQG)
+    return symmetrize(F @ Pf @ np.swapaxes(F, 1, 2) + GQG)
 
 
 def steady_state(F, GQG, H, R, P_bound, max_iter: int = 20000):
@@ -94,23 +94,16 @@ class SteadyRun:
         S_star = H @ Pstar @ HT + R
         K_star = Pstar @ HT @ np.linalg.inv(S_star)  # (c, M, k)
         IKH = I - K_star @ H
-        Pf_star = _sym(IKH @ Pstar @ np.swapaxes(IKH, 1, 2) + K_star @ R @ np.swapaxes(K_star, 1, 2))
+        Pf_star = symmetrize(IKH @ Pstar @ np.swapaxes(IKH, 1, 2) + K_star @ R @ np.swapaxes(K_star, 1, 2))
         A_star, B_star = F @ IKH, F @ K_star
         self.Pstar, self.Pf_star, self.K_star, self.S_star = Pstar, Pf_star, K_star, S_star
 
         W, steady, trivial = step_masks(Y, Lc)
-        self.steady, self.trivial = steady, trivial
-        sj, st, L = segments(steady, trivial)
-        self.seg_series, self.seg_start, self.seg_len = sj, st, L
+        self.seg = seg = Segments.between(steady, trivial, Y)
+        sj, st, L, head, seg_Y, valid = seg.series, seg.start, seg.length, seg.head, seg.Y, seg.valid
         b = sj.size
-        T = int(L.max(initial=0))
-        head = st == 0
-        taus = np.arange(T)
-        valid = taus[None, :] < L[:, None]
-        seg_t = np.minimum(st[:, None] + taus[None, :], n - 1)
-        seg_Y = np.where(valid[:, :, None], Y[sj[:, None], seg_t], np.nan)
-        self.seg_Y = seg_Y
-        self.seg_P0 = np.where(head[:, None, None], P0[sj], Pstar[sj])
+        T = seg_Y.shape[1]
+        seg.P0 = np.where(head[:, None, None], P0[sj], Pstar[sj])
 
         # 1. covariances and gains: they depend only on the series, the start and the pattern of
         #    missing entries, so each distinct (series, start, pattern) is computed once
@@ -119,7 +112,7 @@ class SteadyRun:
         ukeys, rep, inv = np.unique(keys, axis=0, return_index=True, return_inverse=True)
         inv = inv.reshape(-1)
         u = rep.size
-        fw = forward(F[sj[rep]], GQG[sj[rep]], H, R[sj[rep]], np.zeros((u, M)), self.seg_P0[rep],
+        fw = forward(F[sj[rep]], GQG[sj[rep]], H, R[sj[rep]], np.zeros((u, M)), seg.P0[rep],
                      np.where(pattern[rep].reshape(u, T, k), 0.0, np.nan), L[rep], keep_gain=True, tol=tol)
         self._fw_u, self._inv = fw, inv
         # Psi_t: the predicted state at step t of a segment is Psi_t x_start + z_t
@@ -191,9 +184,8 @@ class SteadyRun:
             sr, pid = series[sel], ids[sel] + b * kinds[sel]
             x_start[pid] = cur[sr]
             cur[sr] = (Phi_all[pid] @ cur[sr][:, :, None])[:, :, 0] + c_all[pid]
-        seg_x0 = x_start[:b]
+        seg.x0 = seg_x0 = x_start[:b]
         ch_x0 = x_start[b:]
-        self.seg_x0 = seg_x0
 
         # 5. every state from its piece's start
         x_pred = np.zeros((c, n, M))
@@ -217,11 +209,8 @@ class SteadyRun:
             gain[sj[ii], st[ii] + tau] = Kq
             innov[sj[ii], st[ii] + tau] = v_raw
             S[sj[ii], st[ii] + tau] = fw.S[inv[ii], tau]
-            quad = np.einsum("bi,bij,bj->b", v, fw.Sinv[inv[ii], tau], v)
-            ll = -0.5 * (ok.sum(1) * LOG2PI + fw.logdet[inv[ii], tau] + quad)
-            np.add.at(loglike, sj[ii], np.where(ok.any(1), ll, 0.0))
-        Lq = np.linalg.cholesky(S_star)
-        logdet = 2 * np.log(np.diagonal(Lq, axis1=1, axis2=2)).sum(1)
+            ll = gaussian_loglike(v, observed_block(fw.S[inv[ii], tau], ok), ok.sum(1))
+            np.add.at(loglike, sj[ii], ll)
         for s_, idx in ch_sets.items():  # the steady chunks: x_{t0+j} = A*^j x_{t0} + conv_j
             X = (ch_x0[idx] @ Apow[s_, :CHUNK].reshape(CHUNK * M, M).T).reshape(-1, CHUNK, M)
             X += conv[idx, :CHUNK]
@@ -230,8 +219,7 @@ class SteadyRun:
             v = Y[s_, tt[sel]] - Xp @ HT
             x_pred[s_, tt[sel]] = Xp
             innov[s_, tt[sel]] = v
-            zq = np.linalg.solve(Lq[s_], v.T)
-            loglike[s_] += -0.5 * (sel.size * (k * LOG2PI + logdet[s_]) + np.sum(zq ** 2))
+            loglike[s_] += gaussian_loglike(v, S_star[s_], np.full(sel.size, k)).sum()
 
         if not b:
             gain = np.broadcast_to(K_star[:, None], (c, n, M, k))
@@ -262,13 +250,14 @@ class SteadyRun:
         filt = pred + (self._gain[j] @ e[:, :, None])[:, :, 0]  # x_{t|t} = x_{t|t-1} + K_t e_t
         return pred[:, :m].copy(), filt[:, :m]
 
-    def _segment_cov(self, j: int) -> Forward:
+    def _segment_cov(self, j: int) -> tuple[int, np.ndarray, Forward]:
         if self._kept is None or self._kept[0] != j:
-            idx = np.flatnonzero(self.seg_series == j)
-            s = self.seg_series[idx]
-            T = int(self.seg_len[idx].max(initial=1))
-            self._kept = (j, idx, forward(self.F[s], self.GQG[s], self.H, self.R[s], self.seg_x0[idx],
-                                          self.seg_P0[idx], self.seg_Y[idx][:, :T], self.seg_len[idx],
+            seg = self.seg
+            idx = seg.of(j)
+            s = seg.series[idx]
+            T = int(seg.length[idx].max(initial=1))
+            self._kept = (j, idx, forward(self.F[s], self.GQG[s], self.H, self.R[s], seg.x0[idx],
+                                          seg.P0[idx], seg.Y[idx][:, :T], seg.length[idx],
                                           keep_cov=True, tol=self.tol))
         return self._kept
 
@@ -278,7 +267,7 @@ class SteadyRun:
         pred = np.broadcast_to(self.Pstar[j, :m, :m], (n, m, m)).copy()
         filt = np.broadcast_to(self.Pf_star[j, :m, :m], (n, m, m)).copy()
         _, idx, fw = self._segment_cov(j)
-        inst, tau, t = segment_steps(self.seg_start[idx], self.seg_len[idx])
+        inst, tau, t = self.seg.steps(idx)
         pred[t] = fw.P_pred[inst, tau, :m, :m]
         filt[t] = fw.P_filt[inst, tau, :m, :m]
         return pred, filt

@@ -28,6 +28,7 @@ from ..errors import (ArkitTypeError, ArkitValueError, InsufficientDataError, Sh
                       UnstableModelError)
 from ..statespace import StateSpace, _covariance, companion_order
 from ._dense import DenseRun
+from ._engine import Engine
 from ._exact import exact_order, run_exact
 from ._recursions import forecast_moments, stationary_cov
 from ._steady import run_steady
@@ -66,7 +67,7 @@ def as_statespace(model, name: str = "model") -> StateSpace:
                          f"VARModel, ARFit, VARFit), got {type(model).__name__}")
 
 
-def _stationary_P0(ss: StateSpace) -> np.ndarray:
+def stationary_start(ss: StateSpace) -> np.ndarray:
     """The stationary covariance; for a univariate AR companion form, the Toeplitz matrix of its
     autocovariances (exact and O(p^2)); otherwise the discrete Lyapunov equation."""
     rho = float(np.max(np.abs(ss.poles), initial=0.0))
@@ -106,7 +107,7 @@ def _check_range(ss: StateSpace, name: str = "model") -> None:
 def _initial_state(ss: StateSpace, init: str, x0, P0, diffuse_var: float):
     m = ss.k_states
     if init == "stationary":
-        return np.zeros(m), _stationary_P0(ss)
+        return np.zeros(m), stationary_start(ss)
     if init == "diffuse":
         return np.zeros(m), diffuse_var * np.eye(m)
     if x0 is None or P0 is None:
@@ -194,11 +195,7 @@ class KalmanFilter:
         arr, meta = _check_data(y, self.model.k_obs)
         ss = self.model
         Y = arr - ss.mean
-        p = exact_order(ss)
-        if p is not None:
-            run = run_exact([ss], np.array([p]), Y[None], [self.x0], [self.P0])
-        else:
-            run = _general_run([ss], [(self.x0, self.P0)], Y[None])
+        run = run_engine([ss], [(self.x0, self.P0)], Y[None])
         log.debug("KalmanFilter.filter: n=%d k=%d m=%d engine=%s", arr.shape[0], ss.k_obs, ss.k_states,
                   type(run).__name__)
         return KalmanResult._from_run(ss, run, 0, meta, arr)
@@ -246,10 +243,26 @@ class KalmanFilter:
         return Forecast(meta.out(mean), meta.out(var), cov, index)
 
 
-def _general_run(sss, inits, Y):
-    """Models with observation noise (or of general form), embedded in one state dimension:
-    the steady-state engine when every model is stable and its Riccati recursion settles
-    (:mod:`arkit.kalman._steady`), else the plain recursions at every step."""
+ENGINES = ("exact", "steady", "dense")
+
+
+def run_engine(sss, inits, Y, engine: str | None = None) -> Engine:
+    """Filter the zero-mean data ``Y`` (c, n, k) of c models with the engine that fits them.
+
+    * every model in companion form with exact observations (R = 0): :mod:`arkit.kalman._exact`;
+    * else, every model stable with R > 0 and a Riccati recursion that settles:
+      :mod:`arkit.kalman._steady`;
+    * else the plain recursions at every step: :mod:`arkit.kalman._dense`.
+
+    ``inits`` holds each model's ``(x0, P0)``. ``engine`` (one of :data:`ENGINES`) forces
+    one, for tests that hold the engines against each other; ArkitValueError if it does not
+    apply.
+    """
+    orders = [exact_order(ss) for ss in sss]
+    if engine in (None, "exact") and all(p is not None for p in orders):
+        return run_exact(sss, np.array(orders), Y, [x for x, _ in inits], [P for _, P in inits])
+    if engine == "exact":
+        raise ArkitValueError("the exact engine needs companion models with R = 0")
     c = len(sss)
     M = max(ss.k_states for ss in sss)
     k = sss[0].k_obs
@@ -271,15 +284,19 @@ def _general_run(sss, inits, Y):
     R = np.stack([ss.R for ss in sss])
     x0 = np.stack([embed(x, (M,)) for x, _ in inits])
     P0 = np.stack([embed(P, (M, M)) for _, P in inits])
-    if all(ss.is_stable for ss in sss) and np.all(np.diagonal(R, axis1=1, axis2=2) > 0):
+    if (engine in (None, "steady") and all(ss.is_stable for ss in sss)
+            and np.all(np.diagonal(R, axis1=1, axis2=2) > 0)):
         try:
-            P_stat = np.stack([embed(_stationary_P0(ss), (M, M)) for ss in sss])
+            P_stat = np.stack([embed(stationary_start(ss), (M, M)) for ss in sss])
         except UnstableModelError:
             P_stat = None
         if P_stat is not None:
             run = run_steady(F, GQG, H, R, x0, P0, Y, m, tol, P_stat)
             if run is not None:
                 return run
+    if engine == "steady":
+        raise ArkitValueError("the steady-state engine needs stable models with R > 0 whose Riccati "
+                              "recursion settles")
     companion = all(companion_order(ss) is not None for ss in sss)
     if companion and k == 1 and c > 1:  # pad the coefficients: the companion form of order M
         F = np.zeros((c, M, M))
@@ -372,11 +389,7 @@ def filter_batch(models, data, *, init: str = "stationary",
         _check_range(ss, f"model of column {names[j]!r}")
     mean = np.array([ss.mean[0] for ss in sss])
     Y = (arr - mean).T[:, :, None]
-    orders = [exact_order(ss) for ss in sss]
-    if all(p is not None for p in orders):
-        run = run_exact(sss, np.array(orders), Y, [x for x, _ in inits], [P for _, P in inits])
-    else:
-        run = _general_run(sss, inits, Y)
+    run = run_engine(sss, inits, Y)
     meta = _Meta(n, c, 2, frame.index if frame is not None else None,
                  frame.columns if frame is not None else None)
     return BatchResult(tuple(sss), run, meta, arr)
