@@ -27,12 +27,83 @@ from .errors import (
 )
 
 
+#: The largest magnitude arkit accepts in data: the square root of the largest float64, so that
+#: squares, variances and sums of squares of the data stay representable.
+MAX_MAGNITUDE = float(np.sqrt(np.finfo(float).max))
+
+_TEXT_HINT = "arkit never parses text as numbers: convert it first, e.g. with pd.to_numeric"
+
+
+def _text_error(where: str, example, position) -> ArkitTypeError:
+    return ArkitTypeError(f"{where} must be numeric, but holds text ({example!r} at {position}); {_TEXT_HINT}")
+
+
+def _is_number_type(t: type) -> bool:
+    return issubclass(t, numbers.Real) and not issubclass(t, (np.datetime64, np.timedelta64))
+
+
+def _object_values(arr: np.ndarray, where: str) -> np.ndarray:
+    """An object array of numbers and missing values (None, NaN, pd.NA) as float64; text is refused."""
+    flat = arr.ravel()
+    missing = np.asarray(pd.isna(flat), dtype=bool) if flat.size else np.zeros(0, bool)
+    if not all(_is_number_type(t) for t in set(map(type, flat[~missing]))):
+        for i, v in enumerate(flat):
+            if missing[i] or _is_number_type(type(v)):
+                continue
+            pos = np.unravel_index(i, arr.shape)
+            pos = int(pos[0]) if len(pos) == 1 else tuple(int(k) for k in pos)
+            if isinstance(v, (str, bytes)):
+                raise _text_error(where, v, f"position {pos}")
+            if isinstance(v, numbers.Complex):
+                raise ArkitTypeError(f"{where} must be real-valued, got complex data ({v!r} at position {pos})")
+            raise ArkitTypeError(f"{where} must be numeric, got non-numeric objects ({type(v).__name__} "
+                                 f"{v!r} at position {pos})")
+    out = np.full(arr.shape, np.nan)
+    try:
+        out.reshape(-1)[~missing] = np.asarray(flat[~missing], dtype=float) if (~missing).any() else []
+    except OverflowError:
+        raise ArkitValueError(f"{where} holds an integer too large for float64") from None
+    return out
+
+
+def _column_values(col: pd.Series, where: str) -> np.ndarray:
+    """One pandas column as float64, by its dtype (the one rule, see :func:`as_numeric`)."""
+    dtype = col.dtype
+    if isinstance(dtype, pd.CategoricalDtype):
+        raise ArkitTypeError(f"{where} must be numeric, got a categorical column; categories are labels, "
+                             "not measurements (convert with .astype(float) if they are numbers)")
+    if pd.api.types.is_complex_dtype(dtype):
+        raise ArkitTypeError(f"{where} must be real-valued, got complex data")
+    if pd.api.types.is_bool_dtype(dtype) or pd.api.types.is_numeric_dtype(dtype):
+        return col.to_numpy(dtype=float, na_value=np.nan)
+    if dtype == object:
+        return _object_values(col.to_numpy(), where)
+    if pd.api.types.is_string_dtype(dtype):
+        first = col.first_valid_index()
+        example = col.loc[first] if first is not None else ""
+        raise _text_error(where, example, f"row {first!r}")
+    raise ArkitTypeError(f"{where} must be numeric, got dtype {dtype}")
+
+
 def _numeric_array(values, name: str) -> np.ndarray:
-    """Convert to a float64 array, refusing complex, string, object and boolean-free junk."""
+    """Convert to a float64 array; pandas and numpy inputs follow one rule (:func:`as_numeric`)."""
     if isinstance(values, (str, bytes)):
         raise ArkitTypeError(f"{name} must be numeric array-like, got a string")
     if values is None:
         raise ArkitTypeError(f"{name} must be numeric array-like, got None")
+    if isinstance(values, (pd.api.extensions.ExtensionArray, pd.Index)) and not isinstance(values, pd.MultiIndex):
+        values = pd.Series(values)
+    if isinstance(values, pd.Series):
+        return _column_values(values, name)
+    if isinstance(values, pd.DataFrame):
+        if values.shape[1] == 0:
+            return np.empty(values.shape)
+        if all(isinstance(d, np.dtype) and d.kind in "biuf" for d in values.dtypes):
+            return values.to_numpy(dtype=float)
+        out = np.empty(values.shape, order="F")  # column by column, each by its dtype
+        for j in range(values.shape[1]):
+            out[:, j] = _column_values(values.iloc[:, j], f"{name} column {values.columns[j]!r}")
+        return out
     try:
         arr = np.asarray(values)
     except Exception as exc:  # ragged lists and the like
@@ -40,14 +111,39 @@ def _numeric_array(values, name: str) -> np.ndarray:
     if arr.dtype.kind == "c":
         raise ArkitTypeError(f"{name} must be real-valued, got complex data")
     if arr.dtype.kind == "O":
-        try:
-            arr = arr.astype(float)
-        except (TypeError, ValueError):
-            raise ArkitTypeError(f"{name} must be numeric, got non-numeric objects") from None
-        return arr
+        return _object_values(arr, name)
+    if arr.dtype.kind in "US":
+        raise _text_error(name, arr.flat[0] if arr.size else "", "position 0")
     if arr.dtype.kind not in "biuf":
         raise ArkitTypeError(f"{name} must be numeric, got dtype {arr.dtype}")
     return arr.astype(float, copy=False)
+
+
+def as_numeric(values, name: str = "y") -> np.ndarray:
+    """The one input normalisation: any numeric array-like or pandas object as a float64 array.
+
+    The rule, the same for numpy and pandas inputs, at every public entry point:
+
+    - numbers are accepted whatever their dtype: numpy ints, unsigned ints and floats,
+      pandas' nullable ``Int64``/``UInt8``/``Float64``..., sparse numeric columns, and object
+      arrays of Python numbers; booleans (numpy ``bool`` and pandas ``boolean``) count as 0/1,
+      as in numpy and statsmodels;
+    - ``pd.NA``, ``None`` and NaN are all a missing value, NaN in the result (entry points
+      that need complete data then refuse it, naming the position);
+    - text is never parsed: a pandas ``string``/``str`` column, an object column holding a
+      string, and a numpy string array are all refused with :class:`ArkitTypeError`, whether
+      or not the text looks like a number (convert it yourself with ``pd.to_numeric``);
+    - categorical, complex, datetime and timedelta values are refused.
+
+    Examples
+    --------
+    >>> as_numeric(pd.Series([1.5, pd.NA], dtype="Float64"))
+    array([1.5, nan])
+    >>> as_numeric(pd.Series(["1.5"], dtype="string"))
+    Traceback (most recent call last):
+    arkit.errors.ArkitTypeError: y must be numeric, but holds text ('1.5' at row 0); arkit never parses text as numbers: convert it first, e.g. with pd.to_numeric
+    """
+    return _numeric_array(values, name)
 
 
 def check_finite(arr: np.ndarray, name: str) -> None:
@@ -61,21 +157,70 @@ def check_finite(arr: np.ndarray, name: str) -> None:
                              f"{int(bad.sum())} non-finite value(s) in all")
 
 
+def check_magnitude(arr: np.ndarray, name: str) -> None:
+    """Refuse data whose squares overflow float64, giving the largest magnitude found."""
+    finite = arr[np.isfinite(arr)]
+    if finite.size:
+        big = float(np.max(np.abs(finite)))
+        if big > MAX_MAGNITUDE:
+            pos = tuple(int(i) for i in np.argwhere(np.abs(np.where(np.isfinite(arr), arr, 0)) == big)[0])
+            raise ArkitValueError(f"{name} has magnitude {big:.3g} (at position {pos[0] if len(pos) == 1 else pos}); "
+                                  f"arkit squares the data, so values must stay below {MAX_MAGNITUDE:.3g}; "
+                                  "rescale the data (e.g. to degrees or radians)")
+
+
+def _time_kind(index: pd.Index) -> str | None:
+    """'time' for a datetime (naive or tz-aware), timedelta or period index, 'numeric' for a
+    numeric one (RangeIndex, ints, floats, nullable), None for labels (text, categories, ...)."""
+    if isinstance(index, pd.MultiIndex):
+        return None
+    if isinstance(index, (pd.DatetimeIndex, pd.TimedeltaIndex, pd.PeriodIndex)):
+        return "time"
+    dtype = index.dtype
+    if isinstance(dtype, pd.CategoricalDtype) or pd.api.types.is_bool_dtype(dtype):
+        return None
+    return "numeric" if pd.api.types.is_numeric_dtype(dtype) else None
+
+
 def check_index(index: pd.Index, name: str) -> None:
-    """A time index must be sorted, unique and uniformly spaced."""
-    if len(index) < 2 or not isinstance(index, (pd.DatetimeIndex, pd.TimedeltaIndex)) and not (
-        pd.api.types.is_numeric_dtype(index.dtype)
-    ):
+    """A time index must be complete, sorted, unique and uniformly spaced.
+
+    The same checks for every kind of time axis: ``DatetimeIndex`` (tz-aware ones in absolute
+    time, so a daylight-saving change is no jump), ``TimedeltaIndex``, ``PeriodIndex`` (in
+    periods) and numeric indexes (``RangeIndex``, ints, floats, nullable ``Int64``). Other
+    indexes (text labels, categories, a MultiIndex) are labels and are not checked.
+    """
+    kind = _time_kind(index)
+    if kind is None:
         return
+    if index.hasnans:
+        where = int(np.argmax(np.asarray(index.isna())))
+        raise ShapeError(f"{name} has a missing value (NaN/NaT) in its time index at position {where}")
+    if len(index) < 2:
+        return
+    if kind == "time":
+        values = np.asarray(index.asi8, dtype=np.int64)
+    else:
+        values = index.to_numpy(dtype=float)
+        if not np.all(np.isfinite(values)):
+            raise ShapeError(f"{name} has an infinite time index entry")
     if index.has_duplicates:
         raise ShapeError(f"{name} has a duplicated time index entry ({index[index.duplicated()][0]!r})")
     if not index.is_monotonic_increasing:
         raise ShapeError(f"{name} has an unsorted time index; sort it first (e.g. .sort_index())")
-    values = np.asarray(index.asi8 if hasattr(index, "asi8") else index, dtype=float)
-    step = np.diff(values)
+    step = np.diff(values).astype(float)
     if step.size and not np.allclose(step, step[0], rtol=1e-6, atol=0):
         raise ShapeError(f"{name} has a non-uniform time index; resample it to a fixed rate "
                          "(arkit.resample) before fitting")
+
+
+def check_columns(columns: pd.Index, name: str) -> None:
+    """Column names must be unique: results are keyed by column. A MultiIndex is fine."""
+    if columns.has_duplicates:
+        dups = list(dict.fromkeys(columns[columns.duplicated()]))
+        raise ArkitValueError(f"{name} has duplicated column name(s) {dups[:5]}; arkit keys its results by "
+                              "column, so each name must appear once (rename them, e.g. with "
+                              "frame.set_axis([...], axis=1))")
 
 
 def as_series_1d(y, name: str = "y", allow_nan: bool = False) -> tuple[np.ndarray, pd.Series | None]:
@@ -103,6 +248,7 @@ def as_series_1d(y, name: str = "y", allow_nan: bool = False) -> tuple[np.ndarra
     else:
         if np.isinf(arr).any():
             check_finite(np.where(np.isnan(arr), 0.0, arr), name)
+    check_magnitude(arr, name)
     return arr, series
 
 
@@ -114,6 +260,7 @@ def as_frame_2d(y, name: str = "y", allow_nan: bool = False) -> tuple[np.ndarray
     if isinstance(y, pd.DataFrame):
         frame = y
         check_index(y.index, name)
+        check_columns(y.columns, name)
     arr = _numeric_array(y, name)
     if arr.ndim == 1:
         arr = arr[:, None]
@@ -125,6 +272,7 @@ def as_frame_2d(y, name: str = "y", allow_nan: bool = False) -> tuple[np.ndarray
         check_finite(arr, name)
     elif np.isinf(arr).any():
         check_finite(np.where(np.isnan(arr), 0.0, arr), name)
+    check_magnitude(arr, name)
     return arr, frame
 
 
@@ -147,6 +295,9 @@ def unit_scale(xc: np.ndarray, name: str = "y") -> tuple[np.ndarray, float]:
     scale = np.max(np.abs(xc), axis=-1, keepdims=xc.ndim > 1)
     if np.any(scale == 0):
         raise ConstantSeriesError(f"{name} is constant after removing its mean")
+    if not np.all(np.isfinite(scale)):
+        raise ArkitValueError(f"{name} overflowed float64 when its mean was removed (values beyond "
+                              f"{MAX_MAGNITUDE:.3g}); rescale the data (e.g. to degrees or radians)")
     with np.errstate(over="ignore"):
         ok = np.isfinite(scale**2) & (scale**2 > np.finfo(float).tiny)
     if not np.all(ok):

@@ -7,9 +7,33 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .._validate import _numeric_array, check_finite, check_order, check_positive, make_rng
-from ..errors import ShapeError, UnstableModelError
+from ..errors import OrderError, ShapeError, UnstableModelError
 
-__all__ = ["ARModel"]
+__all__ = ["ARModel", "MAX_ORDER"]
+
+#: The largest order an ``ARModel`` accepts. Beyond it even the O(p^2) stability test and the
+#: p x p companion form (8 bytes * p^2: 800 MB at 10,000) are out of reach of a workstation.
+MAX_ORDER = 10_000
+#: Up to this order the roots are computed at construction (eigenvalues of the dense companion,
+#: O(p^3)); above it, stability comes from the Schur-Cohn test and the roots on first use.
+DENSE_ROOTS_ORDER = 500
+
+
+def schur_cohn_stable(a: np.ndarray) -> bool:
+    """True when every root of ``z^p - a_1 z^{p-1} - ... - a_p`` lies inside the unit circle.
+
+    The Schur-Cohn (step-down Levinson) test: the reflection coefficients ``k_m`` of the
+    polynomial, found by running the Levinson-Durbin recursion backwards, all satisfy
+    ``|k_m| < 1`` exactly when the model is stable. O(p^2) operations, no matrix.
+    """
+    c = np.asarray(a, dtype=float).copy()
+    for m in range(c.size, 0, -1):
+        k = c[m - 1]
+        if not abs(k) < 1.0:
+            return False
+        if m > 1:
+            c = (c[: m - 1] + k * c[m - 2 :: -1]) / (1.0 - k * k)
+    return True
 
 
 def yule_walker_acov(a: np.ndarray, sigma2: float) -> np.ndarray:
@@ -54,7 +78,8 @@ class ARModel:
     coef: np.ndarray
     sigma2: float
     mean: float = 0.0
-    _roots: np.ndarray = field(init=False, repr=False, compare=False)
+    _roots: np.ndarray | None = field(init=False, repr=False, compare=False)
+    _stable: bool = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         coef = _numeric_array(self.coef, "coef")
@@ -62,6 +87,9 @@ class ARModel:
             raise ShapeError(f"coef must be a 1-D sequence of AR coefficients a_1..a_p, got shape {coef.shape}"
                              + (" (a scalar)" if coef.ndim == 0 else ""))
         check_finite(coef, "coef")
+        if coef.size > MAX_ORDER:
+            raise OrderError(f"coef has {coef.size} coefficients; ARModel accepts orders up to "
+                             f"MAX_ORDER = {MAX_ORDER} (the companion form of order p holds p^2 numbers)")
         sigma2 = check_positive(self.sigma2, "sigma2")
         mean = _numeric_array(self.mean, "mean")
         if mean.ndim != 0:
@@ -73,8 +101,13 @@ class ARModel:
         object.__setattr__(self, "coef", coef)
         object.__setattr__(self, "sigma2", sigma2)
         object.__setattr__(self, "mean", mean)
-        roots = np.roots(np.r_[1.0, -coef]) if coef.size and np.any(coef != 0) else np.zeros(coef.size, complex)
-        object.__setattr__(self, "_roots", roots)
+        if coef.size <= DENSE_ROOTS_ORDER:
+            roots = np.roots(np.r_[1.0, -coef]) if coef.size and np.any(coef != 0) else np.zeros(coef.size, complex)
+            object.__setattr__(self, "_roots", roots)
+            object.__setattr__(self, "_stable", bool(np.all(np.abs(roots) < 1.0)))
+        else:
+            object.__setattr__(self, "_roots", None)
+            object.__setattr__(self, "_stable", schur_cohn_stable(coef))
 
     def __eq__(self, other: object) -> bool:
         if not isinstance(other, ARModel):
@@ -95,14 +128,17 @@ class ARModel:
         the companion matrix F. Stable when all lie inside the unit circle.
 
         statsmodels' ``AutoRegResults.roots`` are their reciprocals (roots of the
-        lag polynomial, stable outside the unit circle).
+        lag polynomial, stable outside the unit circle). Above order
+        ``DENSE_ROOTS_ORDER`` (500) they are computed on first use, in O(p^3).
         """
+        if self._roots is None:
+            object.__setattr__(self, "_roots", np.roots(np.r_[1.0, -self.coef]))
         return self._roots.copy()
 
     @property
     def is_stable(self) -> bool:
         """True when every root has modulus below 1 (the process is stationary)."""
-        return bool(np.all(np.abs(self._roots) < 1.0))
+        return self._stable
 
     def acov(self, nlags: int) -> np.ndarray:
         """The theoretical autocovariance ``gamma_0..gamma_nlags`` of the stationary process.
@@ -123,7 +159,7 @@ class ARModel:
         nlags = check_order(nlags, "nlags")
         if not self.is_stable:
             raise UnstableModelError("acov needs a stable model; this one has a root of modulus "
-                                     f"{np.abs(self._roots).max():.6g} >= 1")
+                                     f"{np.abs(self.roots).max():.6g} >= 1")
         a, p = self.coef, self.order
         g = np.zeros(max(nlags, p) + 1)
         g[: p + 1] = yule_walker_acov(a, self.sigma2)
@@ -155,7 +191,7 @@ class ARModel:
         if not np.all(np.isfinite(y)):
             raise UnstableModelError(
                 f"simulate overflowed: the model is explosive (a root has modulus "
-                f"{np.abs(self._roots).max():.6g} > 1), so a path of n + burn = {n + burn} steps "
+                f"{np.abs(self.roots).max():.6g} > 1), so a path of n + burn = {n + burn} steps "
                 "exceeds float64; simulate fewer steps or use a stable model")
         return y
 

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from .._validate import _numeric_array, check_order, check_positive
+from .._validate import _numeric_array, check_order, check_positive, check_size
 from ..errors import ArkitTypeError, ArkitValueError, ShapeError
 from .body import Body
 from .camera import Camera
@@ -171,7 +171,7 @@ def render_pose(body: Body, q, camera: Camera, size=(320, 240), *, texture=None,
     >>> image.shape, int((seg >= 0).sum()) > 500
     ((120, 160), True)
     """
-    w, h = int(size[0]), int(size[1])
+    w, h = check_size(size)
     q = body.vector(q) if not isinstance(q, np.ndarray) else q
     texture = texture if texture is not None else _Texture(body)
     Rg, pg = body.transforms(q)
@@ -279,7 +279,7 @@ def render_motion(body: Body, angles: pd.DataFrame, camera: Camera, size=(320, 2
         raise ArkitTypeError(f"camera must be an arkit.tracking.Camera, got {type(camera).__name__}")
     if not isinstance(angles, pd.DataFrame) or len(angles) == 0:
         raise ArkitTypeError("angles must be a non-empty DataFrame with (joint, channel) columns")
-    w, h = int(size[0]), int(size[1])
+    w, h = check_size(size)
     if camera.size is not None and camera.size != (w, h):
         raise ShapeError(f"size {w}x{h} does not match the camera's {camera.size[0]}x{camera.size[1]}; "
                          "use camera.scaled(...) or another size")
@@ -355,7 +355,7 @@ def segment_map(body: Body, q: np.ndarray, camera: Camera, size) -> np.ndarray:
     """
     import cv2  # noqa: PLC0415
 
-    w, h = int(size[0]), int(size[1])
+    w, h = check_size(size)
     Rg, pg = body.transforms(q)
     centres, E = _world_ellipsoids(body, Rg, pg)
     x0, S, valid = ellipse_params(camera, centres, E)

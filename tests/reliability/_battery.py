@@ -661,7 +661,7 @@ def build(tmp) -> list[Case]:
                ("y", "no observed values"), note="NaN is missing: all of it"),
           Case("KalmanFilter.filter", "bad shape", lambda: kf.filter(np.c_[Y, Y]), E.ShapeError, ("y", "2 channel")),
           Case("KalmanFilter.filter", "overflow", lambda: kf.filter(Y * 1e200), E.ArkitValueError,
-               ("out of scale", "rescale"), note="data of size 1e200"),
+               ("magnitude", "e+200", "rescale"), note="data of size 1e200"),
           Case("KalmanFilter.filter", "unstable model",
                lambda: KalmanFilter(StateSpace.from_ar(ARModel([1.2], 1.0), obs_var=1.0), init="diffuse").filter(
                    np.r_[np.arange(50.0), np.full(5000, np.nan)]), E.ArkitValueError, ("diverged", "explosive"),
