@@ -42,6 +42,7 @@ import numpy as np
 import pandas as pd
 
 from .._validate import check_flag, check_path
+from ._text import decode
 from ..errors import BVHFormatError, InsufficientDataError
 from .skeleton import CHANNEL_NAMES, Joint, Skeleton
 
@@ -131,11 +132,7 @@ def frame_rate_from_time(frame_time: float) -> float:
 
 
 def _decode(raw: bytes) -> str:
-    try:
-        text = raw.decode("utf-8-sig")
-    except UnicodeDecodeError:
-        text = raw.decode("latin-1")
-    return text.replace("\r\n", "\n").replace("\r", "\n")
+    return decode(raw)  # the readers' one rule: UTF-8 (BOM or not), UTF-16 with a BOM, else Latin-1
 
 
 class _Block:

@@ -34,6 +34,7 @@ import pandas as pd
 from scipy.spatial.transform import Rotation
 
 from .._validate import check_flag, check_path, check_positive
+from ._text import content_lines, decode
 from ..errors import DataFormatError, InsufficientDataError, UnknownOptionError
 
 __all__ = ["read_expmap", "CMU_EXPMAP_JOINTS", "CMU_EXPMAP_PARENTS"]
@@ -146,16 +147,15 @@ def _read_table(path: Path) -> np.ndarray:
         raw = path.read_bytes()
     except OSError as exc:
         raise DataFormatError(f"{path.name}: cannot read it ({exc.strerror or exc})") from None
-    text = raw.decode("latin-1").replace("\r\n", "\n").replace("\r", "\n")
-    lines = text.split("\n")
+    lines, skipped = content_lines(decode(raw))
     end = len(lines)
-    while end > 0 and not lines[end - 1].strip():
-        end -= 1
     if end == 0:
         raise DataFormatError(f"{path.name}: the file is empty (an exponential-map file has one frame per line)")
+    if all(line.rstrip().endswith(",") for line in lines):  # a trailing comma on every line
+        lines = [line.rstrip()[:-1] for line in lines]
     width = len(lines[0].split(","))
     if width < 6 or (width - 3) % 3:
-        raise DataFormatError(f"{path.name}, line 1: {width} values; an exponential-map file has "
+        raise DataFormatError(f"{path.name}, line {skipped + 1}: {width} values; an exponential-map file has "
                               "3 root-position values and 3 per joint (117 for the CMU set)")
     try:
         values = np.loadtxt(io.StringIO("\n".join(lines[:end])), delimiter=",", dtype=float,
@@ -168,14 +168,14 @@ def _read_table(path: Path) -> np.ndarray:
     for i, line in enumerate(lines[:end]):
         toks = line.split(",")
         if len(toks) != width:
-            raise DataFormatError(f"{path.name}, line {i + 1}: {len(toks)} values, expected {width}")
+            raise DataFormatError(f"{path.name}, line {skipped + i + 1}: {len(toks)} values, expected {width}")
         for k, tok in enumerate(toks):
             try:
                 value = float(tok)
             except ValueError:
-                raise DataFormatError(f"{path.name}, line {i + 1}: value {k + 1} is not a number: "
+                raise DataFormatError(f"{path.name}, line {skipped + i + 1}: value {k + 1} is not a number: "
                                       f"{tok.strip()!r}") from None
             if not math.isfinite(value):
-                raise DataFormatError(f"{path.name}, line {i + 1}: value {k + 1} is {tok.strip()!r}; "
+                raise DataFormatError(f"{path.name}, line {skipped + i + 1}: value {k + 1} is {tok.strip()!r}; "
                                       "values must be finite numbers")
     raise DataFormatError(f"{path.name}: could not read the table")
