@@ -1,13 +1,25 @@
 """Many sequences: AR fits and the occlusion benchmark, serially, in local processes, or on Dask.
 
-Each task reads its own sequence (a BVH or CSV path, or a DataFrame), so
-nothing large travels through a scheduler, and a failure stays with its
-sequence: a malformed file comes back as a row with its error message while
-the other sequences complete. arkit has no scheduler of its own. With
-``client=None`` tasks run in local processes (``concurrent.futures``, from the
-standard library); with a ``dask.distributed.Client`` they run on that
-cluster. Dask is an optional extra (``pip install "arkit[dask]"``) and is only
-imported when a client or a ``dask.bag`` is passed.
+Each task reads its own sequence (a BVH or CSV path, or a DataFrame), so nothing large
+travels through a scheduler, and a failure stays with its sequence:
+
+- a source that cannot be read or fitted (a malformed or unreadable file, a DataFrame with
+  a non-numeric cell, a channel it lacks) becomes an error row of :func:`fit_many`, or an
+  entry of :func:`evaluate_many`'s ``failed`` list, naming the sequence and the error, while
+  the other sequences complete. From sources the batch catches arkit's errors
+  (:class:`arkit.errors.ArkitError`) and the built-in ``ValueError``, ``TypeError``,
+  ``ArithmeticError``, ``numpy.linalg.LinAlgError`` and ``OSError``;
+- a user-supplied predictor is user code: whatever it raises (any ``Exception``; not
+  ``KeyboardInterrupt`` or ``SystemExit``) fails that predictor on that sequence only;
+- a task that dies outside its own handling (a worker process killed, a Dask worker lost)
+  fails its own sequence only.
+
+Bad *settings* (an unknown method, a negative order, predictors that cannot be sent to
+worker processes) are refused before any task runs. arkit has no scheduler of its own.
+With ``client=None`` tasks run in local processes (``concurrent.futures``, from the
+standard library); with a ``dask.distributed.Client`` they run on that cluster. Dask is
+an optional extra (``pip install "arkit[dask]"``) and is only imported when a client or a
+``dask.bag`` is passed.
 """
 
 from __future__ import annotations
@@ -22,7 +34,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from ._validate import check_option, check_order, check_positive
+from ._validate import as_numeric, check_option, check_order, check_positive
 from .ar.criteria import CRITERIA
 from .ar.fit import METHODS
 from .errors import ArkitError, ArkitTypeError, ArkitValueError, UnknownOptionError
@@ -57,16 +69,30 @@ def load_source(source, *, fps: float | None = None, unwrap: bool = True) -> tup
     return name, frame
 
 
+#: What a bad source can raise, caught per sequence (and per channel): arkit's own errors, and
+#: the built-in families a reader or a numerical routine may raise on data no check foresaw.
+SOURCE_ERRORS = (ArkitError, ValueError, TypeError, ArithmeticError, np.linalg.LinAlgError, OSError)
+
+
+def _message(exc: BaseException) -> str:
+    return f"{type(exc).__name__}: {exc}"
+
+
 def _rotations(frame: pd.DataFrame, channels) -> list:
     if channels is not None:
         return list(channels)
-    return [c for c in frame.columns if "rotation" in str(c).lower() and _varies(frame[c].to_numpy(dtype=float))]
+    return [c for c in frame.columns if "rotation" in str(c).lower() and _varies(frame[c])]
 
 
-def _varies(x: np.ndarray) -> bool:
-    """Some finite values differ (a channel with NaN is kept, so that its fit reports the NaN)."""
+def _varies(column) -> bool:
+    """Some finite values differ. A channel with NaN or a non-numeric cell is kept, so that its
+    fit reports the problem (as an error row) instead of the channel vanishing without a word."""
+    try:
+        x = as_numeric(column, "channel")
+    except ArkitError:
+        return True
     x = x[np.isfinite(x)]
-    return x.size > 0 and x.max() > x.min()
+    return x.size == 0 or x.max() > x.min()
 
 
 def _fit_task(item, methods, max_order, channels, criterion, fps) -> list[dict]:
@@ -74,46 +100,80 @@ def _fit_task(item, methods, max_order, channels, criterion, fps) -> list[dict]:
     import warnings
 
     from .ar.fit import fit_ar
+    from .io.channels import resolve_channel
 
     label, source = item
     try:
         name, frame = load_source(source, fps=fps)
-    except (ArkitError, OSError) as exc:
-        return [{"sequence": label, "channel": None, "error": f"{type(exc).__name__}: {exc}"}]
+        chosen = _rotations(frame, channels)
+    except SOURCE_ERRORS as exc:
+        return [{"sequence": label, "channel": None, "error": _message(exc)}]
     rows = []
-    chosen = _rotations(frame, channels)
     if not chosen:
         return [{"sequence": label, "channel": None, "nobs": len(frame),
                  "error": "ShapeError: no varying rotation channel to fit (name channels to fit others)"}]
-    for ch in chosen:
-        row = {"sequence": label, "channel": str(ch), "nobs": len(frame), "error": None}
-        if ch not in frame.columns:
-            row["error"] = f"ShapeError: no channel {ch!r} in this sequence"
-            rows.append(row)
-            continue
+    for want in chosen:
         try:
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore")
-                for m in methods:
-                    fit = fit_ar(frame[ch], method=m, max_order=max_order, criterion=criterion)
-                    row.update({f"{m}_order": fit.order, f"{m}_sigma2": fit.sigma2,
-                                f"{m}_coef": fit.coef.tolist(), f"{m}_stable": fit.is_stable})
-        except ArkitError as exc:
-            row["error"] = f"{type(exc).__name__}: {exc}"
-        rows.append(row)
+            found = resolve_channel(frame.columns, want) if channels is not None else [want]
+        except SOURCE_ERRORS as exc:
+            rows.append({"sequence": label, "channel": _name(want), "nobs": len(frame),
+                         "error": f"{type(exc).__name__}: no channel {_name(want)!r} in this sequence ({exc})"})
+            continue
+        for ch in found:
+            row = {"sequence": label, "channel": str(ch), "nobs": len(frame), "error": None}
+            try:
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore")
+                    for m in methods:
+                        fit = fit_ar(frame[ch], method=m, max_order=max_order, criterion=criterion)
+                        row.update({f"{m}_order": fit.order, f"{m}_sigma2": fit.sigma2,
+                                    f"{m}_coef": fit.coef.tolist(), f"{m}_stable": fit.is_stable})
+            except SOURCE_ERRORS as exc:
+                row["error"] = _message(exc)
+            rows.append(row)
     return rows
 
 
-def _eval_task(item, fps, kwargs) -> pd.DataFrame | str:
+def _name(want) -> str:
+    return "/".join(map(str, want)) if isinstance(want, tuple) else str(want)
+
+
+def _eval_task(item, fps, kwargs) -> tuple[pd.DataFrame | None, str | None]:
+    """One sequence's per-window errors, and what failed (None when nothing did).
+
+    A source that cannot be read fails the sequence. A predictor that raises anything
+    (but KeyboardInterrupt or SystemExit) is user code: the sequence is then run once per
+    predictor, so the other predictors' errors are kept and the failed one is named.
+    """
     from .evaluate import occlusion_benchmark
 
     label, source = item
     try:
         _, frame = load_source(source, fps=fps)
-        res = occlusion_benchmark([frame], names=[label], n_boot=1, **kwargs)
-        return res.errors
-    except ArkitError as exc:
-        return f"{type(exc).__name__}: {exc}"
+    except SOURCE_ERRORS as exc:
+        return None, _message(exc)
+    try:
+        return occlusion_benchmark([frame], names=[label], n_boot=1, **kwargs).errors, None
+    except Exception as exc:  # noqa: BLE001 -- user predictors may raise anything
+        first = exc
+    predictors = kwargs.get("predictors")
+    if predictors is None:
+        from .evaluate import default_predictors
+
+        predictors = default_predictors()
+    if not isinstance(predictors, dict) or len(predictors) < 2:
+        return None, _message(first)
+    parts, failed = [], {}
+    for pname, predictor in predictors.items():
+        try:
+            parts.append(occlusion_benchmark([frame], names=[label], n_boot=1,
+                                             **{**kwargs, "predictors": {pname: predictor}}).errors)
+        except Exception as exc:  # noqa: BLE001
+            failed[pname] = _message(exc)
+    if len(set(failed.values())) == 1 and len(failed) == len(predictors):
+        return None, next(iter(failed.values()))  # a problem of the sequence, not of a predictor
+    message = "; ".join(f"predictor {k!r}: {v}" for k, v in failed.items()) or None
+    return (pd.concat(parts, ignore_index=True) if parts else None), message
 
 
 def _labels(sources: Sequence) -> list[tuple[str, object]]:
@@ -126,29 +186,54 @@ def _labels(sources: Sequence) -> list[tuple[str, object]]:
     return items
 
 
-def _run(task: Callable, items: list, client, n_jobs: int | None, progress: Callable | None) -> list:
-    """Map ``task`` over ``items`` in order: serially, in processes, or on a Dask client."""
+def _run(task: Callable, items: list, client, n_jobs: int | None, progress: Callable | None,
+         on_error: Callable[[tuple, BaseException], object]) -> list:
+    """Map ``task`` over ``items`` in order: serially, in processes, or on a Dask client.
+
+    A task that dies outside its own error handling (a worker killed, a result that cannot
+    be sent back) becomes ``on_error(item, exc)`` for that item alone.
+    """
+    def done(i: int) -> None:
+        if progress:
+            progress(i + 1, len(items))
+
     out = []
     if client is not None:
         futures = client.map(task, items, pure=False)
-        for i, fut in enumerate(futures):
-            out.append(fut.result())
-            if progress:
-                progress(i + 1, len(items))
+        for i, (item, fut) in enumerate(zip(items, futures)):
+            try:
+                out.append(fut.result())
+            except Exception as exc:  # noqa: BLE001 -- a lost worker, a task that could not run
+                out.append(on_error(item, exc))
+            done(i)
         return out
     workers = n_jobs if n_jobs is not None else min(len(items), os.cpu_count() or 1)
     if workers <= 1:
         for i, item in enumerate(items):
             out.append(task(item))
-            if progress:
-                progress(i + 1, len(items))
+            done(i)
         return out
+    _check_picklable(task)
     with _single_threaded_blas(), ProcessPoolExecutor(max_workers=workers, mp_context=_spawn()) as pool:
-        for i, res in enumerate(pool.map(task, items)):
-            out.append(res)
-            if progress:
-                progress(i + 1, len(items))
+        futures = [pool.submit(task, item) for item in items]
+        for i, (item, fut) in enumerate(zip(items, futures)):
+            try:
+                out.append(fut.result())
+            except Exception as exc:  # noqa: BLE001 -- a worker that died, an unpicklable result
+                out.append(on_error(item, exc))
+            done(i)
     return out
+
+
+def _check_picklable(task) -> None:
+    import pickle
+
+    try:
+        pickle.dumps(task)
+    except Exception as exc:  # noqa: BLE001 -- pickle raises many types
+        raise ArkitTypeError(f"the batch's settings cannot be sent to worker processes ({exc}); pass "
+                             "n_jobs=1 to run in this process, or use module-level functions (not "
+                             "lambdas) as predictors") from None
 
 
 _BLAS_THREADS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "BLIS_NUM_THREADS")
@@ -205,8 +290,11 @@ def fit_many(sources, *, method=("levinson", "lsq", "burg"), max_order: int | No
         One estimator or several.
     max_order, criterion :
         As in :func:`arkit.fit_ar`.
-    channels : sequence, optional
-        Channels to fit (default: every varying rotation channel).
+    channels : str, tuple or list of them, optional
+        Channels to fit (default: every varying rotation channel), each named in any of the
+        forms :func:`arkit.io.resolve_channel` accepts: ``("RightArm", "Xrotation")``,
+        ``"RightArm/Xrotation"``, ``"RightArm_Xrotation"``, or a joint for all of its
+        rotation channels. A name a sequence lacks is an error row for that sequence.
     fps : float, optional
         Resample every sequence to this rate first.
     client : dask.distributed.Client, optional
@@ -219,8 +307,8 @@ def fit_many(sources, *, method=("levinson", "lsq", "burg"), max_order: int | No
     Returns
     -------
     DataFrame
-        One row per (sequence, channel): ``{method}_order``, ``_sigma2``,
-        ``_coef`` and ``_stable`` per method, and ``error`` (None, or the
+        One row per (sequence, channel): ``{method}_order`` (nullable ``Int64``),
+        ``_sigma2``, ``_coef`` and ``_stable`` (nullable ``boolean``) per method, and ``error`` (None, or the
         message of what failed: a sequence that could not be read has one row
         with ``channel = None``).
 
@@ -243,7 +331,7 @@ def fit_many(sources, *, method=("levinson", "lsq", "burg"), max_order: int | No
     criterion = check_option(criterion, "criterion", CRITERIA)
     fps = None if fps is None else check_positive(fps, "fps", strict=True)
     n_jobs = check_order(n_jobs, "n_jobs", allow_none=True, minimum=1)
-    if isinstance(channels, str):
+    if isinstance(channels, (str, tuple)):  # one name; a tuple is a (joint, channel) label, as in pandas
         channels = [channels]
     elif channels is not None:
         channels = list(channels)
@@ -252,10 +340,22 @@ def fit_many(sources, *, method=("levinson", "lsq", "burg"), max_order: int | No
     items = _as_items(sources)
     task = partial(_fit_task, methods=methods, max_order=max_order, channels=channels,
                    criterion=criterion, fps=fps)
-    rows = [r for part in _run(task, items, client, n_jobs, progress) for r in part]
+    def lost(item, exc):
+        return [{"sequence": item[0], "channel": None, "error": _message(exc)}]
+
+    rows = [r for part in _run(task, items, client, n_jobs, progress, lost) for r in part]
     table = pd.DataFrame(rows)
     cols = ["sequence", "channel", "nobs"] + [c for c in table.columns if c.split("_")[0] in methods] + ["error"]
-    return table.reindex(columns=[c for c in cols if c in table.columns])
+    table = table.reindex(columns=[c for c in cols if c in table.columns])
+    table["error"] = pd.Series([e if isinstance(e, str) else None for e in table["error"]],
+                               index=table.index, dtype=object)  # the same dtype with or without errors
+    if "nobs" in table:
+        table["nobs"] = table["nobs"].astype("Int64")  # a file that could not be read has none
+    for m in methods:  # an error row leaves these empty: nullable types keep orders integers
+        if f"{m}_order" in table:
+            table[f"{m}_order"] = table[f"{m}_order"].astype("Int64")
+            table[f"{m}_stable"] = table[f"{m}_stable"].astype("boolean")
+    return table
 
 
 def evaluate_many(sources, groups, *, fps: float | None = 30.0, client=None, n_jobs: int | None = None,
@@ -264,7 +364,10 @@ def evaluate_many(sources, groups, *, fps: float | None = 30.0, client=None, n_j
 
     The per-window errors are gathered in the order of ``sources`` and pooled
     once, so the summary is identical whichever engine ran the tasks.
-    Sequences that fail are listed in ``result.failed`` (name -> message).
+    What failed is listed in ``result.errors.attrs["failed"]`` (sequence name ->
+    message): a sequence that could not be read, or the predictors that raised on it
+    (``"predictor 'mine': ZeroDivisionError: ..."``; the other predictors' results on
+    that sequence are kept). See the module's docstring for what is caught.
 
     Returns
     -------
@@ -285,9 +388,9 @@ def evaluate_many(sources, groups, *, fps: float | None = 30.0, client=None, n_j
                                  f"{sorted(accepted)}")
     items = _as_items(sources)
     task = partial(_eval_task, fps=fps, kwargs=dict(groups=groups, **kwargs))
-    parts = _run(task, items, client, n_jobs, progress)
-    failed = {label: p for (label, _), p in zip(items, parts) if isinstance(p, str)}
-    frames = [p for p in parts if isinstance(p, pd.DataFrame)]
+    parts = _run(task, items, client, n_jobs, progress, lambda item, exc: (None, _message(exc)))
+    failed = {label: message for (label, _), (_, message) in zip(items, parts) if message is not None}
+    frames = [errors for errors, _ in parts if errors is not None]
     if not frames:
         raise ArkitTypeError(f"every sequence failed: {failed}")
     errors = pd.concat(frames, ignore_index=True)
