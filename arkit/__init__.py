@@ -7,7 +7,7 @@ where a limb is hidden, after Ota, Hayami, Kawada and Yamamoto.
 
 from . import errors
 from .ar import ARFit, ARModel, fit_ar, select_order
-from .io import Skeleton, read_bvh, read_expmap, resample, unwrap_angles
+from .io import Skeleton, read_angles, read_bvh, read_expmap, resample, unwrap_angles, write_angles
 from .statespace import StateSpace
 from .var import VARFit, VARModel, fit_var
 from . import kalman
@@ -46,12 +46,14 @@ __all__ = [
     "errors",
     "fit_ar",
     "fit_var",
+    "read_angles",
     "read_bvh",
     "read_expmap",
     "resample",
     "select_order",
     "tracking",
     "unwrap_angles",
+    "write_angles",
 ]
 
 

@@ -346,6 +346,32 @@ def check_probability(value, name: str) -> float:
     return value
 
 
+#: The smallest interval alpha accepted: its two-sided normal quantile is 37.1 standard deviations.
+#: Below it ``alpha / 2`` leaves the normal doubles and the quantile would be infinite.
+MIN_ALPHA = 1e-300
+
+
+def two_sided_z(alpha, name: str = "alpha") -> float:
+    """The normal quantile ``z_{1 - alpha/2}`` of a ``1 - alpha`` interval, finite for every accepted alpha.
+
+    Computed as the upper-tail quantile of ``alpha / 2`` (``norm.isf``), so that a tiny alpha
+    (1e-20, where ``1 - alpha / 2`` rounds to 1 and ``norm.ppf`` gives inf) keeps its quantile.
+    alpha must lie in ``[MIN_ALPHA, 1)``.
+
+    Examples
+    --------
+    >>> round(two_sided_z(0.05), 4), round(two_sided_z(1e-20), 2)
+    (1.96, 9.34)
+    """
+    from scipy.stats import norm
+
+    alpha = check_probability(alpha, name)
+    if alpha < MIN_ALPHA:
+        raise ArkitValueError(f"{name} must be at least {MIN_ALPHA:g} (a 37.1-sigma interval), got {alpha:g}; "
+                              "smaller levels have no finite normal quantile in float64")
+    return float(norm.isf(alpha / 2))
+
+
 def make_rng(seed, name: str = "seed") -> np.random.Generator:
     """``numpy.random.default_rng(seed)``, with a bad seed reported as an arkit error."""
     if isinstance(seed, (bool, np.bool_, str, bytes, float)):

@@ -34,7 +34,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from ._validate import as_numeric, check_option, check_order, check_positive
+from ._validate import as_numeric, check_columns, check_option, check_order, check_positive
 from .ar.criteria import CRITERIA
 from .ar.fit import METHODS
 from .errors import ArkitError, ArkitTypeError, ArkitValueError, UnknownOptionError
@@ -54,6 +54,7 @@ def load_source(source, *, fps: float | None = None, unwrap: bool = True) -> tup
 
     if isinstance(source, pd.DataFrame):
         name, frame = str(source.attrs.get("source", "frame")), source
+        check_columns(frame.columns, name)
     elif isinstance(source, (str, os.PathLike)):
         name, frame = Path(source).stem, read_angles(source)
         if unwrap:

@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from ._validate import as_series_1d, check_not_constant, check_order, check_positive, check_probability, unit_scale
+from ._validate import as_series_1d, check_not_constant, check_order, check_positive, check_probability, two_sided_z, unit_scale
 from .errors import ArkitTypeError, ArkitValueError, ShapeError
 
 __all__ = ["plot_criteria", "plot_acf", "plot_pacf", "plot_roots", "plot_residuals",
@@ -91,9 +91,7 @@ def plot_criteria(table: pd.DataFrame, ax=None, *, relative: bool = True):
 
 
 def _band(ax, n: int, nlags: int, alpha: float = 0.05) -> None:
-    from scipy.stats import norm
-
-    z = norm.ppf(1 - alpha / 2) / np.sqrt(n)
+    z = two_sided_z(alpha) / np.sqrt(n)
     ax.fill_between([0.5, nlags + 0.5], -z, z, color="tab:blue", alpha=0.15,
                     label=f"{100 * (1 - alpha):.0f}% band, white noise")
     ax.axhline(0, color="k", lw=0.8)
@@ -412,8 +410,6 @@ def plot_gap_forecast(truth, prediction=None, variance=None, mask=None, ax=None,
     >>> [float(v) for v in ax.get_xlim()]
     [50.0, 89.0]
     """
-    from scipy.stats import norm
-
     from ._validate import _numeric_array
 
     if _is_gap_prediction(truth):
@@ -440,7 +436,7 @@ def plot_gap_forecast(truth, prediction=None, variance=None, mask=None, ax=None,
     ax.plot(x, arrays["truth"], color="k", lw=1.3, label="truth")
     pred = np.where(m, arrays["prediction"], np.nan)
     sd = np.sqrt(np.where(m, arrays["variance"], 0.0))
-    z = norm.ppf(1 - alpha / 2)
+    z = two_sided_z(alpha)
     line, = ax.plot(x, pred, lw=2, label=label)
     ax.fill_between(x, pred - z * sd, pred + z * sd, where=m, color=line.get_color(), alpha=0.2,
                     label=f"{100 * (1 - alpha):.0f}% band")

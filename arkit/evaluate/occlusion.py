@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from .._validate import _numeric_array, as_frame_2d, check_option, check_order, check_probability, make_rng
+from .._validate import _numeric_array, as_frame_2d, check_option, check_order, check_probability, make_rng, two_sided_z
 from ..errors import ArkitTypeError, ArkitValueError, InsufficientDataError, ShapeError
 
 __all__ = ["Window", "OcclusionResult", "occlusion_benchmark", "pooled_summary"]
@@ -250,9 +250,7 @@ def occlusion_benchmark(frames, groups, gaps=(6, 15, 30), seed_frames: int = 60,
 
 
 def _z(alpha: float) -> float:
-    from scipy.stats import norm
-
-    return float(norm.ppf(1 - alpha / 2))
+    return two_sided_z(alpha)
 
 
 def _as_prediction(value, pname: str, what: str, shape: tuple) -> np.ndarray:

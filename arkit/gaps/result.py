@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
-from .._validate import check_probability
+from .._validate import two_sided_z
 
 __all__ = ["GapPrediction"]
 
@@ -39,9 +39,6 @@ class GapPrediction:
 
     def conf_int(self, alpha: float = 0.05):
         """Gaussian ``1 - alpha`` intervals ``values -/+ z sqrt(variance)`` as (lower, upper)."""
-        from scipy.stats import norm
-
-        alpha = check_probability(alpha, "alpha")
-        z = float(norm.ppf(1 - alpha / 2))
+        z = two_sided_z(alpha)
         sd = self.variance ** 0.5
         return self.values - z * sd, self.values + z * sd

@@ -18,6 +18,7 @@ from scipy import signal
 from .._validate import as_frame_2d, check_finite, check_index, check_positive
 from ..errors import ArkitValueError, InsufficientDataError, ShapeError
 from .bvh import frame_rate_from_time
+from .channels import resolve_channels
 
 __all__ = ["unwrap_angles", "resample", "frame_rate_of"]
 
@@ -40,8 +41,10 @@ def unwrap_angles(frame, *, columns=None, period: float = 360.0):
     ----------
     frame : DataFrame, Series or array_like
         Angles over time, one column per channel.
-    columns : list of labels, optional
-        The columns to unwrap. By default every column except position channels (those whose
+    columns : label or list of labels, optional
+        The columns to unwrap, named in any form :func:`arkit.io.resolve_channel` accepts
+        (``("RightArm", "Xrotation")``, ``"RightArm/Xrotation"``, ``"RightArm_Xrotation"``,
+        or a joint for its rotation channels). By default every column except position channels (those whose
         label, or last label level, contains "position", such as ``("Hips", "Xposition")``).
     period : float
         One turn in the data's units: 360 for degrees (BVH), ``2 * np.pi`` for radians.
@@ -65,10 +68,7 @@ def unwrap_angles(frame, *, columns=None, period: float = 360.0):
         if columns is None:
             chosen = [k for k, label in enumerate(labels) if not _is_position(label)]
         else:
-            wanted = list(columns) if not isinstance(columns, (str, tuple)) else [columns]
-            missing = [c for c in wanted if c not in pandas_frame.columns]
-            if missing:
-                raise ShapeError(f"columns: {missing[0]!r} is not a column of frame")
+            wanted = set(resolve_channels(labels, columns, name="columns"))
             chosen = [k for k, label in enumerate(labels) if label in wanted]
     else:
         chosen = list(range(values.shape[1])) if columns is None else (

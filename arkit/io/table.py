@@ -186,6 +186,13 @@ def _on_time(values: pd.DataFrame, times: pd.Series, lines: np.ndarray, source: 
     seconds = pd.to_numeric(times, errors="coerce").to_numpy(dtype=float)
     blank = times.str.lower().isin(MISSING).to_numpy()
     numbers = np.isfinite(seconds) | blank
+    if meta.get("index") == "period":
+        try:
+            values.index = pd.PeriodIndex(times, freq=meta.get("freq"))
+        except (ValueError, TypeError) as exc:
+            raise DataFormatError(f"{source}: {what} does not hold periods of {meta.get('freq')!r} ({exc})") from None
+        values.attrs["time_from"] = f"{what} as periods ({meta.get('freq')})"
+        return values
     if meta.get("index") == "number" or (numbers.all() and not column and _row_numbers(seconds) and rate is None):
         if not np.isfinite(seconds).all():
             raise DataFormatError(f"{source}: {what} has a missing value at line "

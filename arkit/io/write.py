@@ -33,6 +33,8 @@ def _time_column(index: pd.Index) -> tuple[list[str], dict]:
         return [repr(float(s)) for s in index.total_seconds()], {}
     if isinstance(index, pd.DatetimeIndex):
         return [t.isoformat() for t in index], ({"tz": str(index.tz)} if index.tz is not None else {})
+    if isinstance(index, pd.PeriodIndex):
+        return [str(p) for p in index], {"index": "period", "freq": index.freqstr}
     if pd.api.types.is_numeric_dtype(index.dtype) and not pd.api.types.is_bool_dtype(index.dtype):
         return [repr(v) for v in index.tolist()], {"index": "number"}
     raise ArkitTypeError(f"frame must have a time index (timedelta, datetime or numeric) to be written, "
@@ -64,7 +66,7 @@ def write_angles(frame: pd.DataFrame | pd.Series, path: str | os.PathLike, *, ov
     ----------
     frame : DataFrame or Series
         Numeric channels on a TimedeltaIndex (what arkit's readers return), a DatetimeIndex
-        (tz-aware or not) or a numeric index.
+        (tz-aware or not), a PeriodIndex or a numeric index.
     path : str or path-like
         The ``.csv`` file to write.
     overwrite : bool

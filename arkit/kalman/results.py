@@ -17,54 +17,14 @@ from functools import cached_property
 
 import numpy as np
 import pandas as pd
-from scipy.stats import norm
 
-from .._validate import check_order, check_positive
+from .._index import continue_index
+from .._validate import check_order, two_sided_z
 from ..errors import ArkitValueError
 from ..statespace import StateSpace
 from ._recursions import forecast_moments
 
 __all__ = ["KalmanResult", "BatchResult", "Forecast", "SmootherResult", "continue_index"]
-
-
-def continue_index(index: pd.Index | None, n: int, steps: int) -> pd.Index:
-    """The ``steps`` index values after the end of ``index`` (of length n).
-
-    A time index (datetime or timedelta) and a numeric one continue with their
-    mean step; anything else (or no index) becomes ``RangeIndex(n, n + steps)``.
-
-    Examples
-    --------
-    >>> continue_index(pd.RangeIndex(10), 10, 3)
-    Index([10, 11, 12], dtype='int64')
-    >>> list(continue_index(pd.to_timedelta([0, 1, 2], unit="s"), 3, 2).total_seconds())
-    [3.0, 4.0]
-    """
-    h = np.arange(1, steps + 1)
-    if index is None or len(index) == 0:
-        return pd.RangeIndex(n, n + steps)
-    name = index.name
-    if isinstance(index, (pd.DatetimeIndex, pd.TimedeltaIndex)):
-        if len(index) < 2:
-            return pd.RangeIndex(n, n + steps, name=name)
-        if isinstance(index, pd.TimedeltaIndex):
-            ns = index.values.astype("timedelta64[ns]").astype(np.int64)
-        else:
-            ns = index.tz_localize(None).values.astype("datetime64[ns]").astype(np.int64) if index.tz \
-                else index.values.astype("datetime64[ns]").astype(np.int64)
-        step_ns = (ns[-1] - ns[0]) / (len(index) - 1)
-        values = ns[-1] + np.round(step_ns * h).astype(np.int64)
-        if isinstance(index, pd.TimedeltaIndex):
-            return pd.TimedeltaIndex(pd.to_timedelta(values, unit="ns"), name=name)
-        out = pd.DatetimeIndex(pd.to_datetime(values, unit="ns"), name=name)
-        return out.tz_localize(index.tz) if index.tz is not None else out
-    if pd.api.types.is_numeric_dtype(index.dtype) and not pd.api.types.is_bool_dtype(index.dtype):
-        vals = np.asarray(index)
-        step = (vals[-1] - vals[0]) / (len(vals) - 1) if len(vals) > 1 else 1
-        if pd.api.types.is_integer_dtype(index.dtype) and float(step).is_integer():
-            return pd.Index(vals[-1] + int(step) * h, name=name)
-        return pd.Index(vals[-1] + step * h, name=name)
-    return pd.RangeIndex(n, n + steps, name=name)
 
 
 @dataclass(frozen=True, eq=False)
@@ -112,10 +72,7 @@ class Forecast:
         the lower bound first; a DataFrame with columns ``lower``, ``upper`` (or
         ``(channel, lower|upper)``) when the data were pandas.
         """
-        alpha = check_positive(alpha, "alpha", strict=True)
-        if alpha >= 1:
-            raise ArkitValueError(f"alpha must lie in (0, 1), got {alpha}")
-        z = float(norm.ppf(1 - alpha / 2))
+        z = two_sided_z(alpha)
         mean, sd = np.asarray(self.mean, dtype=float), np.sqrt(np.asarray(self.var, dtype=float))
         out = np.stack([mean - z * sd, mean + z * sd], axis=-1)
         if isinstance(self.mean, pd.Series):

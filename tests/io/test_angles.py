@@ -2,6 +2,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from arkit.errors import UnknownNameError
+
 import arkit
 from arkit import datasets, read_bvh, resample, unwrap_angles
 from arkit.errors import ArkitValueError, NonFiniteError, ShapeError
@@ -40,8 +42,12 @@ def test_unwrap_leaves_position_channels_and_keeps_pandas():
     only = unwrap_angles(frame, columns=[("Hips", "Xposition")])
     np.testing.assert_array_equal(only["Hips", "Zrotation"], frame["Hips", "Zrotation"])
     assert frame.iloc[1, 1] == -175.0
-    with pytest.raises(ShapeError, match="not a column"):
+    with pytest.raises(UnknownNameError, match="unknown column 'Hips/Yrotation'; did you mean"):
         unwrap_angles(frame, columns=[("Hips", "Yrotation")])
+    # every channel spelling, and a joint for its rotation channels
+    for name in ("Hips/Zrotation", "Hips_Zrotation", "Hips"):
+        np.testing.assert_array_equal(unwrap_angles(frame, columns=name)["Hips", "Zrotation"],
+                                      [170.0, 185.0, 175.0, 190.0])
 
 
 def test_unwrap_skips_nan_and_takes_arrays_and_radians():

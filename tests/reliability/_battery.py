@@ -422,7 +422,7 @@ def build(tmp) -> list[Case]:
                E.ShapeError, ("frame", "unsorted")),
           Case("unwrap_angles", "bad value", lambda: unwrap_angles(Y, period=0), E.ArkitValueError, ("period", "positive")),
           Case("unwrap_angles", "nan", lambda: unwrap_angles(Y, period=np.nan), E.NonFiniteError, ("period",)),
-          Case("unwrap_angles", "bad value", lambda: unwrap_angles(WALK, columns=["zz"]), E.ShapeError, ("columns", "'zz'")),
+          Case("unwrap_angles", "bad value", lambda: unwrap_angles(WALK, columns=["zz"]), E.UnknownNameError, ("column", "'zz'")),
           Case("unwrap_angles", "bad value", lambda: unwrap_angles(Y2, columns=[5]), E.ShapeError, ("columns", "5"),
                note="array position"),
           Case("unwrap_angles", "wrong type", lambda: unwrap_angles(Y2, columns=["a"]), E.ShapeError, ("columns",),
@@ -737,6 +737,9 @@ def build(tmp) -> list[Case]:
 
     # ---- tracking
     C += _tracking_cases(tmp)
+    from _families import build as second_round
+
+    C += second_round(tmp)
 
     # ---- safe output
     from arkit._files import atomic_write, prepare_out_dir
