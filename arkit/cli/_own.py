@@ -6,6 +6,7 @@ Each command's tables have a signature that a motion file does not:
 * ``arkit predict``: columns ``CH lower95``, ``CH upper95`` and ``CH predicted`` for each channel;
 * ``arkit demo``: ``errors.csv`` starts with a ``predictor`` column, ``aic_table.csv`` has the
   columns ``channel,method,order,aic``;
+* ``arkit batch``: its CSV table starts with ``sequence,channel,nobs``;
 * ``arkit track``: ``status.csv`` and ``variance.csv`` beside an ``angles.csv`` with the same
   header (``angles.csv`` itself is joint angles, and is read).
 """
@@ -18,7 +19,8 @@ from pathlib import Path
 __all__ = ["arkit_output_kind"]
 
 PREDICT_SUFFIXES = (" lower95", " upper95", " predicted")
-DEMO_TABLES = {("predictor",): "arkit demo errors table", ("channel", "method", "order", "aic"): "arkit demo AIC table"}
+TABLES = {("predictor",): "arkit demo errors table", ("channel", "method", "order", "aic"): "arkit demo AIC table",
+          ("sequence", "channel", "nobs"): "arkit batch table"}
 
 
 def _header(path: Path) -> list[str] | None:
@@ -55,7 +57,7 @@ def arkit_output_kind(path: str | Path) -> str | None:
         return None
     if all(any(c.endswith(s) for c in header) for s in PREDICT_SUFFIXES):
         return "arkit predict output"
-    for start, kind in DEMO_TABLES.items():
+    for start, kind in TABLES.items():
         if tuple(header[: len(start)]) == start and (len(start) > 1 or len(header) > 1):
             return kind
     if path.name in ("status.csv", "variance.csv") and header[:1] == ["time"]:

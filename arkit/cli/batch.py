@@ -48,12 +48,12 @@ def run(args: argparse.Namespace) -> int:
     root = Path(args.dir)
     if not root.is_dir():
         raise DataFormatError(f"{root}: not a folder")
-    plan = OutputPlan(force=args.force)
-    target = plan.add_file(out, "--out")
-    plan.check()
     found = sorted(p for p in root.rglob("*") if p.suffix.lower() in (".bvh", ".csv", ".mot") and p.is_file())
     own = {p: arkit_output_kind(p) for p in found}
-    files = [p for p in found if own[p] is None and p.resolve() != target]
+    files = [p for p in found if own[p] is None]
+    plan = OutputPlan(force=args.force, inputs=files)
+    target = plan.add_file(out, "--out")
+    plan.check()  # before any work; --out may not be one of the files it reads
     skipped = [p for p in found if own[p] is not None]
     if skipped:
         shown = ", ".join(f"{p.relative_to(root)} ({own[p]})" for p in skipped[:5])

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import logging
 from pathlib import Path
 
 import numpy as np
@@ -11,6 +12,8 @@ import pandas as pd
 from ..errors import ArkitValueError
 from . import COMMANDS
 from ._common import baseline_fill, load_angles, order_arg, pick_channels, rmse
+
+log = logging.getLogger(__name__)
 
 
 def _span(text: str) -> tuple[float, float]:
@@ -76,6 +79,7 @@ def run(args: argparse.Namespace) -> int:
         raise ArkitValueError(f"--gap {start:g}:{end:g} s holds no frame of {args.file} (frames every {step:g} s)")
     if inside[0]:
         raise ArkitValueError("--gap starts at the first frame: a causal prediction needs frames before it")
+    log.info("predicting %d channel(s) of %s through %g-%g s", len(hidden), args.file, start, end)
     gp, values, variance = _predict(args, frame, hidden, visible, inside)
     table = pd.DataFrame({"time": seconds})
     sd = np.sqrt(variance)

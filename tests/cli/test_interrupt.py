@@ -1,0 +1,69 @@
+"""Ctrl-C: exit 130 and one line, from the moment the command starts, and nothing left behind."""
+
+from __future__ import annotations
+
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+
+from _cli_helpers import env, listing
+
+
+def _eager_package() -> bool:
+    """Whether ``import arkit`` imports numpy (then a Ctrl-C during it precedes arkit.cli's handler)."""
+    done = subprocess.run([sys.executable, "-c", "import sys, arkit; print('numpy' in sys.modules)"],
+                          env=env(), capture_output=True, text=True, timeout=120)
+    return done.stdout.strip() == "True"
+
+
+def _interrupt(args, cwd, *, after: float | None = None, on_output: str | None = None, stream="stdout"):
+    """Run ``arkit ARGS``; send SIGINT after ``after`` seconds or once ``on_output`` appears in ``stream``.
+    Returns the exit code and what the command wrote to stderr after that."""
+    proc = subprocess.Popen([sys.executable, "-m", "arkit", *map(str, args)], env=env(), cwd=cwd,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    if on_output is not None:
+        for line in getattr(proc, stream):  # wait until the command is under way
+            if on_output in line:
+                break
+    else:
+        time.sleep(after)
+    proc.send_signal(signal.SIGINT)
+    out, err = proc.communicate(timeout=120)
+    return proc.returncode, err
+
+
+def _check(code, err, command):
+    assert code == 130, err
+    assert "Traceback" not in err and "KeyboardInterrupt" not in err, err
+    assert err.strip().splitlines()[-1] in (f"arkit {command}: interrupted", "arkit: interrupted")
+    assert len([line for line in err.splitlines() if "interrupted" in line]) == 1
+
+
+@pytest.mark.parametrize("delay", [0.4, 1.2])
+def test_ctrl_c_while_the_command_starts(delay, tmp_path, request):
+    if _eager_package():
+        request.applymarker(pytest.mark.xfail(reason="import arkit imports numpy before arkit.cli can install "
+                                                     "its Ctrl-C handler (lazy package imports pending)",
+                                              strict=False))
+    code, err = _interrupt(["demo", "--out", tmp_path / "demo"], tmp_path, after=delay)
+    _check(code, err, "demo")
+    assert listing(tmp_path) == []
+
+
+@pytest.mark.parametrize("command", ["demo", "predict"])
+def test_ctrl_c_while_the_command_works(command, tmp_path):
+    from arkit import datasets
+
+    if command == "demo":
+        code, err = _interrupt(["demo", "--out", tmp_path / "demo"], tmp_path, on_output="[2/6")
+    else:  # -v logs the steps on stderr: interrupt once the data are read
+        args = ["-v", "predict", datasets.path("cmu_02_01"), "--gap", "1.5:2.0", "--channels", "RightArm",
+                "--var", "--out", tmp_path / "arm.csv"]
+        code, err = _interrupt(args, tmp_path, on_output="predicting", stream="stderr")
+    if code == 0:
+        pytest.skip("the command finished before the signal arrived")
+    _check(code, err, command)
+    assert listing(tmp_path) == []
