@@ -54,12 +54,17 @@ def add_parser(sub) -> None:
                     "one column per tracked DOF, degrees), status.csv, variance.csv and overlay frames\n"
                     "(or an overlay video) into --out.",
         epilog=EXAMPLE, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("video", help="the video file (anything OpenCV reads: .mp4, .avi, ...)")
+    p.add_argument("video", nargs="+", help="the video file (anything OpenCV reads: .mp4, .avi, ...); with "
+                   "--calibration one video per camera, in the calibration's order")
+    p.add_argument("--calibration", default=None, metavar="CALIB",
+                   help="the cameras of several synchronised videos: Qualisys .qca.txt, Pose2Sim .toml, "
+                        "OpenCV .yml/.json (their lens distortion is undone before tracking)")
     p.add_argument("--body", default=None, metavar="{human|BVH_PATH}",
                    help="the body model: the built-in human, or the skeleton of a BVH file "
                         "(default: the init file's 'body', else human)")
-    p.add_argument("--init", required=True, metavar="INIT.json",
-                   help="camera, initial pose, tracked DOFs, limits and options (JSON)")
+    p.add_argument("--init", default=None, metavar="INIT.json",
+                   help="camera, initial pose, tracked DOFs, limits and options (JSON); without it (and with "
+                        "--calibration) the pose initialiser finds the first pose and writes it to init.json")
     p.add_argument("--out", required=True, metavar="DIR", help="output folder")
     p.add_argument("--force", action="store_true", help="write into a non-empty output folder")
     p.add_argument("--predictor", choices=("burg", "levinson", "lsq"), default="burg",
@@ -87,44 +92,94 @@ class _Throttled:
             self.bar(done, total)
 
 
+#: DOFs tracked after the initialiser: the root, and the limbs it fitted
+INIT_DOFS = [("Hips", c) for c in ("Xposition", "Yposition", "Zposition", "Zrotation", "Xrotation", "Yrotation")] + [
+    (j, c) for j in ("LeftArm", "RightArm", "LeftUpLeg", "RightUpLeg") for c in ("Zrotation", "Xrotation")] + [
+    (j, "Xrotation") for j in ("LeftForeArm", "RightForeArm", "LeftLeg", "RightLeg")]
+
+
+def _cameras(args, init):
+    """The cameras: the calibration's (several videos), or the init file's one camera."""
+    from ..errors import ArkitValueError
+    from ..tracking import read_calibration
+
+    videos = args.video
+    if args.calibration is not None:
+        cameras = read_calibration(args.calibration)
+        if len(cameras) != len(videos):
+            raise ArkitValueError(f"{len(videos)} video(s) but {len(cameras)} camera(s) in {args.calibration}; "
+                                  "give one video per camera, in the calibration's order "
+                                  f"({', '.join(c.name or str(i + 1) for i, c in enumerate(cameras))})")
+        return cameras
+    if init is not None and init.calibration is not None:
+        return _cameras_from(init.calibration, videos)
+    if len(videos) > 1:
+        raise ArkitValueError(f"{len(videos)} videos need --calibration (the cameras of the videos)")
+    if init is None:
+        raise ArkitValueError("give --init INIT.json (camera and first pose), or --calibration CALIB to find "
+                              "the first pose automatically")
+    return [init.camera]
+
+
+def _cameras_from(calibration, videos):
+    from ..errors import ArkitValueError
+    from ..tracking import read_calibration
+
+    cameras = read_calibration(calibration)
+    if len(cameras) != len(videos):
+        raise ArkitValueError(f"{len(videos)} video(s) but {len(cameras)} camera(s) in {calibration}")
+    return cameras
+
+
 def run(args: argparse.Namespace) -> int:
-    import dataclasses
-
-    from ..errors import ShapeError
+    from ..errors import ArkitValueError, ShapeError
+    from ..tracking import GradientTracker, make_body, read_init
+    from ..tracking.initfile import write_init
+    from ..tracking.video import check_seen, full_poses, read_views, write_overlay_video, write_overlays
     from ._output import OutputPlan
-    from ..tracking import GradientTracker, make_body, read_init, video_info
-    from ..tracking.video import full_poses, read_video_for, write_overlay_video, write_overlays
 
-    plan = OutputPlan(force=args.force, inputs=(args.video, args.init))
+    videos = list(args.video)
+    inputs = tuple(v for v in (*videos, args.init, args.calibration) if v is not None)
+    plan = OutputPlan(force=args.force, inputs=inputs)
     out = plan.add_folder(args.out, "--out")
     plan.check()
-    init = read_init(args.init)
-    body = make_body(args.body if args.body is not None else init.body)
-    camera = init.camera
-    if camera.size is None:  # a camera given by cx, cy without a size is for the video's own size
-        w, h, _, _ = video_info(args.video)
-        camera = dataclasses.replace(camera, size=(w, h))
-    if args.scale != 1.0:
-        camera = camera.scaled(args.scale)
-    start, stop = init.start, init.stop
+    init = read_init(args.init) if args.init is not None else None
+    cameras = _cameras(args, init)
+    scale = init.scale if init is not None else 1.0
+    body = make_body(args.body if args.body is not None else (init.body if init else None), scale)
+    start, stop = (init.start, init.stop) if init is not None else (0, None)
     if args.max_frames is not None:
         stop = start + args.max_frames if stop is None else min(stop, start + args.max_frames)
-    frames, rate = read_video_for(args.video, camera, start=start, stop=stop)
-    if len(frames) < 2:
-        raise ShapeError(f"{args.video}: only {len(frames)} frame(s) from frame {start}; need at least 2")
-    known = init.known
+    frames, cameras, rate = read_views(videos, cameras, scale=args.scale, start=start, stop=stop)
+    if len(frames[0]) < 2:
+        raise ShapeError(f"{videos[0]}: only {len(frames[0])} frame(s) from frame {start}; need at least 2")
+    found = None
+    if init is None:
+        from ..tracking.initialise import initial_pose
+
+        print(f"finding the first pose in {len(videos)} view(s) ...", flush=True)
+        found = initial_pose(body, cameras, frames)
+        if max(found.iou) < 0.2:
+            raise ArkitValueError(f"no camera sees a body that fits: the best silhouette overlap is "
+                                  f"{max(found.iou):.2f} (is anyone in the first frame?)")
+        print(found.summary(), flush=True)
+        body, initial, known, dofs, limits, options = found.body, found.pose, None, INIT_DOFS, None, {}
+    else:
+        initial, known, dofs, limits, options = init.initial, init.known, init.dofs, init.limits, init.options
     if known is not None:
-        if len(known) < len(frames):
-            raise ShapeError(f"{init.source}: 'known' has {len(known)} values per channel but {len(frames)} "
+        if len(known) < len(frames[0]):
+            raise ShapeError(f"{init.source}: 'known' has {len(known)} values per channel but {len(frames[0])} "
                              f"frames are tracked (from frame {start}); give one per frame or use --max-frames")
-        known = known.iloc[:len(frames)]
-    tracker = GradientTracker(body, camera, dofs=init.dofs, predictor=args.predictor, limits=init.limits,
-                              **init.options)
-    w, h = camera.size
-    print(f"{args.video}: frames {start}..{start + len(frames) - 1} at {rate:g} fps, tracked at {w}x{h}; "
+        known = known.iloc[:len(frames[0])]
+    check_seen(body, initial, cameras)
+    tracker = GradientTracker(body, cameras if len(cameras) > 1 else cameras[0], dofs=dofs,
+                              predictor=args.predictor, limits=limits, **options)
+    w, h = cameras[0].size
+    print(f"{', '.join(videos)}: frames {start}..{start + len(frames[0]) - 1} at {rate:g} fps, tracked at {w}x{h}; "
           f"{len(tracker.dofs)} DOF(s), predictor {args.predictor}", flush=True)
-    progress = _Throttled(Progress("tracking"), len(frames)) if len(frames) >= LONG_VIDEO else None
-    result = tracker.track(frames, init.initial, known=known, frame_rate=rate, progress=progress)
+    progress = _Throttled(Progress("tracking"), len(frames[0])) if len(frames[0]) >= LONG_VIDEO else None
+    result = tracker.track(frames if len(frames) > 1 else frames[0], initial, known=known, frame_rate=rate,
+                           progress=progress)
 
     seconds = start / rate + result.angles.index.total_seconds().to_numpy()
     with plan:
@@ -134,14 +189,24 @@ def run(args: argparse.Namespace) -> int:
             flat = flatten(table).copy()
             flat.insert(0, "time", [f"{t:.6f}" for t in seconds])  # its own precision, whatever fmt is
             flat.to_csv(stage / f"{name}.csv", index=False, float_format=fmt)
+        if found is not None:
+            from pathlib import Path
+
+            write_init(stage / "init.json", found.pose, dofs=INIT_DOFS, calibration=Path(args.calibration).resolve(),
+                       scale=found.scale, start=start, stop=stop, videos=[Path(v).resolve() for v in videos],
+                       how=f"found by arkit's pose initialiser ({found.summary()}); edit and rerun with --init")
         if args.overlay != "none":
-            poses = full_poses(body, init.initial, known, result)
-            if args.overlay == "video":
-                write_overlay_video(frames, body, poses, camera, stage / "overlay.mp4", rate=rate, result=result)
-            else:
-                write_overlays(frames, body, poses, camera, stage / "overlay", every=args.every, result=result,
-                               first_frame=start)
+            poses = full_poses(body, initial, known, result)
+            for k, camera in enumerate(cameras):
+                prefix = "frame" if len(cameras) == 1 else f"{camera.name or f'cam{k + 1}'}_frame"
+                if args.overlay == "video":
+                    name = "overlay.mp4" if len(cameras) == 1 else f"overlay_{camera.name or k + 1}.mp4"
+                    write_overlay_video(frames[k], body, poses, camera, stage / name, rate=rate, result=result)
+                else:
+                    write_overlays(frames[k], body, poses, camera, stage / "overlay", every=args.every,
+                                   result=result, first_frame=start, prefix=prefix)
     print(result.summary())
-    what = {"png": f"overlay/ (every {args.every} frames)", "video": "overlay.mp4", "none": "no overlay"}
-    print(f"wrote {out}/angles.csv, status.csv, variance.csv and {what[args.overlay]}")
+    what = {"png": f"overlay/ (every {args.every} frames)", "video": "overlay video(s)", "none": "no overlay"}
+    extra = ", init.json (the initialiser's pose)" if found is not None else ""
+    print(f"wrote {out}/angles.csv, status.csv, variance.csv{extra} and {what[args.overlay]}")
     return 0

@@ -12,6 +12,7 @@ This subpackage needs OpenCV; ``import arkit`` does not load it until
 from .appearance import KeyframeBank
 from .body import Body, Shape
 from .calibration import read_calibration
+from .initialise import InitialPose, initial_pose
 from .camera import Camera
 from .frames import read_frames, video_info
 from .initfile import TrackInit, make_body, read_init
@@ -22,6 +23,6 @@ from .video import full_poses, overlay_frame, read_video_for, track_video, write
 
 __all__ = ["Body", "Camera", "GradientTracker", "KeyframeBank", "Occluder", "Shape", "SyntheticVideo",
            "TrackInit", "TrackResult", "TrackerOptions", "draw_overlay", "full_poses", "make_body", "overlay_frame",
-           "read_calibration", "read_frames", "read_init", "read_video_for", "render_motion", "track_video", "video_info",
+           "read_calibration", "initial_pose", "InitialPose", "read_frames", "read_init", "read_video_for", "render_motion", "track_video", "video_info",
            "write_overlay_video",
            "write_overlays"]

@@ -37,12 +37,13 @@ import pandas as pd
 from ..errors import ArkitError, DataFormatError
 from .body import Body
 from .camera import Camera
+from .initialise import scale_body
 from .options import TrackerOptions
 
-__all__ = ["TrackInit", "read_init", "make_body"]
+__all__ = ["TrackInit", "read_init", "write_init", "make_body"]
 
 _KEYS = {"video", "size", "start", "stop", "body", "camera", "initial", "dofs", "limits", "known", "tracker",
-         "how", "note"}
+         "how", "note", "calibration", "scale", "videos"}
 
 
 @dataclass(frozen=True, eq=False)
@@ -70,6 +71,10 @@ class TrackInit:
         The video the file was made for (informative only).
     source : str
         The file's name, for messages.
+    calibration : str or None
+        A calibration file (resolved against the file's folder) whose cameras replace ``camera``.
+    scale : float
+        The body's global scale (:func:`arkit.tracking.initialise.scale_body`), default 1.
     """
 
     camera: Camera
@@ -83,6 +88,8 @@ class TrackInit:
     body: str | None = None
     video: str | None = None
     source: str = "init"
+    calibration: str | None = None
+    scale: float = 1.0
 
 
 def _fail(source: str, message: str) -> DataFormatError:
@@ -207,10 +214,20 @@ def read_init(path) -> TrackInit:
     extra = sorted(set(spec) - _KEYS)
     if extra:
         raise _fail(source, f"unknown key(s) {extra}; allowed: {sorted(_KEYS)}")
-    for key in ("camera", "initial"):
-        if key not in spec:
-            raise _fail(source, f"no {key!r} entry")
-    camera = _camera(spec["camera"], spec.get("size"), source)
+    if "initial" not in spec:
+        raise _fail(source, "no 'initial' entry")
+    calibration = spec.get("calibration")
+    if calibration is not None:
+        if not isinstance(calibration, str) or not calibration:
+            raise _fail(source, f"calibration must be the path of a calibration file, got {calibration!r}")
+        if not Path(calibration).is_absolute():
+            calibration = str(path.parent / calibration)
+    if "camera" not in spec and calibration is None:
+        raise _fail(source, "no 'camera' entry (or 'calibration' file)")
+    camera = _camera(spec["camera"], spec.get("size"), source) if "camera" in spec else None
+    scale = _number(spec.get("scale", 1.0), source, "scale")
+    if not 0.2 <= scale <= 5.0:
+        raise _fail(source, f"scale must be a body scale between 0.2 and 5, got {scale:g}")
     initial = spec["initial"]
     if not isinstance(initial, dict) or not initial:
         raise _fail(source, "initial must be an object {\"joint/channel\": value, ...}")
@@ -258,10 +275,52 @@ def read_init(path) -> TrackInit:
             body = str(path.parent / body)
     video = spec.get("video")
     return TrackInit(camera, initial, dofs, limits, known, options, start, stop, body,
-                     video if isinstance(video, str) else None, source)
+                     video if isinstance(video, str) else None, source, calibration, scale)
 
 
-def make_body(spec: str | None) -> Body:
+def write_init(path, initial: pd.Series, *, dofs=None, calibration=None, camera: Camera | None = None,
+               body: str = "human", scale: float = 1.0, start: int = 0, stop: int | None = None,
+               videos=None, how: str | None = None) -> Path:
+    """Write an init file that :func:`read_init` reads back (the pose the initialiser found, say).
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> body = Body.human()
+    >>> folder = pathlib.Path(tempfile.mkdtemp())
+    >>> cam = Camera.look_at([-5, 1, 0], [0, 1, 0], f=300, size=(320, 240))
+    >>> path = write_init(folder / "init.json", body.rest_pose(), camera=cam, dofs=[("RightLeg", "Xrotation")])
+    >>> back = read_init(path)
+    >>> back.dofs, bool(np.allclose(back.camera.project([[0, 1, 0]]), cam.project([[0, 1, 0]])))
+    ([('RightLeg', 'Xrotation')], True)
+    """
+    path = Path(path)
+    spec: dict = {}
+    if how:
+        spec["how"] = how
+    if videos:
+        spec["videos"] = [str(v) for v in videos]
+    spec["body"] = body
+    if scale != 1.0:
+        spec["scale"] = round(float(scale), 6)
+    spec["start"] = int(start)
+    if stop is not None:
+        spec["stop"] = int(stop)
+    if calibration is not None:
+        spec["calibration"] = str(calibration)
+    if camera is not None:
+        spec["camera"] = {"f": camera.f, "cx": camera.cx, "cy": camera.cy, "R": np.asarray(camera.R).tolist(),
+                          "t": np.asarray(camera.t).tolist()}
+        if camera.size is not None:
+            spec["size"] = list(camera.size)
+    spec["initial"] = {f"{j}/{c}": round(float(v), 4) for (j, c), v in initial.items()}
+    if dofs is not None:
+        spec["dofs"] = [f"{j}/{c}" for j, c in dofs]
+    path.write_text(json.dumps(spec, indent=1) + "\n")
+    return path
+
+
+def make_body(spec: str | None, scale: float = 1.0) -> Body:
     """``"human"`` (or None): :meth:`Body.human`; otherwise the path of a BVH file: :meth:`Body.from_bvh`.
 
     Examples
@@ -274,8 +333,10 @@ def make_body(spec: str | None) -> Body:
     arkit.errors.DataFormatError: body: 'no-such.bvh' is neither "human" nor an existing BVH file
     """
     if spec is None or spec == "human":
-        return Body.human()
-    path = Path(spec)
-    if not path.is_file():
-        raise DataFormatError(f"body: {spec!r} is neither \"human\" nor an existing BVH file")
-    return Body.from_bvh(path)
+        body = Body.human()
+    else:
+        path = Path(spec)
+        if not path.is_file():
+            raise DataFormatError(f"body: {spec!r} is neither \"human\" nor an existing BVH file")
+        body = Body.from_bvh(path)
+    return body if scale == 1.0 else scale_body(body, scale)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -15,7 +16,7 @@ from .frames import read_frames, video_info
 from .render import draw_overlay
 from .tracker import GradientTracker, TrackResult
 
-__all__ = ["track_video", "read_video_for", "full_poses", "overlay_frame", "write_overlays", "write_overlay_video"]
+__all__ = ["track_video", "read_video_for", "read_views", "check_seen", "full_poses", "overlay_frame", "write_overlays", "write_overlay_video"]
 
 
 def track_video(path, body: Body, camera: Camera, initial, *, dofs=None, known: pd.DataFrame | None = None,
@@ -177,3 +178,111 @@ def write_overlay_video(frames: np.ndarray, body: Body, poses: pd.DataFrame, cam
     finally:
         writer.release()
     return path
+
+
+def read_views(paths, cameras, *, scale: float = 1.0, start: int = 0,
+               stop: int | None = None) -> tuple[list[np.ndarray], list[Camera], float]:
+    """The frames of several synchronised videos, ready for the tracker, and their cameras.
+
+    Each video is checked against its camera, resized to ``scale`` times the camera's
+    size, and undistorted when the camera has lens distortion (``cv2.remap``), so
+    the returned cameras are pinholes whose frames match them exactly.
+
+    Parameters
+    ----------
+    paths : list of str or Path
+        One video per camera, in the cameras' order.
+    cameras : list of Camera
+        Their calibrated cameras. A camera without a size is for its video's size.
+    scale : float
+        Resize factor of the frames (0.5 halves width and height).
+    start, stop : int
+        The frames read (``start .. stop - 1``).
+
+    Returns
+    -------
+    frames : list of (T, H, W) uint8 arrays
+    cameras : list of Camera
+        The cameras of those frames (scaled, without distortion).
+    rate : float
+        The frame rate (of the first video).
+
+    Raises
+    ------
+    arkit.errors.ShapeError
+        Cameras and videos of different counts, videos of different lengths or rates,
+        a video whose size does not fit its camera (another aspect ratio, or any
+        other size for a camera with distortion: its coefficients belong to the
+        calibrated size).
+    """
+    import cv2  # noqa: PLC0415
+
+    paths = [paths] if isinstance(paths, (str, Path)) else list(paths)
+    cameras = [cameras] if isinstance(cameras, Camera) else list(cameras)
+    if not all(isinstance(c, Camera) for c in cameras):
+        raise ArkitTypeError("cameras must be arkit.tracking.Camera objects")
+    if len(paths) != len(cameras):
+        raise ShapeError(f"{len(paths)} video(s) but {len(cameras)} camera(s) in the calibration; give one video "
+                         "per camera, in the calibration's order")
+    scale = float(scale)
+    infos = [video_info(p) for p in paths]
+    counts = [info[3] for info in infos]
+    if len(set(counts)) > 1:
+        listing = ", ".join(f"{Path(p).name}: {n}" for p, n in zip(paths, counts))
+        raise ShapeError(f"the videos have different lengths ({listing} frames); synchronised cameras must "
+                         "give the same number of frames (trim them to a common start and end)")
+    rates = [info[2] for info in infos]
+    if max(rates) - min(rates) > 0.01 * max(rates):
+        raise ShapeError(f"the videos have different frame rates {rates}; they must be synchronised")
+    frames, out = [], []
+    for path, cam, (w, h, _, _) in zip(paths, cameras, infos):
+        label = Path(path).name
+        if cam.size is None:
+            if cam.distorted:
+                raise ShapeError(f"{label}: the camera has lens distortion but no image size; its coefficients "
+                                 "only hold for the size it was calibrated at")
+            cam = replace(cam, size=(w, h))
+        if cam.distorted and cam.size != (w, h):
+            raise ShapeError(f"{label} is {w}x{h} but its camera {cam.name or ''} has lens distortion calibrated "
+                             f"for {cam.size[0]}x{cam.size[1]}; use the video at its calibrated size (arkit scales "
+                             "both with --scale)")
+        if abs(w / h - cam.size[0] / cam.size[1]) > 0.01 * (w / h):
+            raise ShapeError(f"{label} is {w}x{h} but its camera is for {cam.size[0]}x{cam.size[1]}, another "
+                             "aspect ratio")
+        cam = cam.scaled((w, h)) if cam.size != (w, h) else cam  # the camera of the video as it is
+        target = cam.scaled(scale) if scale != 1.0 else cam
+        clip, rate = read_frames(path, start=start, stop=stop)
+        if target.distorted:
+            mx, my = cam.undistortion_maps()
+            clip = np.stack([cv2.remap(f, mx, my, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE) for f in clip])
+        if target.size != (w, h):
+            clip = np.stack([cv2.resize(f, target.size, interpolation=cv2.INTER_AREA) for f in clip])
+        frames.append(clip)
+        out.append(target.pinhole() if target.distorted else target)
+    lengths = {len(f) for f in frames}
+    if len(lengths) > 1:  # a container that misreports its frame count
+        raise ShapeError(f"the videos gave different numbers of frames {sorted(lengths)} from frame {start}")
+    return frames, out, float(rates[0])
+
+
+def check_seen(body: Body, pose, cameras) -> None:
+    """Raise if no camera sees any of ``body``'s points at ``pose`` (a body out of every view).
+
+    Examples
+    --------
+    >>> body = Body.human()
+    >>> away = Camera.look_at([0, 1, 10], [0, 1, 20], f=300, size=(320, 240))  # looking the other way
+    >>> check_seen(body, body.rest_pose(), [away])
+    Traceback (most recent call last):
+    ...
+    arkit.errors.ArkitValueError: no camera sees the body at its initial pose (none of its points projects into any of the 1 view(s)); check the calibration's units and the pose's position
+    """
+    p = body.points(body.vector(pose, "initial pose"))
+    for cam in cameras:
+        uv, z = cam.project(p, depth=True)
+        w, h = cam.size if cam.size is not None else (2 * cam.cx + 1, 2 * cam.cy + 1)
+        inside = (z > 0) & (uv[:, 0] >= 0) & (uv[:, 0] < w) & (uv[:, 1] >= 0) & (uv[:, 1] < h)
+        if inside.any():
+            return
+    raise ArkitValueError(f"no camera sees the body at its initial pose (none of its points projects into any of "
+                          f"the {len(cameras)} view(s)); check the calibration's units and the pose's position")
