@@ -21,6 +21,7 @@ nav:
   - Evaluation through occlusion: evaluation.md
   - The gradient tracker: tracker.md
   - Many sequences: batch.md
+  - The command line: cli.md
   - API reference:
       - AR models: api/ar.md
       - Vector AR models: api/var.md
@@ -42,6 +43,9 @@ hooks:
   - docs/hooks/notebooks.py
 exclude_docs: |
   *.py
+# the notebooks rendered by the hook: linked from their tutorial pages
+not_in_nav: |
+  notebooks/*.md
 markdown_extensions:
   - admonition
   - tables
