@@ -185,7 +185,7 @@ def read_views(paths, cameras, *, scale: float = 1.0, start: int = 0,
     """The frames of several synchronised videos, ready for the tracker, and their cameras.
 
     Each video is checked against its camera, resized to ``scale`` times the camera's
-    size, and undistorted when the camera has lens distortion (``cv2.remap``), so
+    size (a 1768x994 video with a camera made for 640x360 is tracked at 640x360), and undistorted when the camera has lens distortion (``cv2.remap``), so
     the returned cameras are pinholes whose frames match them exactly.
 
     Parameters
@@ -249,10 +249,9 @@ def read_views(paths, cameras, *, scale: float = 1.0, start: int = 0,
         if abs(w / h - cam.size[0] / cam.size[1]) > 0.01 * (w / h):
             raise ShapeError(f"{label} is {w}x{h} but its camera is for {cam.size[0]}x{cam.size[1]}, another "
                              "aspect ratio")
-        cam = cam.scaled((w, h)) if cam.size != (w, h) else cam  # the camera of the video as it is
-        target = cam.scaled(scale) if scale != 1.0 else cam
+        target = cam.scaled(scale) if scale != 1.0 else cam  # frames at scale x the camera's size
         clip, rate = read_frames(path, start=start, stop=stop)
-        if target.distorted:
+        if target.distorted:  # then cam.size is the video's
             mx, my = cam.undistortion_maps()
             clip = np.stack([cv2.remap(f, mx, my, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE) for f in clip])
         if target.size != (w, h):
