@@ -6,7 +6,7 @@ silhouette IoU of the projected body against the man's foreground mask (median b
 subtraction), outside hand-drawn boxes around the other people (tests/fixtures/video/
 pose2sim_ignore_boxes.json), on frames 0, 40 and 80. Writes overlay PNGs to docs/img/.
 
-    PYTHONPATH=. python benchmarks/eval_pose2sim.py
+    PYTHONPATH=. python benchmarks/eval_pose2sim.py [--limits]   (--limits: the initialiser's limb ranges as joint limits)
 """
 
 from __future__ import annotations
@@ -23,7 +23,7 @@ REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
 from arkit.tracking import Body, GradientTracker, read_calibration  # noqa: E402
-from arkit.tracking.initialise import _draw_model, foreground_masks, initial_pose  # noqa: E402
+from arkit.tracking.initialise import _HUMAN_LIMBS, _draw_model, foreground_masks, initial_pose  # noqa: E402
 from arkit.tracking.video import full_poses, overlay_frame, read_views  # noqa: E402
 
 DOFS = [("Hips", c) for c in ("Xposition", "Yposition", "Zposition", "Zrotation", "Xrotation", "Yrotation")] + [
@@ -48,7 +48,8 @@ def main() -> None:
     print(f"read 4 x {len(frames[0])} frames at {cams[0].size[0]}x{cams[0].size[1]} in {time.perf_counter() - t:.1f} s")
     found = initial_pose(Body.human(), cams, frames)
     print(found.summary())
-    tracker = GradientTracker(found.body, cams, dofs=DOFS)
+    limits = {(j, c): (lo, hi) for j, c, lo, hi in _HUMAN_LIMBS} if "--limits" in sys.argv else None
+    tracker = GradientTracker(found.body, cams, dofs=DOFS, limits=limits)
     t = time.perf_counter()
     result = tracker.track(frames, found.pose, frame_rate=rate)
     print(f"tracked {len(frames[0])} frames x 4 views in {time.perf_counter() - t:.1f} s")

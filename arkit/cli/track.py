@@ -163,7 +163,8 @@ def run(args: argparse.Namespace) -> int:
             raise ArkitValueError(f"no camera sees a body that fits: the best silhouette overlap is "
                                   f"{max(found.iou):.2f} (is anyone in the first frame?)")
         print(found.summary(), flush=True)
-        body, initial, known, dofs, limits, options = found.body, found.pose, None, INIT_DOFS, None, {}
+        dofs = [d for d in INIT_DOFS if d in found.body.channels] or None  # another body: all its channels
+        body, initial, known, limits, options = found.body, found.pose, None, None, {}
     else:
         initial, known, dofs, limits, options = init.initial, init.known, init.dofs, init.limits, init.options
     if known is not None:
@@ -192,7 +193,7 @@ def run(args: argparse.Namespace) -> int:
         if found is not None:
             from pathlib import Path
 
-            write_init(stage / "init.json", found.pose, dofs=INIT_DOFS, calibration=Path(args.calibration).resolve(),
+            write_init(stage / "init.json", found.pose, dofs=dofs, calibration=Path(args.calibration).resolve(),
                        scale=found.scale, start=start, stop=stop, videos=[Path(v).resolve() for v in videos],
                        how=f"found by arkit's pose initialiser ({found.summary()}); edit and rerun with --init")
         if args.overlay != "none":

@@ -15,6 +15,11 @@ is a JSON object; ``camera`` and ``initial`` are required, the rest optional::
      "tracker": {"sigma": 1.0, "lose_support": 0.3}    # GradientTracker options
     }
 
+For several synchronised videos, ``"calibration": "Calib.toml"`` (a file that
+:func:`arkit.tracking.read_calibration` reads, relative to this file) gives the cameras instead
+of ``camera``; ``"scale"`` scales the body (``arkit track`` writes both, with ``"videos"``, when
+its pose initialiser made the file).
+
 The camera is either ``f`` with ``eye`` and ``target`` (and optionally ``up``):
 :meth:`Camera.look_at`, or ``f``, ``cx``, ``cy`` with optional ``R`` (3x3) and ``t``
 (world to camera, ``R X + t``). Channels are named ``"joint/channel"``, as the
