@@ -143,6 +143,13 @@ class ViewTerms:
         The physical radius of each point's segment. At each level a point's rows
         are used only if that radius spans at least ``min_radius`` pixels, so that
         small limbs are solved only at the levels that resolve them.
+    start_level : (N_points,) int array, optional
+        The coarsest level at which each point gives rows even where its radius
+        is below ``min_radius`` there: a fast limb starts coarser (capture range).
+    edge_distance : (N_points,) array, optional
+        Distance (level-0 pixels) from each point to the nearest edge where one
+        segment covers another. On a level ``L > 0`` a point closer than
+        ``1.5 * 2**L`` gives no rows: blurred, the near limb's edge would pull the far one.
     """
 
     pyramid: Pyramid
@@ -150,6 +157,8 @@ class ViewTerms:
     templates: list = field(default_factory=list)
     template_weights: list = field(default_factory=list)
     radius: np.ndarray | None = None
+    start_level: np.ndarray | None = None
+    edge_distance: np.ndarray | None = None
 
 
 @dataclass(frozen=True, eq=False)
@@ -250,7 +259,12 @@ def _project_rows(body: Body, q: np.ndarray, ids: np.ndarray, view: ViewTerms, l
     vals, inside = sample(view.pyramid.images[level], uv)
     ok = inside & front
     if min_radius > 0 and view.radius is not None:
-        ok &= cam.f * view.radius >= min_radius * np.where(front, z, np.inf)
+        wide = cam.f * view.radius >= min_radius * np.where(front, z, np.inf)
+        if view.start_level is not None:
+            wide |= level <= view.start_level
+        ok &= wide
+    if level > 0 and view.edge_distance is not None:
+        ok &= view.edge_distance >= 1.5 * 2.0 ** level
     if not need_rows:
         return vals, ok, None
     # eq. (1): the row of a point is w . v with w = (f/Z) (Ex, Ey, -(x Ex + y Ey)) in camera

@@ -5,7 +5,9 @@ prediction: an AR model fitted, causally, on the track so far, and the Kalman
 filter of the paper run through the gap (:func:`arkit.predict_gaps`, eqs. 10-17).
 The forecast is made once, when the segment is lost, for a horizon that is
 extended if the gap outlasts it. With too short a history for an AR fit, the DOF
-continues at its last velocity, slowing to a stop.
+continues at its last velocity, decaying geometrically to a stop
+within a few frames (:func:`extrapolate`), and every prediction is clipped to the
+joint limits.
 """
 
 from __future__ import annotations
@@ -29,22 +31,26 @@ log = logging.getLogger(__name__)
 Predictor = Callable[[pd.DataFrame, int], tuple[np.ndarray, np.ndarray]]
 
 
-def extrapolate(past: np.ndarray, horizon: int) -> tuple[np.ndarray, np.ndarray]:
-    """Continue at the last velocity, slowing to a stop over ten frames (for too short a history).
+def extrapolate(past: np.ndarray, horizon: int, decay: float = 0.6) -> tuple[np.ndarray, np.ndarray]:
+    """Continue at the last velocity, decaying geometrically (for too short a history).
+
+    The velocity (the mean change over the last three frames) shrinks by
+    ``decay`` per frame, so the extrapolation never goes further than
+    ``v decay / (1 - decay)`` (1.5 frames' worth of motion) from the last value,
+    however long the gap: a short history says too little to go on for longer.
 
     Examples
     --------
-    >>> values, var = extrapolate(np.array([0.0, 1.0, 2.0]), 3)
-    >>> values.round(2).tolist()
-    [2.95, 3.8, 4.55]
+    >>> values, var = extrapolate(np.array([0.0, 1.0, 2.0]), 4)
+    >>> values.round(3).tolist()
+    [2.6, 2.96, 3.176, 3.306]
     """
     if past.size == 0:
         return np.zeros(horizon), np.full(horizon, 1e4)
     v = float(np.mean(np.diff(past[-4:]))) if past.size > 1 else 0.0
     h = np.arange(1, horizon + 1)
-    steps = np.minimum(h, 10)
-    values = past[-1] + v * steps * (1.0 - 0.05 * steps)
-    var = (0.5 * v * steps) ** 2 + (0.5 * h) ** 2
+    values = past[-1] + v * decay * (1.0 - decay ** h) / (1.0 - decay)
+    var = (0.5 * v) ** 2 * np.minimum(h, 10) + (0.5 * h) ** 2
     return values, var
 
 

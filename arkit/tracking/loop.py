@@ -21,12 +21,20 @@ from .appearance import KeyframeBank
 from .gradient import Pyramid, ViewTerms, build_pyramid, covariance_diag, gauss_newton, sample
 from .handoff import Forecaster
 from .light import LightModel
-from .result import PREDICTED, TRACKED, TrackResult
-from .visibility import segment_orientations, visible_points
+from .background import BackgroundModel
+from .capture import segment_displacement, start_levels
+from .reacquire import grid, grid_search
+from .render import segment_map
+from .result import STATES, TrackResult
+from .starts import ARStart, start_hypotheses
+from .visibility import cover_edges, segment_orientations, visible_points
 
 __all__ = ["FrameLoop"]
 
 log = logging.getLogger(__name__)
+
+#: group states, indices into STATES
+TRACKED, PREDICTED, LOST, UNOBSERVABLE = range(4)
 
 
 class FrameLoop:
@@ -44,11 +52,14 @@ class FrameLoop:
         Frames per second.
     progress : callable, optional
         ``progress(done, total)`` after each frame.
+    limits : (low, high) arrays, optional
+        Bounds of the tracked DOFs.
     """
 
     def __init__(self, tracker, frames: list[np.ndarray], base: np.ndarray, rate: float,
-                 progress: Callable[[int, int], None] | None = None):
+                 progress: Callable[[int, int], None] | None = None, limits=None):
         self.tr = tracker
+        self.limits = limits
         self.opt = opt = tracker.options
         self.body = body = tracker.body
         self.videos = frames
@@ -69,10 +80,29 @@ class FrameLoop:
         self.groups = [(np.array(segs), np.array(ks)) for segs, ks in groups.items()]
         self.angles = np.zeros((T, K))
         self.variance = np.zeros((T, K))
-        self.predicted = np.zeros((T, K), dtype=bool)
+        self.status = np.zeros((T, K), dtype=int)
         self.support = np.full((T, n_seg), np.nan)
         self.occluded = np.zeros(len(self.groups), dtype=bool)
-        self.forecast = Forecaster(tracker.predictor, tracker.dofs, rate, opt.min_history, tracker.limits)
+        self.state = np.full(len(self.groups), TRACKED)
+        self.group_of = np.zeros(K, dtype=int)
+        for g, (_, ks) in enumerate(self.groups):
+            self.group_of[ks] = g
+        # a group is observable only if its segments are seen and the groups above it are observable
+        joint = [body.channel_joint[ids[ks[0]]] for _, ks in self.groups]
+        desc = body.descendants
+        self.group_above = [[h for h in range(len(self.groups)) if joint[h] != joint[g] and desc[joint[h], joint[g]]]
+                            for g in range(len(self.groups))]
+        self.group_order = sorted(range(len(self.groups)), key=lambda g: len(self.group_above[g]))
+        self.seg_points = np.bincount(body.point_segment_index, minlength=n_seg)
+        self.seg_radius = np.zeros(n_seg)
+        np.maximum.at(self.seg_radius, body.shape_segment, body.shape_radius)
+        self.ar_start = ARStart(K, min_history=opt.min_history)
+        self.background = [BackgroundModel(v.shape[1:3]) for v in frames]
+        self._n_levels = opt.levels
+        self._start_level = self._edges = None
+        self._last_views = []
+        self._moves: dict[bytes, np.ndarray] = {}
+        self.forecast = Forecaster(tracker.predictor, tracker.dofs, rate, opt.min_history, limits)
         self.banks = [KeyframeBank(n_pts, body.point_segment_index, n_seg, capacity=opt.keyframes,
                                    min_points=opt.min_points) for _ in tracker.cameras]
         self.previous = [np.full((n_pts, opt.levels), np.nan) for _ in tracker.cameras]
@@ -89,10 +119,12 @@ class FrameLoop:
                 progress(t + 1, T)
 
     # -- helpers ---------------------------------------------------------------------------
-    def _visible(self, q: np.ndarray) -> list[np.ndarray]:
+    def _visible(self, q: np.ndarray, labels=None) -> list[np.ndarray]:
         tr = self.tr
+        labels = labels or [None] * len(tr.cameras)
         return [visible_points(self.body, q, cam, video.shape[1:3], candidates=tr.point_moves,
-                               min_facing=self.opt.min_facing) for cam, video in zip(tr.cameras, self.videos)]
+                               min_facing=self.opt.min_facing, labels=lab)
+                for cam, video, lab in zip(tr.cameras, self.videos, labels)]
 
     def _sample_levels(self, q: np.ndarray, pyr: Pyramid, idx: np.ndarray) -> np.ndarray:
         p = self.body.surface(q)[0][idx]
@@ -115,39 +147,57 @@ class FrameLoop:
             raise ArkitValueError("no sample point of the tracked segments is visible in the first frame; "
                                   "check the camera (is the body in view?) and the initial pose")
         self._templates = self.previous
+        observable = self._observable_groups(visible)
+        for g, (segs, ks) in enumerate(self.groups):
+            if not observable[g]:  # hidden at the start: predicted (held) until it comes into view
+                self._set_state(g, UNOBSERVABLE)
+                self.status[0, ks] = UNOBSERVABLE
         self._remember(0, q, pyramids, visible)
+        self._learn_background(0, q)
         self.angles[0] = q[self.ids]
 
     # -- one frame -------------------------------------------------------------------------
     def _step(self, t: int, q_last: np.ndarray) -> np.ndarray:
         tr, opt, body, ids = self.tr, self.opt, self.body, self.ids
-        guess = self.base[t].copy()
         last = self.angles[t - 1]
         before = self.angles[t - 2] if t > 1 else last
-        guess[ids] = last + opt.velocity * (last - before)
+        ar = self.ar_start.forecast(self.angles, t) if opt.hypotheses else None
+        starts = start_hypotheses(last, before, opt.velocity, ar, self.limits)
+        if not opt.hypotheses:
+            starts = starts[:1]
+        guess = self.base[t].copy()
+        guess[ids] = starts[0][1]
         for g in np.flatnonzero(self.occluded):
             for k in self.groups[g][1]:
                 guess[ids[k]] = self._forecast_value(k, t)[0]
         pyramids = self._pyramids_at(t)
-        visible = self._visible(guess)
-        counts = sum(np.bincount(body.point_segment_index[vis], minlength=self.n_seg) for vis in visible)
+        labels = self._labels(guess)
+        visible = self._visible(guess, labels)
+        observable = self._observable_groups(visible)
         memory, previous = self._templates_at(guess)
         self._templates = previous
+        # tracked groups that no camera can see any longer
+        for g in np.flatnonzero(~self.occluded):
+            if not observable[g]:
+                self._set_state(g, UNOBSERVABLE)
         hidden = self._hidden_segments()
         tracked = [k for g in np.flatnonzero(~self.occluded) for k in self.groups[g][1]]
+        self._capture(q_last, guess, visible, labels)
+        if len(starts) > 1 and tracked:
+            guess = self._best_start(guess, starts, tracked, visible, hidden, pyramids, memory)
         q, result, sup, cnt = self._solve(guess, tracked, visible, hidden, pyramids, memory)
         if opt.shading and result is not None and t % 2 == 1:
             self._update_light(q, visible, hidden)
-        # groups that are lost now
+        on_bg = self._on_background(q, result, hidden) if result is not None else np.zeros(self.n_seg)
+        # groups that are lost now: too little support, or the image there is the background
         lost = []
         for g in np.flatnonzero(~self.occluded):
             segs = self.groups[g][0]
-            if all(cnt[s] < opt.min_points or not sup[s] >= opt.lose_support for s in segs):
+            bad = all(cnt[s] < opt.min_points or not sup[s] >= opt.lose_support for s in segs)
+            off = any(on_bg[s] > opt.background_share for s in segs)
+            if bad or off:
                 lost.append(g)
-        for g in lost:
-            self.occluded[g] = True
-            for k in self.groups[g][1]:
-                self.forecast.drop(k)
+                self._set_state(g, LOST if off or self._looks_like_background(segs, on_bg) else PREDICTED)
         if lost:
             hidden = self._hidden_segments()
             tracked = [k for g in np.flatnonzero(~self.occluded) for k in self.groups[g][1]]
@@ -155,18 +205,29 @@ class FrameLoop:
                 q, result, sup2, cnt2 = self._solve(q, tracked, visible, hidden, pyramids, memory, final_only=True)
                 keep = np.isfinite(sup2)
                 sup[keep], cnt[keep] = sup2[keep], cnt2[keep]
-        if result is not None:
+        if result is not None and tracked:
             diag = covariance_diag(result)
             for j, k in enumerate(sorted(tracked)):
                 self.variance[t, k] = diag[j]
-        # occluded groups: try to regain them, else hold them at the prediction
-        for g in np.flatnonzero(self.occluded):
+        # occluded groups: try to regain them (within a budget), else hold them at the prediction
+        budget = opt.regain_budget
+        order = np.flatnonzero(self.occluded)
+        order = np.roll(order, -(t % max(len(order), 1)))  # lost groups take turns
+        for g in order:
             segs, ks = self.groups[g]
             regained = False
-            if g not in lost and all(counts[s] >= opt.min_points for s in segs):
+            seen = observable[g]
+            if not seen:
+                self._set_state(g, UNOBSERVABLE)
+            elif self.state[g] == UNOBSERVABLE:
+                self._set_state(g, PREDICTED)
+            if g not in lost and seen and budget > 0:
+                budget -= 1
                 regained = self._regain(t, q, g, visible, pyramids, memory, sup, cnt)
+                if not regained and self.state[g] == LOST:
+                    regained = self._search(t, q, g, visible, pyramids, memory, sup, cnt)
             if regained:
-                self.occluded[g] = False
+                self._set_state(g, TRACKED)
                 q = self._regained_q
                 diag = covariance_diag(self._regained_result)
                 for j, k in enumerate(sorted(ks)):
@@ -176,18 +237,140 @@ class FrameLoop:
                     value, var = self._forecast_value(k, t)
                     q[ids[k]] = value
                     self.variance[t, k] = var
-                    self.predicted[t, k] = True
-        for g in np.flatnonzero(~self.occluded):
-            for k in self.groups[g][1]:
-                self.forecast.drop(k)
+        for g, (_, ks) in enumerate(self.groups):
+            self.status[t, ks] = self.state[g]
+            if not self.occluded[g]:
+                for k in ks:
+                    self.forecast.drop(k)
         self.support[t] = sup
         if log.isEnabledFor(logging.DEBUG):
-            log.debug("frame %d scale %.1f support %s predicted %s", t, result.scale if result else -1,
+            log.debug("frame %d scale %.1f support %s status %s", t, result.scale if result else -1,
                       {body.segments[s]: round(float(sup[s]), 2) for s in range(self.n_seg) if np.isfinite(sup[s])},
-                      [tr.dofs[k] for k in np.flatnonzero(self.predicted[t])])
+                      {tr.dofs[k]: STATES[self.status[t, k]] for k in range(len(ids)) if self.status[t, k]})
         self.angles[t] = q[ids]
         self._remember(t, q, pyramids, visible)
+        self._learn_background(t, q)
         return q
+
+    def _observable_groups(self, visible) -> np.ndarray:
+        """Per group: its segments are seen (enough points in some camera) and every tracked
+        group above it in the tree is observable too (a forearm on an unseen upper arm is not)."""
+        opt = self.opt
+        counts = sum(np.bincount(self.body.point_segment_index[vis], minlength=self.n_seg) for vis in visible)
+        seen = counts >= np.maximum(opt.min_points, opt.min_visible * self.seg_points)
+        out = np.zeros(len(self.groups), dtype=bool)
+        for g in self.group_order:
+            out[g] = bool(seen[self.groups[g][0]].all()) and all(out[h] for h in self.group_above[g])
+        return out
+
+    def _set_state(self, g: int, state: int) -> None:
+        if self.state[g] == TRACKED and state != TRACKED:
+            for k in self.groups[g][1]:
+                self.forecast.drop(k)
+        self.state[g] = state
+        self.occluded[g] = state != TRACKED
+
+    # -- capture range and starting poses ----------------------------------------------------
+    def _labels(self, q: np.ndarray) -> list[np.ndarray]:
+        return [segment_map(self.body, q, cam, (video.shape[2], video.shape[1]))
+                for cam, video in zip(self.tr.cameras, self.videos)]
+
+    def _capture(self, q_last, guess, visible, labels) -> None:
+        """Per camera and point, the coarsest level (from the segment's predicted displacement),
+        and the distance to the edges where one segment covers another (:mod:`.capture`)."""
+        opt, body = self.opt, self.body
+        n_levels = 1
+        self._edge_pose = guess
+        self._start_level, self._edges = [], []
+        for v, cam in enumerate(self.tr.cameras):
+            idx = np.flatnonzero(visible[v])
+            disp = segment_displacement(body, q_last, guess, cam, idx)
+            depth = np.median(cam.to_camera(body.surface(guess)[0][idx])[:, 2]) if idx.size else 1.0
+            radius_px = cam.f * self.seg_radius / max(depth, 1e-9)
+            n, start = start_levels(disp, radius_px, basin=opt.basin, levels=opt.levels, min_levels=opt.min_levels)
+            n_levels = max(n_levels, n)
+            self._start_level.append(start[body.point_segment_index])
+            self._edges.append(cover_edges(labels[v]))
+        self._n_levels = n_levels
+
+    def _iterations(self) -> tuple[int, ...]:
+        return self.opt.iterations[-self._n_levels:]
+
+    def _best_start(self, guess, starts, tracked, visible, hidden, pyramids, memory) -> np.ndarray:
+        """Per group, the start whose brief coarse solve fits its segments best."""
+        ids = self.ids
+        its = self._iterations()
+        brief = (1,) + (0,) * (len(its) - 1)
+        noise = self._noise
+        costs, solved = [], []
+        for _, value in starts:
+            q0 = guess.copy()
+            q0[ids] = np.where(self.occluded[self.group_of], q0[ids], value)
+            q1, result, _, _ = self._solve(q0, tracked, visible, hidden, pyramids, memory, iterations=brief,
+                                           update_noise=False)
+            self._noise = noise
+            costs.append(self._segment_cost(result))
+            solved.append(q1)
+        out = guess.copy()
+        for g in np.flatnonzero(~self.occluded):
+            segs, ks = self.groups[g]
+            best = int(np.argmin([np.nansum(c[segs]) if np.isfinite(c[segs]).any() else np.inf for c in costs]))
+            out[ids[ks]] = starts[best][1][ks]
+        return out
+
+    def _segment_cost(self, result) -> np.ndarray:
+        """Mean truncated squared residual per segment (NaN where it has no known residual)."""
+        tau2 = self._tau ** 2
+        total = np.zeros(self.n_seg)
+        n = np.zeros(self.n_seg)
+        if result is None:
+            return np.full(self.n_seg, np.nan)
+        for view, res in zip(self._last_views, result.residuals):
+            if view.points.size == 0:
+                continue
+            seg = self.body.point_segment_index[view.points]
+            for r in res:
+                ok = np.isfinite(r)
+                total += np.bincount(seg[ok], np.minimum(r[ok] ** 2, tau2), minlength=self.n_seg)
+                n += np.bincount(seg[ok], minlength=self.n_seg)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            return np.where(n > 0, total / np.maximum(n, 1), np.nan)
+
+    # -- the background test -----------------------------------------------------------------
+    def _learn_background(self, t: int, q: np.ndarray) -> None:
+        if not self.opt.static_cameras:
+            return
+        labels = self._labels(q)
+        for v, bg in enumerate(self.background):
+            bg.update(self.videos[v][t], labels[v])
+
+    def _on_background(self, q, result, hidden) -> np.ndarray:
+        """Per segment, the share of its points that the background explains better than the limb."""
+        share = np.zeros(self.n_seg)
+        if not self.opt.static_cameras:
+            return share
+        body = self.body
+        p = body.surface(q)[0]
+        hit = np.zeros(self.n_seg)
+        n = np.zeros(self.n_seg)
+        for v, (view, res) in enumerate(zip(self._last_views, result.residuals)):
+            if view.points.size == 0:
+                continue
+            B = self.background[v].at(self.tr.cameras[v].project(p[view.points]))
+            I = result.intensity[v]
+            r_app = np.fmin(np.abs(res[0]), np.abs(res[1]))
+            d_bg = np.abs(I - B)
+            known = np.isfinite(B) & np.isfinite(I)
+            better = known & (d_bg < self._tau) & ~(r_app < d_bg)
+            seg = body.point_segment_index[view.points]
+            hit += np.bincount(seg[better], minlength=self.n_seg)
+            n += np.bincount(seg[known], minlength=self.n_seg)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            share = np.where(n >= self.opt.min_points, hit / np.maximum(n, 1), 0.0)
+        return share
+
+    def _looks_like_background(self, segs, on_bg) -> bool:
+        return bool(any(on_bg[s] > 0.5 * self.opt.background_share for s in segs))
 
     def _templates_at(self, guess: np.ndarray) -> tuple[list[np.ndarray], list[np.ndarray]]:
         """Per camera, the keyframe templates and the previous frame's, both shaded for ``guess``."""
@@ -254,17 +437,30 @@ class FrameLoop:
 
     def _views(self, active_ids, visible, keep_segments, pyramids, memory):
         body = self.body
-        moves = body.moved_points(active_ids)
+        key = np.asarray(active_ids).tobytes()
+        if key not in self._moves:
+            self._moves[key] = body.moved_points(active_ids)
+        moves = self._moves[key]
         views = []
         for v, pyr in enumerate(pyramids):
             idx = np.flatnonzero(visible[v] & moves & keep_segments[body.point_segment_index])
             views.append(ViewTerms(pyr, idx, [self._templates[v][idx], memory[v][idx]],
                                    [self.opt.previous_weight, self.opt.memory_weight],
-                                   radius=body.shape_radius[body.point_shape[idx]]))
+                                   radius=body.shape_radius[body.point_shape[idx]],
+                                   start_level=None if self._start_level is None else self._start_level[v][idx],
+                                   edge_distance=None if self._edges is None else self._edge_distance(v, idx)))
         return views
 
+    def _edge_distance(self, v: int, idx: np.ndarray) -> np.ndarray:
+        uv = self.tr.cameras[v].project(self.body.surface(self._edge_pose)[0][idx])
+        edges = self._edges[v]
+        h, w = edges.shape
+        u = np.clip(np.rint(np.nan_to_num(uv[:, 0])), 0, w - 1).astype(int)
+        r = np.clip(np.rint(np.nan_to_num(uv[:, 1])), 0, h - 1).astype(int)
+        return edges[r, u]
+
     def _solve(self, q0, dofs, visible, hidden, pyramids, memory, final_only=False, segments=None,
-               iterations=None):
+               iterations=None, update_noise=True):
         """Gauss-Newton over ``dofs`` (indices into the tracked DOFs); support per segment."""
         tr, opt = self.tr, self.opt
         if not dofs:
@@ -272,16 +468,17 @@ class FrameLoop:
         act_ids = self.ids[np.asarray(sorted(dofs))]
         keep = ~hidden if segments is None else segments
         views = self._views(act_ids, visible, keep, pyramids, memory)
+        self._last_views = views
         if iterations is None:
-            iterations = (0,) * (opt.levels - 1) + (2,) if final_only else opt.iterations
+            iterations = (2,) if final_only else self._iterations()
         bounds = None
-        if tr.limits is not None:
+        if self.limits is not None:
             order = np.asarray(sorted(dofs))
-            bounds = (tr.limits[0][order], tr.limits[1][order])
+            bounds = (self.limits[0][order], self.limits[1][order])
         result = gauss_newton(self.body, q0, act_ids, views, iterations=iterations, loss=opt.loss,
                               min_radius=opt.min_radius, bounds=bounds,
                               max_scale=None if self._noise is None else 2.0 * self._noise)
-        if segments is None:  # the main solve updates the noise level that inliers are judged by
+        if segments is None and update_noise:  # the main solve updates the noise level that inliers are judged by
             if self._noise is None:
                 self._noise = result.scale
             self._tau = max(opt.inlier * self._noise, opt.min_inlier)
@@ -331,7 +528,7 @@ class FrameLoop:
             q0 = q.copy()
             q0[ids[ks]] = s0
             q1, result, s1, c1 = self._solve(q0, list(ks), visible, None, pyramids, memory, segments=only,
-                                             iterations=tuple(max(1, i - 1) for i in opt.iterations))
+                                             iterations=tuple(max(1, i - 1) for i in self._iterations()))
             if result is None:
                 continue
             score = min(float(np.nan_to_num(s1[s])) if c1[s] >= opt.min_points else 0.0 for s in segs)
@@ -345,6 +542,59 @@ class FrameLoop:
         sup[segs], cnt[segs] = s1[segs], c1[segs]
         return True
 
+    def _search(self, t, q, g, visible, pyramids, memory, sup, cnt) -> bool:
+        """Look for a lost group over its joint range (:mod:`.reacquire`): a coarse grid scored
+        against the limb's remembered appearance, the best few refined by the solve."""
+        opt, ids, body = self.opt, self.ids, self.body
+        segs, ks = self.groups[g]
+        if len(ks) > 2:
+            return False
+        only = np.zeros(self.n_seg, dtype=bool)
+        only[segs] = True
+        on_seg = only[body.point_segment_index]
+        center = np.array([self._forecast_value(k, t)[0] for k in ks])
+        inf = np.full(len(ks), np.inf)
+        low, high = (self.limits[0][ks], self.limits[1][ks]) if self.limits is not None else (-inf, inf)
+        tau = opt.memory_slack * self._tau
+
+        def score(values):
+            q0 = q.copy()
+            q0[ids[ks]] = values
+            p = body.surface(q0)[0]
+            hits = n = 0
+            for v, cam in enumerate(self.tr.cameras):
+                vis = visible_points(body, q0, cam, self.videos[v].shape[1:3], candidates=on_seg,
+                                     min_facing=opt.min_facing)
+                idx = np.flatnonzero(vis)
+                if idx.size < opt.min_points:
+                    continue
+                A = self.banks[v].lookup(segment_orientations(body, q0, cam), idx)
+                vals, inside = sample(pyramids[v].images[0], cam.project(p[idx]))
+                I = np.where(inside, vals[:, 0], np.nan)
+                ok = np.isfinite(A) & np.isfinite(I)
+                hits += int((np.abs(I[ok] - A[ok]) < tau).sum())
+                n += int(ok.sum())
+            return hits / n if n >= opt.min_points else -1.0
+
+        def refine(values):
+            q0 = q.copy()
+            q0[ids[ks]] = values
+            q1, result, s1, c1 = self._solve(q0, list(ks), visible, None, pyramids, memory, segments=only,
+                                             iterations=self._iterations())
+            if result is None:
+                return 0.0, None
+            value = min(float(np.nan_to_num(s1[s])) if c1[s] >= opt.min_points else 0.0 for s in segs)
+            return value, (q1, result, s1, c1)
+
+        found = grid_search(grid(center, low, high, opt.search_step, 90.0), score, refine,
+                            accept=opt.regain_support, apart=2 * opt.search_step)
+        log.debug("frame %d search %s: %s", t, [self.tr.dofs[k] for k in ks], None if found is None else round(found[0], 2))
+        if found is None:
+            return False
+        self._regained_q, self._regained_result, s1, c1 = found[1]
+        sup[segs], cnt[segs] = s1[segs], c1[segs]
+        return True
+
     def result(self):
         """The :class:`~arkit.tracking.TrackResult` of the run."""
         tr, T = self.tr, self.T
@@ -352,7 +602,7 @@ class FrameLoop:
         columns = pd.MultiIndex.from_tuples(tr.dofs, names=["joint", "channel"])
         angles = pd.DataFrame(self.angles, index=index, columns=columns)
         angles.attrs["frame_rate"] = self.rate
-        status = pd.DataFrame(np.where(self.predicted, PREDICTED, TRACKED), index=index, columns=columns)
+        status = pd.DataFrame(np.asarray(STATES, dtype=object)[self.status], index=index, columns=columns)
         variance = pd.DataFrame(self.variance, index=index, columns=columns)
         support = pd.DataFrame(self.support, index=index, columns=pd.Index(self.body.segments, name="segment"))
         return TrackResult(angles, status, variance, support)

@@ -34,10 +34,37 @@ class TrackerOptions:
     Attributes
     ----------
     levels : int
-        Gaussian pyramid levels (coarse to fine).
+        The most Gaussian pyramid levels a frame's solve may use (coarse to fine).
+        Each frame uses as many as its fastest segment needs (see ``basin``), at
+        least ``min_levels``.
     iterations : int or sequence of int
         Gauss-Newton iterations per level, coarsest first (a single count is used
-        on every level; stored as a tuple with one count per level).
+        on every level; stored as a tuple with one count per level). Default 2 on
+        every level but the finest, 3 there. A frame that uses ``n`` levels runs
+        the last ``n`` counts.
+    min_levels : int
+        The fewest levels a frame uses.
+    basin : float
+        The image displacement (pixels) the solve still captures on the finest
+        level; a segment predicted to move ``d`` pixels starts on level
+        ``ceil(log2(d / basin))`` (:mod:`arkit.tracking.capture`).
+    hypotheses : bool
+        Start from several poses (constant velocity, held, the AR one-step
+        forecast) and keep, per limb, the best fit (:mod:`arkit.tracking.starts`).
+    min_visible : float
+        A segment counts as seen only if at least this share of its sample points
+        (and ``min_points``) is visible; otherwise its DOFs are ``unobservable``.
+    static_cameras : bool
+        The cameras do not move: learn their background and reject fits that the
+        background explains (:mod:`arkit.tracking.background`).
+    background_share : float
+        A segment is off the person when more than this share of its points is
+        explained better by the background than by the limb.
+    regain_budget : int
+        At most this many occluded or lost groups are tried each frame (in turn).
+    search_step : float
+        Grid step (degrees) of the re-acquisition search over a lost group's joint
+        range (:mod:`arkit.tracking.reacquire`).
     loss : {"huber", "tukey", "l2"}
         Robust loss of the iteratively reweighted least squares.
     lose_support, regain_support : float
@@ -87,8 +114,8 @@ class TrackerOptions:
     'tukey'
     """
 
-    levels: int = 2
-    iterations: tuple = (2, 3)
+    levels: int = 4
+    iterations: tuple | int | None = None
     loss: str = "huber"
     lose_support: float = 0.5
     regain_support: float = 0.75
@@ -108,12 +135,22 @@ class TrackerOptions:
     shading: bool = True
     light_memory: float = 0.97
     memory_slack: float = 2.0
+    min_levels: int = 2
+    basin: float = 3.0
+    hypotheses: bool = True
+    min_visible: float = 0.0
+    static_cameras: bool = True
+    background_share: float = 0.5
+    regain_budget: int = 2
+    search_step: float = 15.0
 
     def __post_init__(self) -> None:
         put = object.__setattr__
         levels = check_order(self.levels, "levels", minimum=1)
         put(self, "levels", levels)
         its = self.iterations
+        if its is None:
+            its = (2,) * (levels - 1) + (3,)
         if isinstance(its, (str, bytes)):
             raise ArkitTypeError(f"iterations must be a count or one count per level, got {its!r}")
         its = [check_order(its, "iterations", minimum=1)] * levels if np.isscalar(its) \
@@ -124,14 +161,18 @@ class TrackerOptions:
         put(self, "loss", check_option(self.loss, "loss", LOSSES))
         for name in ("lose_support", "regain_support"):
             put(self, name, _fraction(getattr(self, name), name))
-        for name, minimum in (("min_points", 1), ("keyframe_every", 1), ("keyframes", 2), ("min_history", 1)):
+        for name, minimum in (("min_points", 1), ("keyframe_every", 1), ("keyframes", 2), ("min_history", 1),
+                              ("min_levels", 1), ("regain_budget", 0)):
             put(self, name, check_order(getattr(self, name), name, minimum=minimum))
-        for name in ("inlier", "memory_slack"):
+        for name in ("inlier", "memory_slack", "basin", "search_step"):
             put(self, name, check_positive(getattr(self, name), name, strict=True))
         for name in ("min_inlier", "previous_weight", "memory_weight", "velocity", "sigma", "min_radius",
                      "min_facing", "regain_step", "light_memory"):
             put(self, name, check_positive(getattr(self, name), name))
-        put(self, "shading", check_flag(self.shading, "shading"))
+        for name in ("min_visible", "background_share"):
+            put(self, name, _fraction(getattr(self, name), name))
+        for name in ("shading", "hypotheses", "static_cameras"):
+            put(self, name, check_flag(getattr(self, name), name))
 
     @classmethod
     def names(cls) -> tuple[str, ...]:

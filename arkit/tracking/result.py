@@ -6,9 +6,11 @@ from dataclasses import dataclass
 
 import pandas as pd
 
-__all__ = ["TrackResult", "TRACKED", "PREDICTED"]
+__all__ = ["TrackResult", "STATES"]
 
-TRACKED, PREDICTED = "tracked", "predicted"
+#: what ``TrackResult.status`` says of a DOF in a frame
+STATES = ("tracked", "predicted", "lost", "unobservable")
+TRACKED, PREDICTED, LOST, UNOBSERVABLE = STATES
 
 
 @dataclass(frozen=True, eq=False)
@@ -20,7 +22,12 @@ class TrackResult:
     angles : DataFrame
         The tracked DOFs per frame, columns (joint, channel), on a TimedeltaIndex.
     status : DataFrame
-        ``"tracked"`` or ``"predicted"`` per frame and DOF.
+        Per frame and DOF: ``"tracked"`` (solved from the image); ``"predicted"``
+        (its segment is in view of the model but covered: the value is the AR /
+        Kalman prediction); ``"lost"`` (in view but not found where predicted:
+        predicted while the tracker searches for it); ``"unobservable"`` (no camera
+        can see enough of the segment, e.g. the far arm in a side view: predicted,
+        or held where there is no history).
     variance : DataFrame
         Variance of each value: the predictor's where predicted, the least-squares
         estimate ``s^2 (G^T W G)^{-1}`` where tracked.
@@ -51,9 +58,10 @@ class TrackResult:
                          axis=1, names=["field"])
 
     def summary(self) -> str:
-        """One line per DOF: frames tracked and predicted."""
+        """One line per DOF: how many frames had each status (the ones that occur)."""
         lines = [f"{len(self.angles)} frames"]
         for col in self.status.columns:
-            n_pred = int((self.status[col] == PREDICTED).sum())
-            lines.append(f"  {col[0]} {col[1]}: {len(self.status) - n_pred} tracked, {n_pred} predicted")
+            counts = self.status[col].value_counts()
+            parts = [f"{int(counts.get(s, 0))} {s}" for s in STATES if s in (TRACKED, PREDICTED) or counts.get(s, 0)]
+            lines.append(f"  {col[0]} {col[1]}: " + ", ".join(parts))
         return "\n".join(lines)

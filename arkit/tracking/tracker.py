@@ -24,6 +24,7 @@ from ..errors import ArkitTypeError, ArkitValueError, ShapeError
 from .body import Body
 from .camera import Camera
 from .frames import read_frames
+from .limits import anatomical_limits, limits_array
 from .handoff import Predictor, ar_predictor
 from .loop import FrameLoop
 from .options import TrackerOptions
@@ -63,9 +64,11 @@ class GradientTracker:
         the DOFs' values so far and returning two (horizon, k) arrays.
     options : TrackerOptions, optional
         The solver's, the support test's and the hand-off's settings.
-    limits : dict, optional
-        ``{(joint, channel): (low, high)}``: joint limits of tracked DOFs (the
-        estimates and the predictions are clipped to them).
+    limits : dict or False, optional
+        ``{(joint, channel): (low, high)}``: joint limits of tracked DOFs, enforced in
+        the solve (projected Gauss-Newton), the starting poses and the predictions.
+        By default the anatomical limits of elbows, knees and hips for the known
+        rigs (:meth:`joint_limits`); a dict replaces those for its DOFs; ``False``: none.
     **settings
         Any field of :class:`~arkit.tracking.TrackerOptions` (``levels=3``,
         ``lose_support=0.4``, ...), overriding ``options``.
@@ -124,24 +127,50 @@ class GradientTracker:
             return getattr(self.options, name)
         raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
 
-    def _check_limits(self, limits) -> tuple[np.ndarray, np.ndarray] | None:
-        """Per tracked DOF (low, high) bounds from a {(joint, channel): (low, high)} dict."""
-        if limits is None:
+    def _check_limits(self, limits) -> dict | bool | None:
+        """The user's limits: None (defaults), False (none) or a checked {(joint, channel): (low, high)} dict."""
+        if limits is None or limits is False:
+            return limits
+        if limits is True:
             return None
         if not isinstance(limits, dict):
-            raise ArkitTypeError("limits must be a dict {(joint, channel): (low, high)}")
-        low = np.full(len(self.dofs), -np.inf)
-        high = np.full(len(self.dofs), np.inf)
-        for key, bounds in limits.items():
-            key = tuple(key)
-            if key not in self.dofs:
-                raise ArkitValueError(f"limits: {key} is not a tracked DOF")
-            lo, hi = (float(b) for b in bounds)
-            if not lo < hi:
-                raise ArkitValueError(f"limits for {key}: low ({lo}) must be below high ({hi})")
-            k = self.dofs.index(key)
-            low[k], high[k] = lo, hi
-        return low, high
+            raise ArkitTypeError("limits must be a dict {(joint, channel): (low, high)}, None or False")
+        for key in limits:
+            if tuple(key) not in self.dofs:
+                raise ArkitValueError(f"limits: {tuple(key)} is not a tracked DOF")
+        limits_array(self.dofs, limits)  # checks the bounds
+        return {tuple(k): v for k, v in limits.items()}
+
+    def joint_limits(self, initial=None) -> dict[tuple[str, str], tuple[float, float]]:
+        """The limits the tracker enforces: ``{(joint, channel): (low, high)}`` over the tracked DOFs.
+
+        By default (``limits=None``) the anatomical defaults of
+        :func:`arkit.tracking.limits.anatomical_limits` for a body of a known rig,
+        identified at the pose ``initial``; a default that ``initial`` itself
+        violates is left out (the rig's zero is not where the defaults assume).
+        A ``limits`` dict replaces the defaults for its DOFs; ``limits=False``
+        turns all limits off.
+
+        Examples
+        --------
+        >>> body = Body.human()
+        >>> cam = Camera.side_view(body, (160, 120))
+        >>> GradientTracker(body, cam, dofs=[("RightLeg", "Xrotation")]).joint_limits()
+        {('RightLeg', 'Xrotation'): (-15.0, 170.0)}
+        """
+        if self.limits is False:
+            return {}
+        out = {}
+        pose = self.body.vector(self.body.rest_pose() if initial is None else initial, "initial")
+        try:
+            defaults = anatomical_limits(self.body, pose)
+        except ArkitValueError:  # not a known rig
+            defaults = {}
+        for key, (lo, hi) in defaults.items():
+            if key in self.dofs and lo <= pose[self.body.channel_index(key)] <= hi:
+                out[key] = (lo, hi)
+        out.update(self.limits or {})
+        return out
 
     # -- input handling --------------------------------------------------------------------
     def _frames(self, frames, frame_rate) -> tuple[list[np.ndarray], float]:
@@ -263,7 +292,9 @@ class GradientTracker:
         self._check_size(frames)
         if progress is not None and not callable(progress):
             raise ArkitTypeError("progress must be a function progress(done, total)")
-        run = FrameLoop(self, frames, self._poses(initial, known, len(frames[0])), rate, progress)
+        base = self._poses(initial, known, len(frames[0]))
+        bounds = limits_array(self.dofs, self.joint_limits(base[0]))
+        run = FrameLoop(self, frames, base, rate, progress, limits=bounds)
         return run.result()
 
 

@@ -15,11 +15,11 @@ from .body import Body
 from .camera import Camera
 from .render import segment_map
 
-__all__ = ["visible_points", "segment_orientations"]
+__all__ = ["visible_points", "segment_orientations", "cover_edges"]
 
 
 def visible_points(body: Body, q: np.ndarray, camera: Camera, shape: tuple[int, int], *,
-                   candidates: np.ndarray | None = None, min_facing: float = 0.3) -> np.ndarray:
+                   candidates: np.ndarray | None = None, min_facing: float = 0.3, labels: np.ndarray | None = None):
     """A boolean mask over the body's sample points: seen by ``camera`` at pose ``q``.
 
     Parameters
@@ -34,6 +34,8 @@ def visible_points(body: Body, q: np.ndarray, camera: Camera, shape: tuple[int, 
         Only these points are tested (the others are reported unseen).
     min_facing : float
         Smallest cosine between a point's normal and its line of sight.
+    labels : (height, width) int array, optional
+        The model's segment map at ``q`` (:func:`arkit.tracking.render.segment_map`), if already made.
 
     Examples
     --------
@@ -45,7 +47,8 @@ def visible_points(body: Body, q: np.ndarray, camera: Camera, shape: tuple[int, 
     (True, True)
     """
     h, w = shape
-    labels = segment_map(body, q, camera, (w, h))
+    if labels is None:
+        labels = segment_map(body, q, camera, (w, h))
     p_all, n_all = body.surface(q)
     idx = np.arange(len(p_all)) if candidates is None else np.flatnonzero(candidates)
     p, n = p_all[idx], n_all[idx]
@@ -74,3 +77,32 @@ def segment_orientations(body: Body, q: np.ndarray, camera: Camera) -> np.ndarra
     """
     Rg, _ = body.transforms(q)
     return camera.R @ Rg[body.segment_joints]
+
+
+def cover_edges(labels: np.ndarray) -> np.ndarray:
+    """Distance (pixels) of every pixel to the nearest edge where one segment covers another.
+
+    ``labels`` is a segment map (-1 for background). Edges between a segment and
+    the background are not counted: only those between two segments, where a
+    blurred image mixes the near limb with the far one.
+
+    Examples
+    --------
+    >>> lab = np.full((5, 8), -1); lab[:, 2:6] = 0; lab[:, 4:6] = 1
+    >>> cover_edges(lab)[2].round(1).tolist()
+    [3.0, 2.0, 1.0, 0.0, 0.0, 1.0, 2.0, 3.0]
+    """
+    import cv2  # noqa: PLC0415 (arkit.tracking needs OpenCV; imported where used)
+
+    edge = np.zeros(labels.shape, dtype=bool)
+    a, b = labels[:, :-1], labels[:, 1:]
+    e = (a != b) & (a >= 0) & (b >= 0)
+    edge[:, :-1] |= e
+    edge[:, 1:] |= e
+    a, b = labels[:-1], labels[1:]
+    e = (a != b) & (a >= 0) & (b >= 0)
+    edge[:-1] |= e
+    edge[1:] |= e
+    if not edge.any():
+        return np.full(labels.shape, np.inf, dtype=np.float32)
+    return cv2.distanceTransform((~edge).astype(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
