@@ -32,7 +32,7 @@ sys.path.insert(0, str(ROOT))
 
 #: the tests whose counts the page reports: the reliability folder and every property module
 TEST_PATHS = ["tests/reliability", "tests/ar/test_properties.py", "tests/var/test_var_properties.py",
-              "tests/kalman/test_kalman_properties.py"]
+              "tests/kalman/test_kalman_properties.py", "tests/test_batch_isolation.py", "tests/test_index.py"]
 OPTIONAL_TEST_PATHS = ["tests/tracking/test_tracking_properties.py"]
 
 
@@ -96,6 +96,23 @@ def battery_counts() -> dict:
             "cli": len(CLI_CASES), "cli_kinds": cli_kinds, "cli_commands": cli_commands, "videos": VIDEO_EXAMPLES}
 
 
+def crossed_counts() -> dict:
+    """Run the full cross (dtype x index x missing pattern x entry point) and count it."""
+    import _pandas_inputs as P
+
+    cases = P.cases(full=True)
+    outcomes, entries, failures = collections.Counter(), collections.Counter(), []
+    with tempfile.TemporaryDirectory() as tmp:
+        for case in cases:
+            problem = P.run(case, Path(tmp))
+            outcomes[case.outcome] += 1
+            entries[case.entry] += 1
+            if problem is not None:
+                failures.append(f"{case.id}: {problem}")
+    return {"cases": len(cases), "outcomes": outcomes, "entries": entries, "failures": failures,
+            "dtypes": list(P.DTYPES), "indexes": list(P.INDEXES), "missing": list(P.MISSING)}
+
+
 def fuzz_counts(n: int, engine: str) -> dict:
     import fuzz_bvh
 
@@ -103,7 +120,7 @@ def fuzz_counts(n: int, engine: str) -> dict:
 
 
 # ---------------------------------------------------------------------------------------------
-def render(tests: dict, battery: dict, fuzz: dict, engine: str) -> str:
+def render(tests: dict, battery: dict, fuzz: dict, engine: str, crossed: dict) -> str:
     stats = tests["stats"]
     total = {k: sum(c[k] for c in tests["by_file"].values()) for k in ("passed", "failed", "skipped")}
     props = {k: v for k, v in stats.items() if v and "test_fuzz_" not in k}
@@ -112,7 +129,7 @@ def render(tests: dict, battery: dict, fuzz: dict, engine: str) -> str:
     add = L.append
     add("# Reliability")
     add("")
-    add("What arkit was tried against, and what it gave (issue 7). Every public function and CLI")
+    add("What arkit was tried against, and what it gave (issues 7 and 14). Every public function and CLI")
     add("subcommand was run against bad input; the estimators and the Kalman filter against")
     add("properties that must hold for every input; the file readers and the CLI against")
     add("generated malformed files. Every bad input must raise an arkit error (an `ArkitError`, also a")
@@ -138,6 +155,9 @@ def render(tests: dict, battery: dict, fuzz: dict, engine: str) -> str:
     commands = ", ".join(f"{k if k in ('fit', 'batch', 'demo') else 'no such command'} {v}"
                          for k, v in battery["cli_commands"].items())
     add(f"| bad-input cases, CLI | {battery['cli']} ({commands}) |")
+    add(f"| crossed pandas inputs (dtype x index x missing x entry point) | {crossed['cases']}: "
+        + ", ".join(f"{v} {k}" for k, v in sorted(crossed["outcomes"].items()))
+        + f"; {len(crossed['failures'])} failed |")
     for fmt, res in fuzz.items():
         reader = "read_bvh" if fmt == "bvh" else "read_angles_csv"
         add(f"| fuzz cases, `{reader}` ({res['engine']}) | {res['cases']}: {res['parsed']} parsed, {res['errors']} "
@@ -163,6 +183,11 @@ def render(tests: dict, battery: dict, fuzz: dict, engine: str) -> str:
     add("Entry points and their cases: " + ", ".join(f"`{t}` {n}" for t, n in sorted(battery["targets"].items()))
         + ".")
     add("")
+    add(CROSSED.format(n=crossed["cases"], dtypes=", ".join(f"`{d}`" for d in crossed["dtypes"]),
+                       indexes=", ".join(crossed["indexes"]), missing=", ".join(crossed["missing"]),
+                       entries=", ".join(f"`{e}` {n}" for e, n in crossed["entries"].items()),
+                       outcomes=", ".join(f"{k} {v}" for k, v in sorted(crossed["outcomes"].items())),
+                       failed=len(crossed["failures"])))
     add("## Properties")
     add("")
     add("| property | examples |")
@@ -210,6 +235,34 @@ def render(tests: dict, battery: dict, fuzz: dict, engine: str) -> str:
     add(_bugs_table())
     return "\n".join(L) + "\n"
 
+
+CROSSED = """## pandas inputs, crossed (issue 14)
+
+One input normalisation (`arkit._validate.as_numeric`, `check_index`, `check_columns`) serves
+every public entry point. Its rules: numbers in any dtype are accepted (numpy ints, uints, floats
+and bools; nullable `Int64`/`Float64`/`boolean`; sparse; object arrays of numbers), `pd.NA`, `None`
+and NaN are all a missing value; text is never parsed, whatever holds it (a `string` column, an
+object column, a numpy string array: `ArkitTypeError` with the `pd.to_numeric` hint);
+categoricals, complex numbers and datetimes as values are refused. Every time axis (datetime,
+naive or tz-aware, in absolute time; timedelta; period; numeric, `RangeIndex` and nullable
+included) must be complete, sorted, unique and uniform; text labels are labels. Duplicated column
+names are refused, naming them (pandas allows them, but arkit keys results by column); MultiIndex
+columns are kept. Data above `sqrt(float max)` are refused with their real magnitude.
+
+The crossed generator (`tests/reliability/_pandas_inputs.py`) runs every combination of
+{dtypes} (dtypes), {indexes} (indexes) and {missing} (missing patterns, where the dtype can hold
+one) through every entry point, {n} cases: {entries}. Outcomes by the oracle: {outcomes}; {failed}
+did something else. The default test run covers every (entry point, dtype, index) triple with the
+missing patterns rotating; this page runs the full cross. The hypothesis property
+`test_pandas_properties.py` draws arbitrary valid frames (every numeric dtype, nullable or not,
+every index kind, tz-aware or not, starts near daylight-saving changes, steps from 1 ms to 1 h)
+and checks that every entry point returns finite output or raises an arkit error.
+
+Batches isolate every failure (`tests/test_batch_isolation.py`): one bad source (a DataFrame
+with a text cell, an unreadable file) first, middle or last, and a raising user predictor, serially,
+in local processes and on a Dask LocalCluster; the good sequences' results equal a batch without
+the bad one. What is caught: docs/batch.md.
+"""
 
 NEAR_SINGULAR = """## Near-singular inputs: the defined behaviour
 
@@ -293,14 +346,19 @@ def main(argv=None) -> int:
     battery = battery_counts()
     print(f"battery: {battery['cases']} library cases over {len(battery['targets'])} entry points, "
           f"{battery['cli']} CLI cases, {len(battery['kinds'])} kinds")
+    crossed = crossed_counts()
+    print(f"crossed: {crossed['cases']} cases, " + ", ".join(f"{v} {k}" for k, v in sorted(crossed["outcomes"].items()))
+          + f", {len(crossed['failures'])} failed")
+    for line in crossed["failures"][:10]:
+        print("  " + line)
     fuzz = fuzz_counts(args.fuzz, args.engine)
     for fmt, res in fuzz.items():
         print(f"fuzz {fmt}: {res['cases']} inputs, {res['parsed']} parsed, {res['errors']} named errors, "
               f"{res['failures']} escaped, slowest {res['slowest'] * 1e3:.1f} ms")
-    args.out.write_text(render(tests, battery, fuzz, args.engine))
+    args.out.write_text(render(tests, battery, fuzz, args.engine, crossed))
     print(f"wrote {args.out.relative_to(ROOT) if args.out.is_relative_to(ROOT) else args.out}: {_bug_count()} bugs listed")
     escaped = sum(res["failures"] for res in fuzz.values())
-    return 1 if tests["failed"] or tests["returncode"] not in (0,) or escaped else 0
+    return 1 if tests["failed"] or tests["returncode"] not in (0,) or escaped or crossed["failures"] else 0
 
 
 if __name__ == "__main__":

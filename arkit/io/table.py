@@ -161,7 +161,8 @@ def _preamble(text: str, source: str) -> tuple[dict, str, int]:
             if not isinstance(meta, dict):
                 raise DataFormatError(f"{source}, line {skipped + k + 1}: arkit metadata must be a JSON object")
         k += 1
-    return meta, "\n".join(lines[k:]) + "\n", skipped + k
+    body = ["" if not line.strip() else line for line in lines[k:]]  # whitespace-only lines: blank
+    return meta, "\n".join(body) + "\n", skipped + k
 
 
 def _channel_values(table: pd.DataFrame, lines: np.ndarray, source: str) -> pd.DataFrame:
@@ -266,7 +267,7 @@ def _check_fields(text: str, source: str, offset: int = 0) -> tuple[list[str], n
         if header is None:
             return [], np.zeros(0, int), False  # empty
         for row in rows:
-            if row and any(f.strip() for f in row):
+            if row:
                 rows_seen.append(row)
                 lines.append(offset + rows.line_num)
     except csv.Error as exc:

@@ -127,3 +127,14 @@ def test_bom_in_expmap_bvh_and_mot(tmp_path):
                                   read_bvh(datasets.path("cmu_02_01")).to_numpy())
     (tmp_path / "m.mot").write_bytes(bom + b"name\nendheader\ntime a\n0 1\n0.1 2\n0.2 3\n")
     assert read_angles(tmp_path / "m.mot")["a"].tolist() == [1.0, 2.0, 3.0]
+
+
+def test_a_row_of_empty_fields_is_a_row_not_a_blank_line(tmp_path):
+    # found by the CSV fuzzer: ",,," was skipped when counting rows but read by pandas (IndexError)
+    path = tmp_path / "x.csv"
+    path.write_text("time,a\n0,1\n0.01,2\n,,,\n")
+    with pytest.raises(DataFormatError, match="line 4: 4 fields, expected 2"):
+        read_angles(path)
+    path.write_text("time,a\n0,1\n0.01,2\n,\n")
+    with pytest.raises(DataFormatError, match="time column has a non-numeric or missing value at line 4"):
+        read_angles(path)
