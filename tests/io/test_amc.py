@@ -22,7 +22,7 @@ def test_values_and_names(tmp_path):
                                ("root", "Xrotation"), ("root", "Yrotation"), ("root", "Zrotation"),
                                ("rfoot", "Xrotation"), ("rfoot", "Zrotation")]
     np.testing.assert_array_equal(f.to_numpy(), [[1, 2, 3, 10, 20, 30, -5, 7], [1, 2, 3, 11, 21, 31, -6, 8]])
-    assert f.attrs["frame_rate"] == 60 and f.index[1].total_seconds() == pytest.approx(1 / 60)
+    assert f.attrs["frame_rate"] == 60 and f.index[1].total_seconds() == pytest.approx(1 / 60, abs=1e-6)  # pandas 2.2 rounds to microseconds
 
 
 def test_radians_converted(tmp_path):
