@@ -2,7 +2,10 @@
 
 Reads the camera, the initial pose, the tracked DOFs and the tracker's options
 from an initialisation file (:func:`arkit.tracking.read_init`), tracks the video
-(``cv2.VideoCapture``) and writes, into ``--out``:
+(``cv2.VideoCapture``) and writes, into ``--out``. With ``--calibration`` it takes
+one synchronised video per camera of the calibration file; without ``--init`` the
+pose initialiser (:func:`arkit.tracking.initial_pose`) finds the first pose and
+``init.json`` in ``--out`` records it. It writes:
 
 * ``angles.csv``: a ``time`` column (seconds, on the video's clock) and one column per
   tracked DOF (``joint/channel``, degrees); ``arkit.io.read_angles_csv`` reads it;
@@ -31,6 +34,9 @@ example: the Sports2D demo video (BSD-3-Clause; not bundled, 4 MB; get it with
   arkit track demo.mp4 --body human --init "$(python -c 'import arkit.datasets as d; \\
       print(d.data_dir() / "sports2d_walker_init.json")')" --out walker --max-frames 60 --scale 0.5
 
+Four calibrated cameras (Pose2Sim's demo), the first pose found automatically:
+  arkit track cam01.mp4 cam02.mp4 cam03.mp4 cam04.mp4 --calibration Calib.qca.txt --out run --scale 0.25
+
 The init file (JSON) gives the camera, the initial pose and the DOFs to track; the one above ships
 with arkit (datasets/sports2d_walker_init.json in a clone); see the docs ("The gradient tracker")."""
 
@@ -52,7 +58,9 @@ def add_parser(sub) -> None:
                     "the camera and initial pose of --init; occluded limbs are predicted by AR models and\n"
                     "the Kalman filter until they can be tracked again. Writes angles.csv (time in seconds,\n"
                     "one column per tracked DOF, degrees), status.csv, variance.csv and overlay frames\n"
-                    "(or an overlay video) into --out.",
+                    "(or an overlay video) into --out. Several synchronised videos take --calibration (one\n"
+                    "camera per video); without --init the pose initialiser finds the first pose and writes\n"
+                    "it to init.json in --out.",
         epilog=EXAMPLE, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("video", nargs="+", help="the video file (anything OpenCV reads: .mp4, .avi, ...); with "
                    "--calibration one video per camera, in the calibration's order")
@@ -65,6 +73,9 @@ def add_parser(sub) -> None:
     p.add_argument("--init", default=None, metavar="INIT.json",
                    help="camera, initial pose, tracked DOFs, limits and options (JSON); without it (and with "
                         "--calibration) the pose initialiser finds the first pose and writes it to init.json")
+    p.add_argument("--near", default=None, metavar="X,Y,Z",
+                   help="without --init: fit the person nearest this world point (the calibration's units), "
+                        "when several people are in view")
     p.add_argument("--out", required=True, metavar="DIR", help="output folder")
     p.add_argument("--force", action="store_true", help="write into a non-empty output folder")
     p.add_argument("--predictor", choices=("burg", "levinson", "lsq"), default="burg",
@@ -96,6 +107,21 @@ class _Throttled:
 INIT_DOFS = [("Hips", c) for c in ("Xposition", "Yposition", "Zposition", "Zrotation", "Xrotation", "Yrotation")] + [
     (j, c) for j in ("LeftArm", "RightArm", "LeftUpLeg", "RightUpLeg") for c in ("Zrotation", "Xrotation")] + [
     (j, "Xrotation") for j in ("LeftForeArm", "RightForeArm", "LeftLeg", "RightLeg")]
+
+
+def _near(text):
+    """``--near X,Y,Z`` as a point (None when not given)."""
+    if text is None:
+        return None
+    from ..errors import ArkitValueError
+
+    try:
+        point = [float(v) for v in text.split(",")]
+    except ValueError:
+        point = []
+    if len(point) != 3 or not all(abs(v) < float("inf") for v in point):
+        raise ArkitValueError(f"--near must be three numbers X,Y,Z (a world point), got {text!r}")
+    return point
 
 
 def _cameras(args, init):
@@ -158,7 +184,7 @@ def run(args: argparse.Namespace) -> int:
         from ..tracking.initialise import initial_pose
 
         print(f"finding the first pose in {len(videos)} view(s) ...", flush=True)
-        found = initial_pose(body, cameras, frames)
+        found = initial_pose(body, cameras, frames, near=_near(args.near))
         if max(found.iou) < 0.2:
             raise ArkitValueError(f"no camera sees a body that fits: the best silhouette overlap is "
                                   f"{max(found.iou):.2f} (is anyone in the first frame?)")

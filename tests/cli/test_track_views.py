@@ -120,3 +120,10 @@ def test_unreadable_calibration_and_missing_inputs(scene, tmp_path, capsys):
     _fails(["track", *map(str, videos), "--out", str(tmp_path / "o")], capsys, "2 videos need --calibration")
     _fails(["track", str(videos[0]), "--out", str(tmp_path / "o")], capsys, "give --init")
     assert not (tmp_path / "o").exists()
+
+
+def test_near_must_be_a_point(scene, tmp_path, capsys):
+    _, videos, calib, _, _ = scene
+    _fails(["track", *map(str, videos), "--calibration", str(calib), "--near", "1,2", "--out", str(tmp_path / "o")],
+           capsys, "--near must be three numbers")
+    assert not (tmp_path / "o").exists()
