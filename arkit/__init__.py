@@ -7,14 +7,12 @@ where a limb is hidden, after Ota, Hayami, Kawada and Yamamoto.
 
 from . import errors
 from .ar import ARFit, ARModel, fit_ar, select_order
-from .io import Skeleton, read_bvh, read_expmap, resample, unwrap_angles
+from .io import Skeleton, read_angles, read_bvh, read_expmap, resample, unwrap_angles, write_angles
 from .statespace import StateSpace
 from .var import VARFit, VARModel, fit_var
 from . import kalman
-from .forecast import Forecast
-from .kalman import KalmanFilter, KalmanResult
-from .smoother import SmootherResult
-from .gaps import GapPrediction, predict_gaps
+from .kalman import Forecast, KalmanFilter, KalmanResult, SmootherResult
+from .gaps import GapPrediction, predict_gaps, predict_gaps_var
 from .errors import (
     ArkitError,
     BVHFormatError,
@@ -37,6 +35,7 @@ __all__ = [
     "kalman",
     "GapPrediction",
     "predict_gaps",
+    "predict_gaps_var",
     "BVHFormatError",
     "GapWarning",
     "IllConditionedWarning",
@@ -47,12 +46,14 @@ __all__ = [
     "errors",
     "fit_ar",
     "fit_var",
+    "read_angles",
     "read_bvh",
     "read_expmap",
     "resample",
     "select_order",
     "tracking",
     "unwrap_angles",
+    "write_angles",
 ]
 
 
