@@ -143,15 +143,30 @@ def _run(task: Callable, items: list, client, n_jobs: int | None, progress: Call
             if progress:
                 progress(i + 1, len(items))
         return out
-    with _single_threaded_blas(), ProcessPoolExecutor(max_workers=workers, mp_context=_spawn()) as pool:
-        for i, res in enumerate(pool.map(task, items)):
-            out.append(res)
-            if progress:
-                progress(i + 1, len(items))
+    with _single_threaded_blas(), ProcessPoolExecutor(max_workers=workers, mp_context=_spawn(),
+                                                      initializer=_ignore_interrupts) as pool:
+        try:
+            for i, res in enumerate(pool.map(task, items)):
+                out.append(res)
+                if progress:
+                    progress(i + 1, len(items))
+        except KeyboardInterrupt:  # stop now: do not wait for the running tasks
+            workers = list((getattr(pool, "_processes", None) or {}).values())
+            pool.shutdown(wait=False, cancel_futures=True)
+            for proc in workers:
+                proc.terminate()
+            raise
     return out
 
 
 _BLAS_THREADS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "BLIS_NUM_THREADS")
+
+
+def _ignore_interrupts() -> None:
+    """Workers leave Ctrl-C to the parent, which stops the batch (no traceback from each worker)."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 def _spawn():

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import signal
 import subprocess
 import sys
@@ -19,18 +20,26 @@ def _eager_package() -> bool:
     return done.stdout.strip() == "True"
 
 
-def _interrupt(args, cwd, *, after: float | None = None, on_output: str | None = None, stream="stdout"):
-    """Run ``arkit ARGS``; send SIGINT after ``after`` seconds or once ``on_output`` appears in ``stream``.
-    Returns the exit code and what the command wrote to stderr after that."""
+def _interrupt(args, cwd, *, after: float | None = None, on_output: str | None = None, stream="stdout",
+               group: bool = False):
+    """Run ``arkit ARGS``; send SIGINT after ``after`` seconds or once ``on_output`` appears in ``stream``
+    (with ``group``, to the whole process group, as a terminal's Ctrl-C does). Returns the exit code
+    and what the command wrote to stderr after that."""
     proc = subprocess.Popen([sys.executable, "-m", "arkit", *map(str, args)], env=env(), cwd=cwd,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=group)
     if on_output is not None:
-        for line in getattr(proc, stream):  # wait until the command is under way
-            if on_output in line:
+        seen = ""
+        while on_output not in seen:  # wait until the command is under way (the progress bar has no newline)
+            char = getattr(proc, stream).read(1)
+            if not char:
                 break
+            seen += char
     else:
         time.sleep(after)
-    proc.send_signal(signal.SIGINT)
+    if group:
+        os.killpg(proc.pid, signal.SIGINT)
+    else:
+        proc.send_signal(signal.SIGINT)
     out, err = proc.communicate(timeout=120)
     return proc.returncode, err
 
@@ -67,3 +76,23 @@ def test_ctrl_c_while_the_command_works(command, tmp_path):
         pytest.skip("the command finished before the signal arrived")
     _check(code, err, command)
     assert listing(tmp_path) == []
+
+
+def test_ctrl_c_stops_a_batch_and_its_worker_processes(tmp_path):
+    """A terminal's Ctrl-C reaches the workers too: they leave it to the parent (no traceback each)."""
+    import shutil
+
+    from arkit import datasets
+
+    folder = tmp_path / "in"
+    folder.mkdir()
+    for name in ("cmu_02_01", "cmu_131_01"):
+        for k in range(3):
+            shutil.copy(datasets.path(name), folder / f"{name}_{k}.bvh")
+    code, err = _interrupt(["batch", folder, "--out", tmp_path / "res.csv", "--jobs", "2"], tmp_path,
+                           on_output="fitting", stream="stderr", group=True)
+    if code == 0:
+        pytest.skip("the batch finished before the signal arrived")
+    _check(code, err, "batch")
+    assert not (tmp_path / "res.csv").exists()
+    assert [p.name for p in tmp_path.iterdir() if p.name.startswith(".arkit-stage-")] == []
