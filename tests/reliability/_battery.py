@@ -422,7 +422,7 @@ def build(tmp) -> list[Case]:
                E.ShapeError, ("frame", "unsorted")),
           Case("unwrap_angles", "bad value", lambda: unwrap_angles(Y, period=0), E.ArkitValueError, ("period", "positive")),
           Case("unwrap_angles", "nan", lambda: unwrap_angles(Y, period=np.nan), E.NonFiniteError, ("period",)),
-          Case("unwrap_angles", "bad value", lambda: unwrap_angles(WALK, columns=["zz"]), E.ShapeError, ("columns", "'zz'")),
+          Case("unwrap_angles", "bad value", lambda: unwrap_angles(WALK, columns=["zz"]), E.UnknownNameError, ("column", "'zz'")),
           Case("unwrap_angles", "bad value", lambda: unwrap_angles(Y2, columns=[5]), E.ShapeError, ("columns", "5"),
                note="array position"),
           Case("unwrap_angles", "wrong type", lambda: unwrap_angles(Y2, columns=["a"]), E.ShapeError, ("columns",),
@@ -661,7 +661,7 @@ def build(tmp) -> list[Case]:
                ("y", "no observed values"), note="NaN is missing: all of it"),
           Case("KalmanFilter.filter", "bad shape", lambda: kf.filter(np.c_[Y, Y]), E.ShapeError, ("y", "2 channel")),
           Case("KalmanFilter.filter", "overflow", lambda: kf.filter(Y * 1e200), E.ArkitValueError,
-               ("out of scale", "rescale"), note="data of size 1e200"),
+               ("magnitude", "e+200", "rescale"), note="data of size 1e200"),
           Case("KalmanFilter.filter", "unstable model",
                lambda: KalmanFilter(StateSpace.from_ar(ARModel([1.2], 1.0), obs_var=1.0), init="diffuse").filter(
                    np.r_[np.arange(50.0), np.full(5000, np.nan)]), E.ArkitValueError, ("diverged", "explosive"),
@@ -737,6 +737,9 @@ def build(tmp) -> list[Case]:
 
     # ---- tracking
     C += _tracking_cases(tmp)
+    from _families import build as second_round
+
+    C += second_round(tmp)
 
     # ---- safe output
     from arkit._files import atomic_write, prepare_out_dir
