@@ -9,7 +9,6 @@ import time
 import numpy as np
 import pandas as pd
 
-from ..errors import ShapeError
 
 __all__ = ["Progress", "baseline_fill", "flatten", "group_warnings", "jobs_arg", "load_angles", "order_arg", "pick_channels",
            "rate_arg", "rmse"]
@@ -85,29 +84,18 @@ def _varies(x: np.ndarray) -> bool:
 
 
 def pick_channels(frame: pd.DataFrame, channels: list[str] | None) -> list[str]:
-    """Resolve ``--channels``: exact names, or a joint name meaning its rotation channels.
+    """Resolve ``--channels`` by :func:`arkit.io.resolve_channels`: ``joint/channel``,
+    ``joint_channel`` or a joint (its rotation channels), whatever the file's own spelling;
+    an unknown name is an error listing the closest names.
 
     Without ``--channels``: every varying non-position channel.
     """
+    from ..io import resolve_channels
+
     cols = [str(c) for c in frame.columns]
     if not channels:
         return [c for c in cols if "position" not in c.lower() and _varies(frame[c].to_numpy(dtype=float))]
-    import difflib
-
-    out = []
-    for want in channels:
-        if want in cols:
-            out.append(want)
-            continue
-        joint = [c for c in cols if c.split("/")[0] == want and "rotation" in c.lower()]
-        if not joint:
-            names = cols + sorted({c.split("/")[0] for c in cols if "/" in c})
-            close = difflib.get_close_matches(want, names, n=4, cutoff=0.5)
-            hint = (f"did you mean {', '.join(close)}?" if close
-                    else f"channels look like {', '.join(cols[:4])}")
-            raise ShapeError(f"unknown channel {want!r}; {hint}")
-        out += joint
-    return list(dict.fromkeys(out))
+    return [str(c) for c in resolve_channels(frame.columns, list(channels), name="channels")]
 
 
 def group_warnings(caught) -> list[tuple[str, int, str]]:

@@ -138,7 +138,7 @@ def test_an_unknown_channel_suggests_close_matches(command, tmp_path, capsys):
     if command == "predict":
         args += ["--gap", "1:2", "--out", tmp_path / "x.csv"]
     code, _, err = run(args, capsys)
-    assert code == 1 and "unknown channel 'RightArn'; did you mean RightArm" in err
+    assert code == 1 and "unknown channel 'RightArn'; did you mean" in err and "'RightArm'" in err
 
 
 def test_predict_help_prints_a_single_percent(capsys):
