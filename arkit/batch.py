@@ -215,14 +215,22 @@ def _run(task: Callable, items: list, client, n_jobs: int | None, progress: Call
             done(i)
         return out
     _check_picklable(task)
-    with _single_threaded_blas(), ProcessPoolExecutor(max_workers=workers, mp_context=_spawn()) as pool:
+    with _single_threaded_blas(), ProcessPoolExecutor(max_workers=workers, mp_context=_spawn(),
+                                                      initializer=_ignore_interrupts) as pool:
         futures = [pool.submit(task, item) for item in items]
-        for i, (item, fut) in enumerate(zip(items, futures)):
-            try:
-                out.append(fut.result())
-            except Exception as exc:  # noqa: BLE001 -- a worker that died, an unpicklable result
-                out.append(on_error(item, exc))
-            done(i)
+        try:
+            for i, (item, fut) in enumerate(zip(items, futures)):
+                try:
+                    out.append(fut.result())
+                except Exception as exc:  # noqa: BLE001 -- a worker that died, an unpicklable result
+                    out.append(on_error(item, exc))
+                done(i)
+        except KeyboardInterrupt:  # stop now: do not wait for the running tasks
+            running = list((getattr(pool, "_processes", None) or {}).values())
+            pool.shutdown(wait=False, cancel_futures=True)
+            for proc in running:
+                proc.terminate()
+            raise
     return out
 
 
@@ -238,6 +246,13 @@ def _check_picklable(task) -> None:
 
 
 _BLAS_THREADS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "BLIS_NUM_THREADS")
+
+
+def _ignore_interrupts() -> None:
+    """Workers leave Ctrl-C to the parent, which stops the batch (no traceback from each worker)."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 def _spawn():
