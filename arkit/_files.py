@@ -10,11 +10,41 @@ from pathlib import Path
 
 from .errors import ArkitValueError
 
-__all__ = ["OutputExistsError", "atomic_write", "prepare_out_dir"]
+__all__ = ["OutputExistsError", "atomic_write", "follow_umask", "prepare_out_dir"]
 
 
 class OutputExistsError(ArkitValueError):
     """The output path exists and ``force`` was not given."""
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+def follow_umask(path: str | os.PathLike, mask: int | None = None) -> None:
+    """Give ``path`` (and, for a folder, everything in it) the modes a plain ``open`` would:
+    files ``0o666`` and folders ``0o777`` less the umask (``tempfile.mkstemp`` makes 0600).
+
+    Examples
+    --------
+    >>> import os, stat, tempfile
+    >>> fd, name = tempfile.mkstemp()
+    >>> os.close(fd)
+    >>> old = os.umask(0o022)
+    >>> follow_umask(name)
+    >>> _ = os.umask(old)
+    >>> oct(stat.S_IMODE(os.stat(name).st_mode))
+    '0o644'
+    >>> os.unlink(name)
+    """
+    path = Path(path)
+    mask = _umask() if mask is None else mask
+    paths = [path, *path.rglob("*")] if path.is_dir() and not path.is_symlink() else [path]
+    for p in paths:
+        if not p.is_symlink():
+            os.chmod(p, (0o777 if p.is_dir() else 0o666) & ~mask)
 
 
 def atomic_write(path: str | os.PathLike, write: Callable[[Path], None], *, force: bool = False) -> Path:
@@ -42,6 +72,7 @@ def atomic_write(path: str | os.PathLike, write: Callable[[Path], None], *, forc
     tmp = Path(tmp)
     try:
         write(tmp)
+        follow_umask(tmp)
         os.replace(tmp, path)
     finally:
         if tmp.exists():

@@ -28,7 +28,7 @@ import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .._files import OutputExistsError
+from .._files import OutputExistsError, _umask, follow_umask
 from ..errors import ArkitValueError
 
 __all__ = ["OutputError", "OutputExistsError", "OutputPlan", "os_error_message"]
@@ -54,12 +54,6 @@ def os_error_message(exc: OSError, path: str | os.PathLike | None = None) -> str
         reason = "No space left on device"
     where = path if path is not None else exc.filename
     return f"cannot write {where}: {reason}" if where is not None else f"cannot write: {reason}"
-
-
-def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
 
 
 @dataclass
@@ -218,7 +212,7 @@ class OutputPlan:
     def _commit(self) -> None:
         staged = [t for t in self._targets if t.stage is not None]
         for t in staged:
-            self._set_modes(t.stage)
+            follow_umask(t.stage, self._mask)
         for t in staged:
             try:
                 if t.folder and t.final.is_dir():
@@ -231,13 +225,6 @@ class OutputPlan:
                     os.replace(t.stage, t.final)
             except OSError as exc:
                 raise OutputError(os_error_message(exc, t.final)) from None
-
-    def _set_modes(self, path: Path) -> None:
-        """Files 0o666 and folders 0o777 less the umask, whatever the writer (mkstemp: 0600) chose."""
-        paths = [path, *path.rglob("*")] if path.is_dir() else [path]
-        for p in paths:
-            if not p.is_symlink():
-                os.chmod(p, (0o777 if p.is_dir() else 0o666) & ~self._mask)
 
     def _target(self, final) -> _Target:
         final = Path(os.path.abspath(os.fspath(final)))
