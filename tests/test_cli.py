@@ -23,6 +23,8 @@ def test_fit_bvh_channel_json(capsys):
     out = json.loads(capsys.readouterr().out)
     fit = out["channels"]["RightArm/Xrotation"]["fits"]["burg"]
     assert out["criterion"] == "aic" and 0 <= fit["order"] <= 15 and len(fit["coef"]) == fit["order"]
+    assert out["channels"]["RightArm/Xrotation"]["max_order"] == 15
+    assert fit["at_max_order"] == (fit["order"] == 15)
 
 
 def test_fit_unknown_channel_is_data_error(capsys):

@@ -86,7 +86,9 @@ def _as_json(args, frame, result, notes) -> dict:
         out["channels"][ch] = {
             "table": {m: table[m].tolist() for m in table.columns},
             "selected": {m: int(v) for m, v in table.attrs["selected"].items()},
+            "max_order": len(table) - 1,
             "fits": {m: {"order": f.order, "coef": f.coef.tolist(), "sigma2": f.sigma2, "mean": f.mean,
-                         "stable": f.is_stable} for m, f in fits.items()},
+                         "stable": f.is_stable, "at_max_order": bool(f.order == len(table) - 1 > 0)}
+                     for m, f in fits.items()},
         }
     return out

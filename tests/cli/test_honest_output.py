@@ -189,3 +189,21 @@ def test_batch_writes_parquet_when_asked(tmp_path, capsys):
     assert code == 0, err
     assert "(Parquet)" in text and pd.read_parquet(out)["sequence"].tolist()[0] == "walk"
     assert not (tmp_path / "res.csv").exists()
+
+
+def test_fit_flags_orders_at_the_search_maximum_and_shows_each_curve_against_its_own_minimum(capsys):
+    from arkit import select_order
+
+    walk = datasets.load("cmu_02_01_right_side")
+    table = select_order(walk["RightUpLeg_Xrotation"])
+    top = len(table) - 1
+    at_max = sorted(m for m, p in table.attrs["selected"].items() if p == top)
+    assert at_max  # the README's example: least squares and Burg pick 25 of 25
+    code, text, err = run(["fit", datasets.path("cmu_02_01_right_side"), "--channels", "RightUpLeg_Xrotation"],
+                          capsys)
+    assert code == 0, err
+    assert "AIC - min AIC, per method" in text
+    for m in at_max:
+        assert f"{m:<9} order {top:>3}*" in text
+    assert f"chosen at the search maximum (max order {top})" in text and "raise --max-order" in text
+    assert "warning: IllConditionedWarning x1" in text  # the library's Yule-Walker warning, not silenced
