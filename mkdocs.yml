@@ -15,6 +15,7 @@ nav:
       - 3. Occlusion prediction on walking data: tutorials/03_occlusion_walking.md
       - 4. The gradient tracker: tutorials/04_gradient_tracker.md
   - The method: method.md
+  - Architecture: architecture.md
   - Conventions: conventions.md
   - Vector AR: var.md
   - Reading motion: io.md

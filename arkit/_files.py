@@ -8,13 +8,9 @@ import tempfile
 from collections.abc import Callable
 from pathlib import Path
 
-from .errors import ArkitValueError
+from .errors import ArkitValueError, OutputExistsError
 
 __all__ = ["OutputExistsError", "atomic_write", "follow_umask", "prepare_out_dir"]
-
-
-class OutputExistsError(ArkitValueError):
-    """The output path exists and ``force`` was not given."""
 
 
 def _umask() -> int:

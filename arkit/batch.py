@@ -37,7 +37,7 @@ import pandas as pd
 from ._validate import as_numeric, check_columns, check_option, check_order, check_positive
 from .ar.criteria import CRITERIA
 from .ar.fit import METHODS
-from .errors import ArkitError, ArkitTypeError, ArkitValueError, UnknownOptionError
+from .errors import ArkitError, ArkitTypeError, ArkitValueError, BatchFailedError, UnknownOptionError
 
 __all__ = ["fit_many", "evaluate_many", "load_source"]
 
@@ -378,17 +378,42 @@ def evaluate_many(sources, groups, *, fps: float | None = 30.0, client=None, n_j
                   progress: Callable | None = None, n_boot: int = 1000, seed: int = 0, **kwargs):
     """Run :func:`arkit.evaluate.occlusion_benchmark` over many sequences, one task each.
 
-    The per-window errors are gathered in the order of ``sources`` and pooled
-    once, so the summary is identical whichever engine ran the tasks.
-    What failed is listed in ``result.errors.attrs["failed"]`` (sequence name ->
-    message): a sequence that could not be read, or the predictors that raised on it
-    (``"predictor 'mine': ZeroDivisionError: ..."``; the other predictors' results on
-    that sequence are kept). See the module's docstring for what is caught.
+    Each task reads its sequence and runs the benchmark on it; the per-window errors
+    are gathered in the order of ``sources`` and pooled once (:func:`arkit.evaluate.
+    pooled_summary` with ``n_boot`` and ``seed``), so the summary is identical whichever
+    engine ran the tasks.
+
+    Parameters
+    ----------
+    sources : sequence or mapping
+        BVH or CSV paths or DataFrames (a mapping gives each its name), or a ``dask.bag``.
+    groups : mapping
+        The channel groups to hide, as in ``occlusion_benchmark``.
+    fps : float or None
+        Resample every sequence to this rate first (None: keep each one's own).
+    client : dask.distributed.Client, optional
+        Run the tasks on this cluster; None runs them in local processes.
+    n_jobs : int, optional
+        Local processes (None: one per core, at most one per sequence; 1: in this process).
+    progress : callable, optional
+        Called as ``progress(done, total)`` after each task.
+    n_boot, seed : the pooled summary's bootstrap.
+    **kwargs
+        Further options of ``occlusion_benchmark`` (``gaps``, ``seed_frames``,
+        ``predictors``, ...); an unknown one raises UnknownOptionError before any task runs.
 
     Returns
     -------
     arkit.evaluate.OcclusionResult
-        With an extra attribute-like mapping in ``errors.attrs["failed"]``.
+        What failed is listed in ``result.errors.attrs["failed"]`` (sequence name ->
+        message): a sequence that could not be read, or the predictors that raised on it
+        (``"predictor 'mine': ZeroDivisionError: ..."``; the other predictors' results on
+        that sequence are kept). See the module's docstring for what is caught.
+
+    Raises
+    ------
+    BatchFailedError
+        If every sequence failed (the message lists why).
     """
     import inspect
 
@@ -408,7 +433,7 @@ def evaluate_many(sources, groups, *, fps: float | None = 30.0, client=None, n_j
     failed = {label: message for (label, _), (_, message) in zip(items, parts) if message is not None}
     frames = [errors for errors, _ in parts if errors is not None]
     if not frames:
-        raise ArkitTypeError(f"every sequence failed: {failed}")
+        raise BatchFailedError(f"every sequence failed: {failed}")
     errors = pd.concat(frames, ignore_index=True)
     errors.attrs["failed"] = failed
     return OcclusionResult(errors, pooled_summary(errors, n_boot=n_boot, seed=seed))

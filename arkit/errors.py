@@ -22,6 +22,8 @@ __all__ = [
     "UnstableModelError",
     "BVHFormatError",
     "DataFormatError",
+    "OutputExistsError",
+    "BatchFailedError",
     "ArkitWarning",
     "IllConditionedWarning",
     "UnstableModelWarning",
@@ -87,6 +89,14 @@ class DataFormatError(ArkitValueError):
 
 class BVHFormatError(DataFormatError):
     """A BVH file is malformed; the message names the line."""
+
+
+class OutputExistsError(ArkitValueError):
+    """The output path exists and ``force`` (``overwrite``) was not given."""
+
+
+class BatchFailedError(ArkitValueError):
+    """Every item of a batch failed, so there is nothing to pool; the message lists each failure."""
 
 
 class ArkitWarning(UserWarning):

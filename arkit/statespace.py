@@ -105,9 +105,12 @@ def _covariance(value, name: str, size: int) -> np.ndarray:
     return C
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class StateSpace:
     """A linear Gaussian state-space model ``x_n = F x_{n-1} + G v_n``, ``y_n = H x_n + w_n``.
+
+    Two models are equal when every matrix, the mean and ``dt`` are equal; a model is
+    read-only, so it can be hashed (a dict key, a set member).
 
     Parameters
     ----------
@@ -128,6 +131,8 @@ class StateSpace:
            [1. , 0. ]])
     >>> ss.k_states, ss.k_obs, ss.mean
     (2, 1, array([10.]))
+    >>> ss == ARModel([0.5, 0.2], sigma2=1.0, mean=10.0).to_statespace(), len({ss, ss})
+    (True, 1)
     """
 
     F: np.ndarray
@@ -169,6 +174,18 @@ class StateSpace:
             val.flags.writeable = False
             object.__setattr__(self, name, val)
         object.__setattr__(self, "dt", dt)
+
+    _MATRICES = ("F", "G", "H", "Q", "R", "mean")
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, StateSpace):
+            return NotImplemented
+        return self.dt == other.dt and all(np.array_equal(getattr(self, name), getattr(other, name))
+                                           for name in self._MATRICES)
+
+    def __hash__(self) -> int:
+        return hash((self.dt,) + tuple((getattr(self, name).shape, (getattr(self, name) + 0.0).tobytes())
+                                       for name in self._MATRICES))
 
     @property
     def k_states(self) -> int:

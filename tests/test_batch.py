@@ -92,3 +92,14 @@ def test_dask_local_cluster_equals_serial(sources):
     pd.testing.assert_frame_equal(on_dask, serial)
     eval_serial = evaluate_many(_cmu_sources(), GROUPS, n_jobs=1, **kwargs)
     pd.testing.assert_frame_equal(eval_dask.summary, eval_serial.summary, rtol=1e-12)
+
+
+def test_every_sequence_failing_raises_a_value_error(tmp_path):
+    from arkit.batch import evaluate_many
+    from arkit.errors import BatchFailedError
+
+    bad = tmp_path / "broken.bvh"
+    bad.write_text("HIERARCHY\nnot a bvh\n")
+    with pytest.raises(BatchFailedError, match="every sequence failed") as info:
+        evaluate_many([bad], {"arm": ["x"]}, n_jobs=1)
+    assert isinstance(info.value, ValueError) and "broken" in str(info.value)

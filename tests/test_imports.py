@@ -24,7 +24,7 @@ PKG = ROOT / "arkit"
 
 #: docs/architecture.md: the layer of each top-level part of arkit (lower imports nothing higher)
 LAYERS = {
-    "errors": 1, "_validate": 1, "_wrap": 1, "_moved": 1, "_files": 1, "_index": 1,
+    "errors": 1, "_validate": 1, "_wrap": 1, "_moved": 1, "_files": 1, "_index": 1, "_index": 1,
     "io": 2, "datasets": 2,
     "statespace": 3,
     "ar": 4, "var": 4,

@@ -15,8 +15,9 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from .._validate import _numeric_array, as_frame_2d, check_option, check_order, check_probability, make_rng, two_sided_z
-from ..errors import ArkitTypeError, ArkitValueError, InsufficientDataError, ShapeError
+from .._validate import (_numeric_array, as_frame_2d, check_flag, check_option, check_order, check_probability,
+                         make_rng, two_sided_z)
+from ..errors import ArkitTypeError, ArkitValueError, InsufficientDataError, ShapeError, UnknownNameError
 from .window import Predictor, Window
 
 __all__ = ["Window", "OcclusionResult", "occlusion_benchmark", "pooled_summary"]
@@ -24,7 +25,7 @@ __all__ = ["Window", "OcclusionResult", "occlusion_benchmark", "pooled_summary"]
 log = logging.getLogger(__name__)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class OcclusionResult:
     """Errors per window (``errors``) and their pooled summary (``summary``)."""
 
@@ -167,9 +168,7 @@ def occlusion_benchmark(frames, groups, gaps=(6, 15, 30), seed_frames: int = 60,
         if not callable(predict):
             raise ArkitTypeError(f"predictor {pname!r} is not callable (got {type(predict).__name__})")
     alpha = check_probability(alpha, "alpha")
-    if not isinstance(reuse, (bool, np.bool_)):
-        raise ArkitTypeError(f"reuse must be True or False, got {reuse!r}")
-    reuse = bool(reuse) and mode == "causal"
+    reuse = check_flag(reuse, "reuse") and mode == "causal"
     n_boot = check_order(n_boot, "n_boot", minimum=1)
     make_rng(seed)
     names = list(names) if names is not None else [f"seq{i}" for i in range(len(frames))]
@@ -273,7 +272,7 @@ def pooled_summary(errors: pd.DataFrame, n_boot: int = 1000, seed: int = 0) -> p
     missing = [c for c in ("predictor", "gap", "sequence", "group", "window", "mse", "end_error", "coverage")
                if c not in errors.columns]
     if missing:
-        raise ShapeError(f"errors has no column {missing[0]!r}; pass OcclusionResult.errors")
+        raise UnknownNameError(f"errors has no column {missing[0]!r}; pass OcclusionResult.errors")
     if errors.empty:
         raise InsufficientDataError("errors is empty: no window to pool")
     n_boot = check_order(n_boot, "n_boot", minimum=1)

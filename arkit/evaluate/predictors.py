@@ -14,7 +14,7 @@ from collections.abc import Callable
 import numpy as np
 import pandas as pd
 
-from .._validate import check_option, check_order, check_positive
+from .._validate import check_flag, check_option, check_order, check_positive
 from ..ar.fit import fit_ar
 from ..errors import (ArkitError, ArkitTypeError, ArkitValueError,
                       GapWarning, InsufficientDataError)
@@ -170,8 +170,8 @@ class ARKalman:
         self.method = check_option(method, "method", METHODS)
         self.on = check_option(on, "on", ON)
         self.max_order = check_order(max_order, "max_order", allow_none=True)
-        self.stabilise = bool(stabilise)
-        self.calibrate = bool(calibrate)
+        self.stabilise = check_flag(stabilise, "stabilise")
+        self.calibrate = check_flag(calibrate, "calibrate")
 
     def __repr__(self) -> str:
         extra = "".join(f", {k}={getattr(self, k)!r}" for k, d in
@@ -304,8 +304,8 @@ class VARKalman:
             raise ArkitTypeError(f"order must be 'criterion', 'univariate' or an int, got {order!r}")
         self.order = order
         self.select = check_option(select, "select", ("correlation", "mirror"))
-        self.update = bool(update)
-        self.calibrate = bool(calibrate)
+        self.update = check_flag(update, "update")
+        self.calibrate = check_flag(calibrate, "calibrate")
 
     def __repr__(self) -> str:
         return (f"VARKalman(n_visible={self.n_visible}, method={self.method!r}, max_order={self.max_order}, "

@@ -19,9 +19,9 @@ import logging
 import warnings
 
 import numpy as np
-import pandas as pd
 
 from .._validate import as_frame_2d, check_option, check_order
+from .._wrap import Labels
 from ..ar.fit import METHODS
 from ..errors import ArkitError, GapWarning, InsufficientDataError
 from ..kalman import KalmanFilter
@@ -64,7 +64,11 @@ def predict_gaps_var(frame, *, method: str = "burg", order: int | None = None, m
     -------
     GapPrediction
         ``values``, ``variance`` (0 where observed) and ``mask`` on the input's
-        index and columns; ``models[(start, stop)]`` is the VAR model of each episode.
+        index and columns; ``models[channel]`` lists ``(start, stop, model)`` for every
+        episode (frames ``start:stop`` in which any channel was hidden) that predicted the
+        channel, ``model`` being the episode's VARModel (see :class:`GapPrediction`). The
+        fit's warnings (an unstable or ill-conditioned model) reach the caller with the
+        episode they concern.
 
     Examples
     --------
@@ -96,22 +100,25 @@ def predict_gaps_var(frame, *, method: str = "burg", order: int | None = None, m
     if empty.any():
         names = list(df.columns) if df is not None else list(range(k))
         raise InsufficientDataError(f"channel {names[int(np.argmax(empty))]!r} has no observed values")
+    labels = Labels.of(df if df is not None else arr, arr)
     complete = finite.all(axis=1)
     values, var, mask = arr.copy(), np.zeros_like(arr), np.zeros(arr.shape, dtype=bool)
-    models = {}
+    models = {name: [] for name in labels.channels}
     for s, e in _episodes(complete):
         a, b = _longest_complete_run(complete, s)
         try:
             if b - a < 3:
                 raise InsufficientDataError(f"only {b - a} complete frames before it")
             cap = None if max_order is None or order is not None else min(max_order, max_var_order(b - a, k, method))
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore")
+            with warnings.catch_warnings(record=True) as caught:
+                warnings.simplefilter("always")
                 fit = fit_var(arr[a:b], order=order, method=method, criterion=criterion, shrinkage=shrinkage,
                               max_order=cap)
         except ArkitError as exc:
             warnings.warn(f"frames {s}:{e} were not predicted: {exc}", GapWarning, stacklevel=2)
             continue
+        for w in caught:  # the fit's warnings reach the caller, naming the episode they concern
+            warnings.warn(f"frames {s}:{e} (VAR fitted on frames {a}:{b}): {w.message}", w.category, stacklevel=2)
         ss = fit.model.to_statespace()
         start = max(a, s - max(fit.order, 1))
         # p exact, complete frames before the episode pin the state down whatever the prior,
@@ -126,9 +133,7 @@ def predict_gaps_var(frame, *, method: str = "burg", order: int | None = None, m
         values[s:e][hidden] = pred[hidden]
         var[s:e][hidden] = np.maximum(pvar[hidden], 0.0)
         mask[s:e] = hidden
-        models[(int(s), int(e))] = fit.model
+        for j in np.flatnonzero(hidden.any(axis=0)):
+            models[labels.channels[j]].append((int(s), int(e), fit.model))
         log.debug("episode %d:%d predicted with VAR(%d) fitted on %d:%d", s, e, fit.order, a, b)
-    if df is not None:
-        wrap = lambda x: pd.DataFrame(x, index=df.index, columns=df.columns)  # noqa: E731
-        return GapPrediction(wrap(values), wrap(var), wrap(mask), models)
-    return GapPrediction(values, var, mask, models)
+    return GapPrediction(labels.out(values), labels.out(var), labels.out(mask), models)

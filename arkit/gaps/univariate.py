@@ -38,13 +38,13 @@ import logging
 import warnings
 
 import numpy as np
-import pandas as pd
 
-from .._validate import as_frame_2d, check_option, check_order
+from .._validate import as_frame_2d, check_flag, check_option, check_order
+from .._wrap import Labels
 from ..ar.fit import METHODS, fit_ar
 from ..ar.model import ARModel
-from ..errors import (ArkitTypeError, ConstantSeriesError, GapWarning, InsufficientDataError,
-                     OrderError, UnstableModelError)
+from ..errors import (ConstantSeriesError, GapWarning, InsufficientDataError,
+                      OrderError, UnstableModelError)
 from ..kalman import KalmanFilter
 from .result import GapPrediction
 
@@ -211,18 +211,14 @@ def predict_gaps(frame, *, method: str = "burg", order: int | None = None, max_o
     >>> bool(gp.mask[300:330].all()), float(gp.variance[299]), bool(gp.variance[329] > gp.variance[300])
     (True, 0.0, True)
     """
-    if isinstance(causal, (np.bool_,)):
-        causal = bool(causal)
-    if not isinstance(causal, bool):
-        raise ArkitTypeError(f"causal must be True or False, got {causal!r}")
+    causal = check_flag(causal, "causal")
     method = check_option(method, "method", METHODS)
     on = check_option(on, "on", ON)
     order = check_order(order, "order", allow_none=True)
     max_order = check_order(max_order, "max_order", allow_none=True)
     arr, _ = as_frame_2d(frame, "frame", allow_nan=True)
-    is_series = isinstance(frame, pd.Series)
-    is_frame = isinstance(frame, pd.DataFrame)
-    names = list(frame.columns) if is_frame else [frame.name] if is_series else list(range(arr.shape[1]))
+    labels = Labels.of(frame, arr)
+    names = labels.channels
     empty = ~np.isfinite(arr).any(axis=0)
     if empty.any():
         raise InsufficientDataError(f"channel {names[int(np.argmax(empty))]!r} has no observed values: "
@@ -230,15 +226,6 @@ def predict_gaps(frame, *, method: str = "burg", order: int | None = None, max_o
     values, var, mask = np.empty_like(arr), np.empty_like(arr), np.zeros(arr.shape, dtype=bool)
     models = {}
     for j, name in enumerate(names):
-        key = name if (is_frame or is_series) else j
-        values[:, j], var[:, j], mask[:, j], models[key] = _channel(
+        values[:, j], var[:, j], mask[:, j], models[name] = _channel(
             arr[:, j], name, method=method, order=order, max_order=max_order, causal=causal, on=on)
-
-    def out(a):
-        if is_frame:
-            return pd.DataFrame(a, index=frame.index, columns=frame.columns)
-        if is_series:
-            return pd.Series(a[:, 0], index=frame.index, name=frame.name)
-        return a[:, 0] if np.ndim(frame) == 1 else a
-
-    return GapPrediction(out(values), out(var), out(mask), models)
+    return GapPrediction(labels.out(values), labels.out(var), labels.out(mask), models)

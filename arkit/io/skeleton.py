@@ -316,14 +316,14 @@ class Skeleton:
         if isinstance(motion, pd.DataFrame):
             missing = [c for c in cols if c not in motion.columns]
             if missing:
-                raise ShapeError(f"motion has no column {missing[0]!r} ({len(missing)} of the "
+                raise UnknownNameError(f"motion has no column {missing[0]!r} ({len(missing)} of the "
                                  f"skeleton's {len(cols)} channels missing)")
             values = _numeric_array(motion.loc[:, cols], "motion") if cols else np.zeros((len(motion), 0))
             kind, index = "frame", motion.index
         elif isinstance(motion, pd.Series):
             missing = [c for c in cols if c not in motion.index]
             if missing:
-                raise ShapeError(f"motion has no entry {missing[0]!r} ({len(missing)} of the "
+                raise UnknownNameError(f"motion has no entry {missing[0]!r} ({len(missing)} of the "
                                  f"skeleton's {len(cols)} channels missing)")
             values = _numeric_array(motion.loc[cols], "motion")[None, :]
             kind, index = "series", None

@@ -62,7 +62,7 @@ class _ExactShapes:
         return self.p * self.H.shape[0]
 
 
-@dataclass
+@dataclass(eq=False)
 class ExactRun(_ExactShapes):
     """The filter of c series, each an exact-observation companion model (the :class:`Engine`)."""
 

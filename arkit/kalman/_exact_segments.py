@@ -25,7 +25,7 @@ def zero_tol(Q: np.ndarray) -> float:
     return 1e-13 * float(np.max(np.diagonal(Q, axis1=-2, axis2=-1), initial=0.0))
 
 
-@dataclass
+@dataclass(eq=False)
 class Companions:
     """c companion models with exact observations, padded to one order P (state dimension M = P k)."""
 

@@ -191,7 +191,7 @@ def stationary_cov(F: np.ndarray, GQG: np.ndarray) -> np.ndarray:
     return symmetrize(P)
 
 
-@dataclass
+@dataclass(eq=False)
 class Forward:
     """What :func:`forward` computed, instance first, then time (``(b, T, ...)``)."""
 
@@ -209,7 +209,7 @@ class Forward:
     used: np.ndarray | None = None  # (b, T, k) the entries used in the update
 
 
-@dataclass
+@dataclass(eq=False)
 class FilterOutput:
     """The observation-space output of a filter run and its last state, instance first.
 

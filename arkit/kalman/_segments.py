@@ -38,7 +38,7 @@ def step_masks(Y: np.ndarray, p: np.ndarray):
     return W, settled, trivial
 
 
-@dataclass
+@dataclass(eq=False)
 class Segments:
     """The segments of every series: the maximal runs of non-trivial steps, cut after settled states.
 

@@ -24,7 +24,7 @@ import pandas as pd
 
 from .._validate import _numeric_array, as_frame_2d, check_finite, check_option, check_order, check_positive
 from ..ar.model import yule_walker_acov
-from ..errors import (ArkitTypeError, ArkitValueError, InsufficientDataError, ShapeError,
+from ..errors import (ArkitTypeError, ArkitValueError, InsufficientDataError, ShapeError, UnknownNameError,
                       UnstableModelError)
 from ..statespace import StateSpace, _covariance, companion_order
 from ._dense import DenseRun
@@ -32,7 +32,8 @@ from ._engine import Engine
 from ._exact import exact_order, run_exact
 from ._recursions import forecast_moments, stationary_cov
 from ._steady import run_steady
-from .results import BatchResult, Forecast, KalmanResult, _Meta
+from .._wrap import Labels
+from .results import BatchResult, Forecast, KalmanResult
 
 __all__ = ["KalmanFilter", "filter_batch", "INITS", "DIFFUSE_VAR"]
 
@@ -239,7 +240,7 @@ class KalmanFilter:
         if len(index) != steps:
             raise ShapeError(f"index has {len(index)} entries for {steps} steps")
         var = np.diagonal(cov, axis1=1, axis2=2).copy()
-        meta = _Meta(steps, ss.k_obs, 1 if ss.k_obs == 1 else 2, None, None)
+        meta = Labels(steps, ss.k_obs, 1 if ss.k_obs == 1 else 2, None, None)
         return Forecast(meta.out(mean), meta.out(var), cov, index)
 
 
@@ -305,14 +306,14 @@ def run_engine(sss, inits, Y, engine: str | None = None) -> Engine:
     return DenseRun(F, GQG, H, R, x0, P0, Y, m, tol, companion)
 
 
-def _check_data(y, k: int) -> tuple[np.ndarray, _Meta]:
+def _check_data(y, k: int) -> tuple[np.ndarray, Labels]:
     arr, _ = as_frame_2d(y, "y", allow_nan=True)
     if arr.shape[1] != k:
         raise ShapeError(f"y has {arr.shape[1]} channel(s) (columns) but the model observes {k}; "
                          f"pass data of shape (n, {k})")
     if not np.isfinite(arr).any():
         raise InsufficientDataError("y has no observed values: every entry is NaN")
-    return arr, _Meta.of(y, arr)
+    return arr, Labels.of(y, arr)
 
 
 def filter_batch(models, data, *, init: str = "stationary",
@@ -364,7 +365,7 @@ def filter_batch(models, data, *, init: str = "stationary",
     if isinstance(models, Mapping):
         missing = [col for col in names if col not in models]
         if missing:
-            raise ShapeError(f"models has no entry for column(s) {missing[:5]}")
+            raise UnknownNameError(f"models has no entry for column(s) {missing[:5]}")
         models = [models[col] for col in names]
     elif not isinstance(models, Sequence) or isinstance(models, (str, bytes)):
         raise ArkitTypeError("models must be a sequence (one model per column) or a mapping "
@@ -390,6 +391,6 @@ def filter_batch(models, data, *, init: str = "stationary",
     mean = np.array([ss.mean[0] for ss in sss])
     Y = (arr - mean).T[:, :, None]
     run = run_engine(sss, inits, Y)
-    meta = _Meta(n, c, 2, frame.index if frame is not None else None,
+    meta = Labels(n, c, 2, frame.index if frame is not None else None,
                  frame.columns if frame is not None else None)
     return BatchResult(tuple(sss), run, meta, arr)

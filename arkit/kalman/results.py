@@ -12,6 +12,7 @@ them lazily and put pandas back on them.
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass, field
 from functools import cached_property
 
@@ -19,8 +20,9 @@ import numpy as np
 import pandas as pd
 
 from .._index import continue_index
-from .._validate import check_order, two_sided_z
-from ..errors import ArkitValueError
+from .._validate import check_order
+from .._wrap import Labels, interval
+from ..errors import ArkitValueError, UnknownNameError
 from ..statespace import StateSpace
 from ._recursions import forecast_moments
 
@@ -37,8 +39,9 @@ class Forecast:
         The predicted observations in the data's units, shape (steps,) for a
         univariate series or (steps, k); pandas on :attr:`index` when the
         filtered data were pandas.
-    var : same type as ``mean``
-        Their variances, ``diag(H V_{n+j|n} H' + R)`` (eq. 17).
+    variance : same type as ``mean``
+        Their variances, ``diag(H V_{n+j|n} H' + R)`` (eq. 17). (``var`` is its
+        deprecated old name.)
     cov : ndarray (steps, k, k)
         The full covariance of each step's k channels.
     index : Index
@@ -49,16 +52,23 @@ class Forecast:
     >>> import arkit
     >>> y = arkit.ARModel([0.8], 1.0, mean=2.0).simulate(200, seed=0)
     >>> fc = arkit.KalmanFilter(arkit.ARModel([0.8], 1.0, mean=2.0).to_statespace()).filter(y).forecast(3)
-    >>> fc.var.round(2)
+    >>> fc.variance.round(2)
     array([1.  , 1.64, 2.05])
     >>> fc.conf_int().shape
     (3, 2)
     """
 
     mean: np.ndarray | pd.Series | pd.DataFrame
-    var: np.ndarray | pd.Series | pd.DataFrame
+    variance: np.ndarray | pd.Series | pd.DataFrame
     cov: np.ndarray
     index: pd.Index
+
+    @property
+    def var(self):
+        """Deprecated: the old name of :attr:`variance`."""
+        warnings.warn("Forecast.var is deprecated and will be removed in the next release; use "
+                      "Forecast.variance", DeprecationWarning, stacklevel=2)
+        return self.variance
 
     @property
     def steps(self) -> int:
@@ -66,33 +76,26 @@ class Forecast:
         return len(self.index)
 
     def conf_int(self, alpha: float = 0.05):
-        """Gaussian ``1 - alpha`` prediction intervals: ``mean -/+ z_{1-alpha/2} sqrt(var)``.
+        """Gaussian ``1 - alpha`` prediction intervals: ``mean -/+ z_{1-alpha/2} sqrt(variance)``.
 
         Returns an array of shape (steps, 2) (univariate) or (steps, k, 2), with
         the lower bound first; a DataFrame with columns ``lower``, ``upper`` (or
-        ``(channel, lower|upper)``) when the data were pandas.
+        ``(channel, lower|upper)``) when the data were pandas
+        (:func:`arkit._wrap.interval`).
         """
-        z = two_sided_z(alpha)
-        mean, sd = np.asarray(self.mean, dtype=float), np.sqrt(np.asarray(self.var, dtype=float))
-        out = np.stack([mean - z * sd, mean + z * sd], axis=-1)
-        if isinstance(self.mean, pd.Series):
-            return pd.DataFrame(out, index=self.index, columns=["lower", "upper"])
-        if isinstance(self.mean, pd.DataFrame):
-            cols = pd.MultiIndex.from_product([self.mean.columns, ["lower", "upper"]])
-            return pd.DataFrame(out.reshape(len(self.index), -1), index=self.index, columns=cols)
-        return out
+        return interval(self.mean, self.variance, alpha)
 
     def to_frame(self, alpha: float = 0.05) -> pd.DataFrame:
-        """``mean``, ``var``, ``lower``, ``upper`` on the forecast index (per channel when k > 1)."""
+        """``mean``, ``variance``, ``lower``, ``upper`` on the forecast index (per channel when k > 1)."""
         ci = np.asarray(self.conf_int(alpha), dtype=float)
-        mean, var = np.asarray(self.mean, dtype=float), np.asarray(self.var, dtype=float)
+        mean, var = np.asarray(self.mean, dtype=float), np.asarray(self.variance, dtype=float)
         if mean.ndim == 1:
-            return pd.DataFrame({"mean": mean, "var": var, "lower": ci[:, 0], "upper": ci[:, 1]},
+            return pd.DataFrame({"mean": mean, "variance": var, "lower": ci[:, 0], "upper": ci[:, 1]},
                                 index=self.index)
         ci = ci.reshape(mean.shape + (2,))
         names = self.mean.columns if isinstance(self.mean, pd.DataFrame) else range(mean.shape[1])
         data = np.stack([mean, var, ci[..., 0], ci[..., 1]], axis=2).reshape(mean.shape[0], -1)
-        cols = pd.MultiIndex.from_product([names, ["mean", "var", "lower", "upper"]])
+        cols = pd.MultiIndex.from_product([names, ["mean", "variance", "lower", "upper"]])
         return pd.DataFrame(data, index=self.index, columns=cols)
 
 
@@ -120,6 +123,10 @@ class SmootherResult:
     smoothed_obs: np.ndarray | pd.Series | pd.DataFrame
     smoothed_obs_var: np.ndarray | pd.Series | pd.DataFrame
 
+    def conf_int(self, alpha: float = 0.05):
+        """Gaussian ``1 - alpha`` intervals of the smoothed observations, as :meth:`Forecast.conf_int`."""
+        return interval(self.smoothed_obs, self.smoothed_obs_var, alpha)
+
     def to_frame(self) -> pd.DataFrame:
         """The smoothed observations and their variances as one DataFrame."""
         obs, var = self.smoothed_obs, self.smoothed_obs_var
@@ -134,37 +141,6 @@ class SmootherResult:
             return pd.DataFrame({"smoothed": obs, "smoothed_var": var})
         cols = pd.MultiIndex.from_product([range(obs.shape[1]), ["smoothed", "smoothed_var"]])
         return pd.DataFrame(np.stack([obs, var], axis=2).reshape(obs.shape[0], -1), columns=cols)
-
-
-@dataclass(frozen=True)
-class _Meta:
-    """How to report observation-space results: the input's type, index and names."""
-
-    n: int
-    k: int
-    ndim: int
-    index: pd.Index | None
-    columns: pd.Index | None
-    name: object = None
-
-    @classmethod
-    def of(cls, y, arr: np.ndarray) -> "_Meta":
-        ndim = 1 if (np.ndim(y) == 1 or isinstance(y, pd.Series)) else 2
-        if isinstance(y, pd.Series):
-            return cls(arr.shape[0], 1, 1, y.index, None, y.name)
-        if isinstance(y, pd.DataFrame):
-            return cls(arr.shape[0], arr.shape[1], 2, y.index, y.columns)
-        return cls(arr.shape[0], arr.shape[1], ndim, None, None)
-
-    def out(self, arr: np.ndarray, index: pd.Index | None = None):
-        """An (rows, k) array as the input's type: (rows,) / (rows, k), Series / DataFrame."""
-        pandas = self.index is not None
-        if self.ndim == 1:
-            arr = arr[:, 0]
-            return pd.Series(arr, index=self.index if index is None else index, name=self.name) if pandas else arr
-        if pandas:
-            return pd.DataFrame(arr, index=self.index if index is None else index, columns=self.columns)
-        return arr
 
 
 @dataclass(frozen=True, eq=False)
@@ -214,7 +190,7 @@ class KalmanResult:
     nobs: int
     _run: object = field(repr=False)
     _j: int = field(repr=False)
-    _meta: _Meta = field(repr=False)
+    _meta: Labels = field(repr=False)
     _data: np.ndarray = field(repr=False)
 
     @classmethod
@@ -372,7 +348,7 @@ class BatchResult:
 
     models: tuple
     _run: object = field(repr=False)
-    _meta: _Meta = field(repr=False)
+    _meta: Labels = field(repr=False)
     _data: np.ndarray = field(repr=False)
 
     def __len__(self) -> int:
@@ -388,7 +364,7 @@ class BatchResult:
             return int(key) % len(self)
         if self._meta.columns is not None and key in self._meta.columns:
             return int(self._meta.columns.get_loc(key))
-        raise ArkitValueError(f"no series {key!r}; the columns are {list(self._columns)}")
+        raise UnknownNameError(f"no series {key!r}; the columns are {list(self._columns)}")
 
     @property
     def _columns(self) -> pd.Index:
@@ -397,7 +373,7 @@ class BatchResult:
     def __getitem__(self, key) -> KalmanResult:
         j = self._position(key)
         name = self._columns[j]
-        meta = _Meta(self._meta.n, 1, 1, self._meta.index, None, name)
+        meta = Labels(self._meta.n, 1, 1, self._meta.index, None, name)
         return KalmanResult._from_run(self.models[j], self._run, j, meta, self._data[:, j:j + 1])
 
     def __iter__(self):

@@ -20,7 +20,7 @@ import numpy as np
 import pandas as pd
 
 from .._validate import check_finite, check_option, check_positive
-from ..errors import ArkitTypeError, ArkitValueError, ShapeError
+from ..errors import ArkitTypeError, ArkitValueError, ShapeError, UnknownNameError
 from .body import Body
 from .camera import Camera
 from .frames import read_frames
@@ -239,7 +239,7 @@ class GradientTracker:
             tracked = set(self.dofs)
             unknown = [c for c in known.columns if not body.has_channel(c)]
             if unknown:
-                raise ShapeError(f"known has column(s) that are not channels of the body: {unknown[:4]}")
+                raise UnknownNameError(f"known has column(s) that are not channels of the body: {unknown[:4]}")
             known_cols = [c for c in known.columns if tuple(c) not in tracked]
         given = have | {tuple(c) for c in known_cols}
         missing = [c for c in body.channels if c not in given]

@@ -78,7 +78,8 @@ def test_output_semantics(walk):
     np.testing.assert_array_equal(gp.values.to_numpy()[~h], frame.to_numpy()[~h])
     assert np.isfinite(gp.values.to_numpy()).all()
     assert len(gp.models[frame.columns[1]]) == 2 and gp.models[frame.columns[2]] == []
-    lo, hi = gp.conf_int()
+    ci = gp.conf_int()
+    lo, hi = ci.xs("lower", axis=1, level=1), ci.xs("upper", axis=1, level=1)
     assert (lo <= gp.values).all().all() and (hi >= gp.values).all().all()
     # numpy in, numpy out
     arr = predict_gaps(frame.iloc[:, 0].to_numpy(), max_order=10)

@@ -7,7 +7,7 @@ from scipy.spatial.transform import Rotation
 
 import arkit
 from arkit import BVHFormatError, Skeleton, datasets, read_bvh
-from arkit.errors import ArkitError, InsufficientDataError, ShapeError
+from arkit.errors import ArkitError, InsufficientDataError, ShapeError, UnknownNameError
 from arkit.io.skeleton import Joint, euler_matrix
 
 from _samples import SMALL, SMALL_VALUES, shared_file
@@ -354,7 +354,7 @@ def test_fk_position_channels_replace_offsets():
 def test_fk_refuses_missing_channels_and_nan(write_bvh):
     frame = read_bvh(write_bvh(SMALL))
     sk = frame.attrs["skeleton"]
-    with pytest.raises(ShapeError, match="no column"):
+    with pytest.raises(UnknownNameError, match="no column"):
         sk.forward_kinematics(frame.drop(columns=[("Head", "Xrotation")]))
     with pytest.raises(ShapeError, match="12 values per frame"):
         sk.forward_kinematics(np.zeros(5))

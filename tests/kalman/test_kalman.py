@@ -22,7 +22,8 @@ from statsmodels.tsa.statespace.sarimax import SARIMAX
 import arkit
 from arkit import ARModel, KalmanFilter, KalmanResult, StateSpace
 from arkit.errors import (ArkitError, ArkitTypeError, ArkitValueError, InsufficientDataError,
-                          NonFiniteError, OrderError, ShapeError, UnknownOptionError, UnstableModelError)
+                          NonFiniteError, OrderError, ShapeError, UnknownNameError, UnknownOptionError,
+                          UnstableModelError)
 from arkit.kalman import filter_batch
 from arkit.statespace import companion
 
@@ -93,7 +94,7 @@ def test_matches_sarimax_hamilton_on_occluded_hip(occluded, hip_model):
     close(sm_.smoothed_cov, np.moveaxis(ref.smoothed_state_cov, 2, 0))
     fc, ref_fc = res.forecast(30), ref.get_forecast(30)
     close(fc.mean - hip_model.mean, ref_fc.predicted_mean)
-    close(fc.var, ref_fc.var_pred_mean)
+    close(fc.variance, ref_fc.var_pred_mean)
 
 
 def test_matches_sarimax_default_representation_after_mapping(occluded, hip_model):
@@ -108,7 +109,7 @@ def test_matches_sarimax_default_representation_after_mapping(occluded, hip_mode
     close(smoothed.smoothed_obs, ref.smoothed_state[0] + hip_model.mean)
     fc, ref_fc = res.forecast(30), ref.get_forecast(30)
     close(fc.mean, ref_fc.predicted_mean + hip_model.mean)
-    close(fc.var, ref_fc.var_pred_mean)
+    close(fc.variance, ref_fc.var_pred_mean)
 
 
 def test_observation_noise_matches_sarimax_measurement_error(occluded, hip_model):
@@ -124,7 +125,7 @@ def test_observation_noise_matches_sarimax_measurement_error(occluded, hip_model
     close(smoothed.smoothed_mean, ref.smoothed_state.T)
     close(smoothed.smoothed_cov, np.moveaxis(ref.smoothed_state_cov, 2, 0))
     fc, ref_fc = res.forecast(30), ref.get_forecast(30)
-    close(fc.var, ref_fc.var_pred_mean)
+    close(fc.variance, ref_fc.var_pred_mean)
 
 
 @pytest.mark.parametrize("obs", [0.0, 0.2])
@@ -212,7 +213,7 @@ def test_r_kalman_with_missing_values(case):
     close(smoothed.smoothed_obs_var, case["smoothed_obs_var"])
     fc = res.forecast(case["n_ahead"])
     close(fc.mean, case["forecast_mean"])
-    close(fc.var, case["forecast_var"])
+    close(fc.variance, case["forecast_var"])
     # arima()'s log-likelihood is the exact one at its concentrated sigma2
     concentrated = ARModel(case["ar"], case["arima_sigma2"], mean=case["x_mean"])
     assert KalmanFilter(concentrated).filter(x).loglike == pytest.approx(case["arima_loglik"], rel=RTOL)
@@ -231,7 +232,7 @@ def test_r_predict_ar_is_a_forecast_from_a_known_state(entry):
     np.testing.assert_array_equal(res.filtered_cov[-1], 0.0)  # R = 0: the final state is known
     fc = res.forecast(entry["n_ahead"])
     close(fc.mean, entry["pred"])
-    close(np.sqrt(fc.var), entry["se"])
+    close(np.sqrt(fc.variance), entry["se"])
     # the same from the known final state x_N = (y_n, ..., y_{n-p+1}), P = 0, filtering nothing new
     p = model.order
     state = (x[::-1][:p] - model.mean)
@@ -239,7 +240,7 @@ def test_r_predict_ar_is_a_forecast_from_a_known_state(entry):
     known = KalmanFilter(ss, init="known", x0=ss.F @ state, P0=ss.G @ ss.Q @ ss.G.T)
     fc2 = known.forecast(entry["n_ahead"])
     close(fc2.mean, entry["pred"])
-    close(np.sqrt(fc2.var), entry["se"])
+    close(np.sqrt(fc2.variance), entry["se"])
 
 
 # ------------------------------------------------------------------------------------------------
@@ -261,8 +262,8 @@ def test_long_gap_forecast_tends_to_process_mean_and_variance():
     y = model.simulate(500, seed=3)
     fc = KalmanFilter(model).filter(y).forecast(3000)
     gamma0 = model.acov(0)[0]
-    assert np.all(np.diff(fc.var) >= -1e-12)  # variance grows monotonically
-    assert fc.var[-1] == pytest.approx(gamma0, rel=1e-10)
+    assert np.all(np.diff(fc.variance) >= -1e-12)  # variance grows monotonically
+    assert fc.variance[-1] == pytest.approx(gamma0, rel=1e-10)
     assert fc.mean[-1] == pytest.approx(model.mean, abs=1e-8)
     # the same through a long gap inside the series
     y2 = np.r_[y, np.full(3000, np.nan), y[:50]]
@@ -302,8 +303,8 @@ def test_pandas_in_pandas_out(occluded, hip_model):
     assert isinstance(fc.mean, pd.Series) and fc.mean.index.equals(fc.index)
     ci = fc.conf_int(0.1)
     assert list(ci.columns) == ["lower", "upper"]
-    np.testing.assert_allclose(ci["upper"] - fc.mean, 1.6448536269514722 * np.sqrt(fc.var))
-    assert list(fc.to_frame().columns) == ["mean", "var", "lower", "upper"]
+    np.testing.assert_allclose(ci["upper"] - fc.mean, 1.6448536269514722 * np.sqrt(fc.variance))
+    assert list(fc.to_frame().columns) == ["mean", "variance", "lower", "upper"]
     arr = KalmanFilter(hip_model).filter(occluded.to_numpy())
     assert isinstance(arr.predicted_obs, np.ndarray) and arr.predicted_obs.shape == (343,)
     assert arr.forecast(3).index.equals(pd.RangeIndex(343, 346))
@@ -338,7 +339,7 @@ def test_filter_batch_matches_each_column_and_statsmodels(walk):
         assert batch.loglike[c] == pytest.approx(one.loglike, rel=1e-12)
         close(batch.predicted_obs[c], one.predicted_obs)
         close(fc.mean[c], one.forecast(10).mean)
-        close(fc.var[c], one.forecast(10).var)
+        close(fc.variance[c], one.forecast(10).variance)
         col = batch[c]
         close(col.filtered_mean, one.filtered_mean)
         close(col.predicted_cov, one.predicted_cov)
@@ -357,7 +358,7 @@ def test_filter_batch_with_observation_noise_and_mixed_orders():
     for j, ss in enumerate(sss):
         one = KalmanFilter(ss).filter(data[:, j])
         assert batch.loglike[j] == pytest.approx(one.loglike, rel=1e-12)
-        close(batch.forecast(4).var[:, j], one.forecast(4).var)
+        close(batch.forecast(4).variance[:, j], one.forecast(4).variance)
         close(batch[j].filtered_cov, one.filtered_cov)
 
 
@@ -366,7 +367,7 @@ def test_filter_batch_bad_input(walk):
     models = [ARModel([0.5], 1.0)] * 2
     with pytest.raises(ShapeError, match="3 models for 2 columns"):
         filter_batch(models + models[:1], frame)
-    with pytest.raises(ShapeError, match="no entry"):
+    with pytest.raises(UnknownNameError, match="no entry"):
         filter_batch({frame.columns[0]: models[0]}, frame)
     bad = frame.copy()
     bad.iloc[:, 1] = np.nan
@@ -492,7 +493,7 @@ def test_observation_noise_long_series_matches_sarimax(init):
     close(res.filtered_cov, np.moveaxis(ref.filtered_state_cov, 2, 0), rtol=1e-8 if init == "diffuse" else RTOL)
     fc, ref_fc = res.forecast(30), ref.get_forecast(30)
     close(fc.mean - model.mean, ref_fc.predicted_mean)
-    close(fc.var, ref_fc.var_pred_mean)
+    close(fc.variance, ref_fc.var_pred_mean)
     close(res.smooth().smoothed_mean, ref.smoothed_state.T, rtol=1e-8 if init == "diffuse" else RTOL)
 
 

@@ -112,7 +112,7 @@ def test_forecast_variance_grows_to_the_process_variance(model, obs_var, gap, se
     y = model.simulate(60, seed=seed)
     y = np.r_[y, np.full(gap, np.nan)] if gap else y  # a forecast from inside a gap, too
     fc = KalmanFilter(model.to_statespace(obs_var)).filter(y).forecast(400)
-    v = np.asarray(fc.var)
+    v = np.asarray(fc.variance)
     process = model.acov(0)[0] + obs_var
     assert (np.diff(v) >= -1e-9 * process).all()
     assert (v <= process * (1 + 1e-9)).all()

@@ -454,7 +454,7 @@ def build(tmp) -> list[Case]:
           Case("Skeleton.forward_kinematics", "2-D", lambda: sk.forward_kinematics(np.zeros((2, 2, 96))),
                E.ShapeError, ("motion",), note="3-D"),
           Case("Skeleton.forward_kinematics", "bad value", lambda: sk.forward_kinematics(pd.DataFrame({"a": [1.0]})),
-               E.ShapeError, ("motion", "column")),
+               E.UnknownNameError, ("motion", "column")),
           Case("euler_matrix", "unknown option", lambda: euler_matrix([1, 2, 3], "ABC"), E.ArkitValueError, ("order",)),
           Case("euler_matrix", "wrong type", lambda: euler_matrix([1, 2, 3], 3), E.ArkitValueError, ("order",)),
           Case("euler_matrix", "bad shape", lambda: euler_matrix([1, 2], "ZYX"), E.ShapeError, ("angles", "3 values")),
@@ -532,7 +532,7 @@ def build(tmp) -> list[Case]:
     C += order_cases("occlusion_benchmark", lambda b: ob(n_boot=b), "n_boot", None, minimum=1)
     good_errors = lambda: ob().errors  # noqa: E731
     C += [Case("pooled_summary", "wrong type", lambda: pooled_summary(None), E.ArkitTypeError, ("errors",)),
-          Case("pooled_summary", "bad shape", lambda: pooled_summary(pd.DataFrame({"a": [1]})), E.ShapeError,
+          Case("pooled_summary", "bad shape", lambda: pooled_summary(pd.DataFrame({"a": [1]})), E.UnknownNameError,
                ("errors", "column")),
           Case("pooled_summary", "empty", lambda: pooled_summary(good_errors().iloc[:0]), E.InsufficientDataError,
                ("errors", "empty")),
@@ -678,7 +678,7 @@ def build(tmp) -> list[Case]:
     two = np.c_[yg, Y]
     C += [Case("filter_batch", "wrong type", lambda: filter_batch("ab", two), E.ArkitTypeError, ("models",)),
           Case("filter_batch", "bad shape", lambda: filter_batch([m], two), E.ShapeError, ("1 models", "2 columns")),
-          Case("filter_batch", "bad value", lambda: filter_batch({"a": m}, pd.DataFrame({"a": Y, "b": Y})), E.ShapeError,
+          Case("filter_batch", "bad value", lambda: filter_batch({"a": m}, pd.DataFrame({"a": Y, "b": Y})), E.UnknownNameError,
                ("models", "'b'")),
           Case("filter_batch", "wrong type", lambda: filter_batch([m, 3], two), E.ArkitTypeError, ("models[1]",)),
           Case("filter_batch", "unknown option", lambda: filter_batch([m, m], two, init="known"), E.ArkitValueError,
@@ -831,7 +831,7 @@ def _tracking_cases(tmp) -> list[Case]:
          Case("GradientTracker.track", "bad value", lambda: tr().track(frames, pd.Series({knee: 0.0})),
               E.ArkitValueError, ("initial", "lacks")),
          Case("GradientTracker.track", "bad value", lambda: tr().track(frames, rest, known=pd.DataFrame({("Nope", "X"): [1.0] * 3})),
-              E.ShapeError, ("known", "not channels")),
+              E.UnknownNameError, ("known", "not channels")),
          Case("GradientTracker.track", "bad shape", lambda: tr().track(frames, rest, known=pd.DataFrame({("Hips", "Xposition"): [1.0]})),
               E.ShapeError, ("known", "1 rows")),
          Case("GradientTracker.track", "nan", lambda: tr().track(frames, rest, known=pd.DataFrame({("Hips", "Xposition"): [np.nan] * 3})),
