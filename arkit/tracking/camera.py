@@ -406,8 +406,10 @@ class Camera:
             sx = sy = check_positive(factor, "factor", strict=True)
             size = None
             if self.size is not None:
-                rounding = math.ceil if pyramid else round
-                size = (max(1, int(rounding(self.size[0] * sx - 1e-9))), max(1, int(rounding(self.size[1] * sy - 1e-9))))
+                def rounding(v: float) -> int:  # pyrDown's size rounds up; cv2.resize's is the caller's
+                    return max(1, math.ceil(v - 1e-9) if pyramid else int(round(v)))
+
+                size = (rounding(self.size[0] * sx), rounding(self.size[1] * sy))
         if pyramid:
             cx, cy = self.cx * sx, self.cy * sy
         else:

@@ -24,9 +24,10 @@ def track_video(path, body: Body, camera: Camera, initial, *, dofs=None, known: 
                 progress=None, **options) -> TrackResult:
     """Track the body through a video file.
 
-    The frames are read with ``cv2.VideoCapture``, turned grey and resized to the
-    camera's ``size`` (so a 1768x994 video can be tracked at 640x360 with a camera
-    made for that size); the aspect ratio must match.
+    The frames are read with ``cv2.VideoCapture``, turned grey, undistorted if the
+    camera has lens distortion (:func:`read_views`), and resized to the camera's
+    ``size`` (so a 1768x994 video can be tracked at 640x360 with a camera made for
+    that size); the aspect ratio must match.
 
     Parameters
     ----------
@@ -57,7 +58,7 @@ def track_video(path, body: Body, camera: Camera, initial, *, dofs=None, known: 
     """
     if not isinstance(camera, Camera):
         raise ArkitTypeError(f"camera must be an arkit.tracking.Camera, got {type(camera).__name__}")
-    frames, rate = read_video_for(path, camera, start=start, stop=stop)
+    (frames,), (camera,), rate = read_views([path], [camera], start=start, stop=stop)  # undistorted if need be
     tracker = GradientTracker(body, camera, dofs=dofs, **options)
     result = tracker.track(frames, initial, known=known, frame_rate=rate, progress=progress)
     if overlay_dir is not None:
@@ -72,6 +73,10 @@ def read_video_for(path, camera: Camera, *, start: int = 0, stop: int | None = N
     if not isinstance(camera, Camera):
         raise ArkitTypeError(f"camera must be an arkit.tracking.Camera, got {type(camera).__name__}")
     w, h, _, _ = video_info(path)
+    if camera.distorted and camera.size != (w, h):
+        raise ShapeError(f"the video is {w}x{h} but the camera has lens distortion calibrated for "
+                         f"{'an unknown size' if camera.size is None else '%dx%d' % camera.size}; "
+                         "use read_views, which undoes the distortion at the calibrated size")
     if camera.size is None or camera.size == (w, h):
         return read_frames(path, start=start, stop=stop)
     cw, ch = camera.size
