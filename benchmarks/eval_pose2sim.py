@@ -6,7 +6,9 @@ silhouette IoU of the projected body against the man's foreground mask (median b
 subtraction), outside hand-drawn boxes around the other people (tests/fixtures/video/
 pose2sim_ignore_boxes.json), on frames 0, 40 and 80. Writes overlay PNGs to docs/img/.
 
-    PYTHONPATH=. python benchmarks/eval_pose2sim.py [--limits]   (--limits: the initialiser's limb ranges as joint limits)
+    PYTHONPATH=. python benchmarks/eval_pose2sim.py [--limits] [--no-hip-abduction]
+
+--limits: the initialiser's limb ranges as joint limits; --no-hip-abduction: hips tracked in flexion only.
 """
 
 from __future__ import annotations
@@ -49,7 +51,9 @@ def main() -> None:
     found = initial_pose(Body.human(), cams, frames)
     print(found.summary())
     limits = {(j, c): (lo, hi) for j, c, lo, hi in _HUMAN_LIMBS} if "--limits" in sys.argv else None
-    tracker = GradientTracker(found.body, cams, dofs=DOFS, limits=limits)
+    dofs = [d for d in DOFS if not (d[0].endswith("UpLeg") and d[1] == "Zrotation")] if "--no-hip-abduction" in sys.argv \
+        else DOFS
+    tracker = GradientTracker(found.body, cams, dofs=dofs, limits=limits)
     t = time.perf_counter()
     result = tracker.track(frames, found.pose, frame_rate=rate)
     print(f"tracked {len(frames[0])} frames x 4 views in {time.perf_counter() - t:.1f} s")
@@ -71,7 +75,8 @@ def main() -> None:
             image = overlay_frame(clip[frame], found.body, poses.iloc[frame], cam)
             image[ignore & fg] = (0.6 * image[ignore & fg] + [0, 0, 100]).astype(np.uint8)
             small = cv2.resize(image, (136, 240), interpolation=cv2.INTER_AREA)
-            cv2.imwrite(str(out / f"pose2sim_{name}_{frame:03d}.png"), small)
+            if len(sys.argv) == 1:  # the documented run
+                cv2.imwrite(str(out / f"pose2sim_{name}_{frame:03d}.png"), small)
         rows.append((frame, line))
     print("silhouette IoU of the man (projected body vs foreground, outside the other people's boxes)")
     print("frame  " + "  ".join(c.name for c in cams))

@@ -25,7 +25,9 @@ finds one for static, calibrated cameras without a human in the loop:
    the front/back ambiguity of silhouettes.
 
 The world's vertical is the cameras' mean "up" (image -y), so the cameras need only
-stand roughly upright; the body's own up is +y (BVH).
+stand roughly upright; the body's own up is +y (BVH). The floor is the plane of height 0
+along that vertical, and the body's lengths must be in the cameras' world units (the
+built-in human is in metres); the global scale searched is only a few per cent either way.
 """
 
 from __future__ import annotations
