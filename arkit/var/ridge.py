@@ -20,7 +20,7 @@ import scipy.linalg as sla
 
 from ..errors import ArkitValueError, InsufficientDataError, ShapeError
 
-__all__ = ["ridge_solve", "var_design", "ridge_var", "rolling_one_step_errors", "group_cv_scores",
+__all__ = ["ridge_solve", "var_design", "ridge_var", "rolling_one_step_errors", "loo_errors", "group_cv_scores",
            "PENALTY_GRID"]
 
 #: Penalties tried by default: ``lam`` per row of data, from almost OLS to almost the prior.
@@ -121,12 +121,12 @@ def ridge_var(y: np.ndarray, order: int, penalty: float, prior: np.ndarray | Non
 
 
 def rolling_one_step_errors(X: np.ndarray, Y: np.ndarray, penalties, start: int,
-                            prior: np.ndarray | None = None) -> np.ndarray:
+                            prior: np.ndarray | None = None, *, intercept: bool = True) -> np.ndarray:
     """One-step forecast errors of ridge fits on the rows before each row ``t >= start``.
 
     Row ``t`` is predicted by the ridge fit on rows ``0..t-1`` for each penalty: an honest,
     causal score inside one history (the fit never sees the row it predicts). The Gram
-    sums are updated a row at a time.
+    sums are updated a row at a time. ``intercept``: column 0 is an unshrunk intercept.
 
     Returns
     -------
@@ -149,12 +149,55 @@ def rolling_one_step_errors(X: np.ndarray, Y: np.ndarray, penalties, start: int,
     out = np.empty((len(penalties), len(X) - start, Y.shape[1]))
     for t in range(start, len(X)):
         for j, lam in enumerate(penalties):
-            P = _penalty_matrix(G, t, lam, True)
+            P = _penalty_matrix(G, t, lam, intercept)
             rhs = R if prior is None else R + P @ prior
             B = np.linalg.lstsq(G + P, rhs, rcond=None)[0]
             out[j, t - start] = Y[t] - X[t] @ B
         G += np.outer(X[t], X[t])
         R += np.outer(X[t], Y[t])
+    return out
+
+
+def loo_errors(X: np.ndarray, Y: np.ndarray, penalties, *, intercept: bool = False) -> np.ndarray:
+    """Leave-one-out residuals of the ridge fit, for each penalty, from one SVD (PRESS):
+    ``e_i / (1 - H_ii)`` with ``H`` the ridge hat matrix; each row is predicted by the fit
+    on all the other rows, with no refit. The penalty matrix ``lam n D^2`` is that of all the
+    rows, held fixed while a row is left out (so the identity is exact).
+
+    Returns
+    -------
+    ndarray, shape (len(penalties), rows, outputs)
+
+    Examples
+    --------
+    >>> rng = np.random.default_rng(0)
+    >>> X, Y = rng.standard_normal((8, 2)), rng.standard_normal((8, 1))
+    >>> e = loo_errors(X, Y, [0.5])[0]
+    >>> P = 0.5 * np.diag((X ** 2).sum(0))                     # lam n D^2 of all 8 rows
+    >>> Xo, Yo = np.delete(X, 3, 0), np.delete(Y, 3, 0)
+    >>> B = np.linalg.solve(Xo.T @ Xo + P, Xo.T @ Yo)
+    >>> bool(np.allclose(e[3], Y[3] - X[3] @ B))
+    True
+    """
+    X = np.asarray(X, dtype=float)
+    Y = np.asarray(Y, dtype=float)
+    n = len(X)
+    d = np.diag(_penalty_matrix(X.T @ X, n, 1.0, intercept)) / n   # the penalty's scale D^2
+    free = d == 0
+    S = 1.0 / np.sqrt(np.where(free, 1.0, d))
+    U, sv, _ = np.linalg.svd(X * S, full_matrices=False)
+    UtY = U.T @ Y
+    out = np.empty((len(penalties), n, Y.shape[1]))
+    for j, lam in enumerate(penalties):
+        if np.any(free) and lam > 0:   # an unshrunk column: solve directly (rare; small problems)
+            P = _penalty_matrix(X.T @ X, n, lam, intercept)
+            Hm = X @ np.linalg.solve(X.T @ X + P, X.T)
+            h, fit = np.diag(Hm), Hm @ Y
+        else:
+            f = sv ** 2 / (sv ** 2 + lam * n)
+            h = np.einsum("ij,j,ij->i", U, f, U)
+            fit = U @ (f[:, None] * UtY)
+        out[j] = (Y - fit) / np.maximum(1.0 - h, 1e-12)[:, None]
     return out
 
 
