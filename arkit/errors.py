@@ -26,6 +26,7 @@ __all__ = [
     "IllConditionedWarning",
     "UnstableModelWarning",
     "GapWarning",
+    "ShortHistoryWarning",
 ]
 
 
@@ -103,3 +104,7 @@ class UnstableModelWarning(ArkitWarning):
 
 class GapWarning(ArkitWarning):
     """A gap could not be predicted (for example, nothing was observed before it); it stays NaN."""
+
+
+class ShortHistoryWarning(ArkitWarning):
+    """Too little history before a gap to fit the model asked for: a simpler one was used (the message says which)."""

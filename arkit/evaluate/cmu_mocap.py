@@ -38,7 +38,8 @@ import pandas as pd
 from ..errors import ArkitTypeError, ArkitValueError, DataFormatError, ShapeError
 
 __all__ = ["LTD_PUBLISHED", "HORIZONS_MS", "load_cmu_sequence", "protocol_windows", "expmap_to_euler",
-           "euler_error", "used_channels", "cmu_benchmark", "cmu_table", "action_of"]
+           "euler_error", "used_channels", "cmu_benchmark", "cmu_table", "action_of", "zero_velocity",
+           "ARSeed", "PopulationDirect", "Averaged"]
 
 #: LTD's published CMU-Mocap average (its README), radians, by horizon in ms.
 LTD_PUBLISHED = {80: 0.25, 160: 0.39, 320: 0.68, 400: 0.79, 1000: 1.33}
@@ -333,3 +334,22 @@ class PopulationDirect:
         out = zero_velocity(seed, steps)
         out[:, self.used] = self.model.predict(np.asarray(seed, dtype=float)[:, self.used], steps)
         return out
+
+
+class Averaged:
+    """The equal-weight mean of several predictors' forecasts (each fitted when it can be):
+    the simplest combination, with nothing to tune (Clemen 1989: hard to beat)."""
+
+    def __init__(self, *members):
+        if not members:
+            raise ArkitValueError("Averaged needs at least one predictor")
+        self.members = tuple(members)
+
+    def __repr__(self) -> str:
+        return f"Averaged{self.members!r}"
+
+    def fit(self, sequences) -> "Averaged":
+        return Averaged(*[m.fit(sequences) if hasattr(m, "fit") else m for m in self.members])
+
+    def __call__(self, seed: np.ndarray, steps: int) -> np.ndarray:
+        return np.mean([np.asarray(m(seed, steps), dtype=float) for m in self.members], axis=0)

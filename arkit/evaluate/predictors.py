@@ -192,6 +192,8 @@ class ARKalman:
         n = len(window.history) - (self.on == "velocity")
         for j, col in enumerate(cols):
             if not gp.models[col]:  # predict_gaps could not fit this channel
+                if np.all(np.isfinite(var[:, j])):  # held and widened: history below min_history
+                    continue
                 mean[:, j], var[:, j] = _deterministic(window, col, self.on)
                 continue
             (_, _, model), = gp.models[col]

@@ -26,6 +26,7 @@ from ..ar.fit import METHODS
 from ..errors import ArkitError, GapWarning, InsufficientDataError
 from ..kalman import KalmanFilter
 from ..var import fit_var, max_var_order
+from .guard import MIN_HISTORY, check_min_history, step_variance, warn_short
 from .result import GapPrediction
 
 __all__ = ["predict_gaps_var"]
@@ -47,8 +48,27 @@ def _longest_complete_run(complete: np.ndarray, stop: int) -> tuple[int, int]:
     return int(a[i]), int(b[i])
 
 
+def _hold_episode(arr, finite, a, b, s, e):
+    """Hold-and-widen for the hidden entries of the episode ``s:e`` (see :mod:`.guard`): each
+    channel's last observed value, variance ``h sigma2_j`` after ``h`` hidden frames."""
+    vals, var = np.full((e - s, arr.shape[1]), np.nan), np.full((e - s, arr.shape[1]), np.nan)
+    for j in range(arr.shape[1]):
+        sigma2 = step_variance(arr[a:b, j])
+        last, since = np.nan, 0
+        seen = np.flatnonzero(finite[:s, j])
+        if seen.size:
+            last, since = arr[seen[-1], j], s - 1 - seen[-1]
+        for t in range(s, e):
+            if finite[t, j]:
+                last, since = arr[t, j], 0
+                continue
+            since += 1
+            vals[t - s, j], var[t - s, j] = last, since * sigma2
+    return vals, var
+
+
 def predict_gaps_var(frame, *, method: str = "burg", order: int | None = None, max_order: int | None = None,
-                     criterion: str = "aic", shrinkage: float = 0.0) -> GapPrediction:
+                     criterion: str = "aic", shrinkage: float = 0.0, min_history: int | None = None) -> GapPrediction:
     """Predict the hidden entries of several channels with one vector AR model and the Kalman filter.
 
     Parameters
@@ -59,6 +79,12 @@ def predict_gaps_var(frame, *, method: str = "burg", order: int | None = None, m
     method, order, max_order, criterion, shrinkage :
         As in :func:`arkit.fit_var` (``max_order`` is also clipped to what each
         fitting run supports).
+    min_history : int, optional
+        Fewest complete frames to fit the VAR on (default ``max(20, 10 k)`` for ``k``
+        channels: ten per coefficient of one equation of a VAR(1), and at least
+        :data:`arkit.gaps.guard.MIN_HISTORY`). A shorter run before an episode: each hidden
+        entry is held at its channel's last value with a random-walk variance, with a
+        :class:`~arkit.errors.ShortHistoryWarning`.
 
     Returns
     -------
@@ -91,6 +117,7 @@ def predict_gaps_var(frame, *, method: str = "burg", order: int | None = None, m
     max_order = check_order(max_order, "max_order", allow_none=True)
     arr, df = as_frame_2d(frame, "frame", allow_nan=True)
     n, k = arr.shape
+    min_history = check_min_history(min_history, max(MIN_HISTORY, 10 * k))
     finite = np.isfinite(arr)
     empty = ~finite.any(axis=0)
     if empty.any():
@@ -101,6 +128,13 @@ def predict_gaps_var(frame, *, method: str = "burg", order: int | None = None, m
     models = {}
     for s, e in _episodes(complete):
         a, b = _longest_complete_run(complete, s)
+        if 2 <= b - a < min_history:
+            warn_short(f"frames {s}:{e}", b - a, min_history)
+            hv, hvar = _hold_episode(arr, finite, a, b, s, e)
+            hidden = ~finite[s:e] & np.isfinite(hv)
+            values[s:e][hidden], var[s:e][hidden] = hv[hidden], hvar[hidden]
+            mask[s:e] = hidden
+            continue
         try:
             if b - a < 3:
                 raise InsufficientDataError(f"only {b - a} complete frames before it")

@@ -46,6 +46,7 @@ from ..ar.model import ARModel
 from ..errors import (ArkitTypeError, ConstantSeriesError, GapWarning, InsufficientDataError,
                      OrderError, UnstableModelError)
 from ..kalman import KalmanFilter
+from .guard import MIN_HISTORY, check_min_history, hold_and_widen, step_variance, warn_short
 from .result import GapPrediction
 
 __all__ = ["predict_gaps", "ON"]
@@ -118,7 +119,14 @@ def _window_start(finite: np.ndarray, gap_start: int, m: int) -> int:
     return int(b[long[-1]] - m) if long.size else int(a[0]) if a.size else 0
 
 
-def _channel(x: np.ndarray, name, *, method, order, max_order, causal, on):
+def _hold(x: np.ndarray, a: int, b: int, s: int, e: int, name, min_history: int):
+    """Hold-and-widen for the gap ``s:e`` after the run ``a:b`` (see :mod:`.guard`)."""
+    warn_short(f"channel {name!r}, gap {s}:{e}", b - a, min_history, stacklevel=5)
+    last = x[:s][np.isfinite(x[:s])][-1]
+    return hold_and_widen(last, step_variance(x[a:b]), e - s)
+
+
+def _channel(x: np.ndarray, name, *, method, order, max_order, causal, on, min_history=MIN_HISTORY):
     n = x.size
     finite = np.isfinite(x)
     if not finite.any():
@@ -137,6 +145,17 @@ def _channel(x: np.ndarray, name, *, method, order, max_order, causal, on):
 
     if not causal:
         a, b = _longest_run(x, n)
+        if b - a < min_history:
+            warn_short(f"channel {name!r}", b - a, min_history, stacklevel=4)
+            sigma2 = step_variance(x[a:b])
+            for s, e in zip(starts, stops):
+                if s == 0 or not np.isfinite(sigma2):
+                    skip(s, e, f"only {b - a} frames observed")
+                    continue
+                # nothing to smooth with: the held angle, widened (offline too)
+                values[s:e], var[s:e] = hold_and_widen(x[s - 1], sigma2, e - s)
+                mask[s:e] = True
+            return values, var, mask, models
         try:
             model = _fit(x[a:b], on, method, order, max_order)
         except (InsufficientDataError, OrderError, ConstantSeriesError) as exc:
@@ -156,6 +175,10 @@ def _channel(x: np.ndarray, name, *, method, order, max_order, causal, on):
             skip(s, e, "no observation before it, and causal=True")
             continue
         a, b = _longest_run(x, s)
+        if b - a < min_history and b - a >= 2:
+            values[s:e], var[s:e] = _hold(x, a, b, s, e, name, min_history)
+            mask[s:e] = True
+            continue
         try:
             model = _fit(x[a:b], on, method, order, max_order)
         except (InsufficientDataError, OrderError, ConstantSeriesError) as exc:
@@ -174,7 +197,7 @@ def _channel(x: np.ndarray, name, *, method, order, max_order, causal, on):
 
 
 def predict_gaps(frame, *, method: str = "burg", order: int | None = None, max_order: int | None = None,
-                 causal: bool = True, on: str = "angle") -> GapPrediction:
+                 causal: bool = True, on: str = "angle", min_history: int | None = None) -> GapPrediction:
     """Predict every gap (NaN run) of each channel with an AR model and the Kalman filter.
 
     For each channel and each gap (``causal=True``): fit an AR model
@@ -197,6 +220,10 @@ def predict_gaps(frame, *, method: str = "burg", order: int | None = None, max_o
         True: use only the past of each gap (a live tracker). False: smooth.
     on : {"angle", "velocity"}
         Fit the angles, or their first differences (ARIMA(p, 1, 0), integrated back).
+    min_history : int, optional
+        Fewest frames in the fitting run (default :data:`arkit.gaps.guard.MIN_HISTORY`, 20:
+        ten per coefficient of an AR(2)). A gap with a shorter run before it is held at the
+        last angle with a random-walk variance, with a :class:`~arkit.errors.ShortHistoryWarning`.
 
     Returns
     -------
@@ -219,6 +246,7 @@ def predict_gaps(frame, *, method: str = "burg", order: int | None = None, max_o
     on = check_option(on, "on", ON)
     order = check_order(order, "order", allow_none=True)
     max_order = check_order(max_order, "max_order", allow_none=True)
+    min_history = check_min_history(min_history)
     arr, _ = as_frame_2d(frame, "frame", allow_nan=True)
     is_series = isinstance(frame, pd.Series)
     is_frame = isinstance(frame, pd.DataFrame)
@@ -232,7 +260,8 @@ def predict_gaps(frame, *, method: str = "burg", order: int | None = None, max_o
     for j, name in enumerate(names):
         key = name if (is_frame or is_series) else j
         values[:, j], var[:, j], mask[:, j], models[key] = _channel(
-            arr[:, j], name, method=method, order=order, max_order=max_order, causal=causal, on=on)
+            arr[:, j], name, method=method, order=order, max_order=max_order, causal=causal, on=on,
+            min_history=min_history)
 
     def out(a):
         if is_frame:

@@ -9,7 +9,7 @@ from statsmodels.tsa.statespace.sarimax import SARIMAX
 
 import arkit
 from arkit import ARModel, GapPrediction, predict_gaps
-from arkit.errors import ArkitTypeError, GapWarning, InsufficientDataError, UnknownOptionError
+from arkit.errors import ArkitTypeError, GapWarning, InsufficientDataError, ShortHistoryWarning, UnknownOptionError
 
 RTOL = 1e-9
 
@@ -111,11 +111,16 @@ def test_leading_gap_causal_warns_and_smoother_fills_it(hip):
 
 
 def test_run_too_short_for_the_order_warns(hip):
+    # below min_history (issue 15): held at the last angle and widened, with a warning, not left NaN
     y = hip.copy()
     y.iloc[5:10] = np.nan
     y.iloc[[3]] = np.nan
-    with pytest.warns(GapWarning, match="cannot be fitted"):
+    with pytest.warns(ShortHistoryWarning, match="hold and widen"):
         gp = predict_gaps(y, order=8)
+    assert gp.mask.iloc[3] and gp.mask.iloc[5:10].all()
+    assert gp.values.iloc[3] == y.iloc[2] and gp.values.iloc[5] == y.iloc[4]
+    with pytest.warns(GapWarning, match="cannot be fitted"):
+        gp = predict_gaps(y, order=8, min_history=2)
     assert not gp.mask.iloc[3] and not gp.mask.iloc[5:10].any()
 
 
