@@ -38,6 +38,8 @@ def run(args: argparse.Namespace) -> int:
     from ._own import arkit_output_kind
     from ._output import OutputPlan
 
+    if args.scheduler and args.jobs is not None:
+        args.parser.error("--jobs sets local processes; with --scheduler the Dask cluster's workers run the fits")
     out = Path(args.out)
     fmt = FORMATS.get(out.suffix.lower())
     if fmt is None:

@@ -87,9 +87,9 @@ def add_parser(sub) -> None:
                         "the camera is scaled to match)")
     p.add_argument("--overlay", choices=("png", "video", "none"), default="png",
                    help="overlay PNG frames (default), one overlay.mp4, or none")
-    p.add_argument("--every", type=jobs_arg, default=10, metavar="K",
+    p.add_argument("--every", type=jobs_arg, default=None, metavar="K",
                    help="with --overlay png: every K-th frame (default 10)")
-    p.set_defaults(run=run)
+    p.set_defaults(run=run, parser=p)
 
 
 class _Throttled:
@@ -166,6 +166,9 @@ def run(args: argparse.Namespace) -> int:
 
     videos = list(args.video)
     inputs = tuple(v for v in (*videos, args.init, args.calibration) if v is not None)
+    if args.every is not None and args.overlay != "png":
+        args.parser.error(f"--every applies to --overlay png only, not --overlay {args.overlay}")
+    args.every = 10 if args.every is None else args.every
     plan = OutputPlan(force=args.force, inputs=inputs)
     out = plan.add_folder(args.out, "--out")
     plan.check()

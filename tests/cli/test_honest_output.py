@@ -207,3 +207,16 @@ def test_fit_flags_orders_at_the_search_maximum_and_shows_each_curve_against_its
         assert f"{m:<9} order {top:>3}*" in text
     assert f"chosen at the search maximum (max order {top})" in text and "raise --max-order" in text
     assert "warning: IllConditionedWarning x1" in text  # the library's Yule-Walker warning, not silenced
+
+
+@pytest.mark.parametrize("args, words", [
+    (["track", "v.mp4", "--init", "i.json", "--out", "o", "--overlay", "none", "--every", "5"],
+     "--every applies to --overlay png only"),
+    (["batch", ".", "--out", "r.csv", "--scheduler", "tcp://nowhere:1", "--jobs", "2"],
+     "--jobs sets local processes"),
+])
+def test_options_that_would_be_ignored_are_usage_errors(args, words, tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    code, _, err = run(args, capsys)
+    assert code == 2 and words in err
+    assert list(tmp_path.iterdir()) == []
