@@ -76,7 +76,8 @@ def plot_criteria(table: pd.DataFrame, ax=None, *, relative: bool = True):
             p = selected[method]
             (chosen,) = ax.plot([p], [values[p]], marker=marker, ms=11, mfc="none", mec=line.get_color(), mew=2,
                                 ls="none", label=f"_chosen {method}")
-            handle, label = (line, chosen), f"{label}: chosen p = {p}"
+            top = " (the search maximum)" if p == table.index.max() and p > 0 else ""
+            handle, label = (line, chosen), f"{label}: chosen p = {p}{top}"
         handles.append(handle)
         labels.append(label)
     ax.set_xlabel("AR order p")
