@@ -10,32 +10,12 @@ module of the command being run is imported (``arkit --help`` imports none of th
 from __future__ import annotations
 
 import os
-import signal
 import sys
 
-# Ctrl-C from the first moment: before main() is running (while Python imports the
-# command), a SIGINT prints one line and exits 130 at once; inside main() it raises
-# KeyboardInterrupt, so that staged output is cleaned up before the same line is printed.
-_running = False
-
-
-def _on_sigint(signum, frame):  # pragma: no cover - exercised through subprocesses
-    if _running:
-        raise KeyboardInterrupt
-    _interrupted("arkit")
-    os._exit(130)
-
-
-def _interrupted(label: str) -> None:
-    try:
-        sys.stderr.write(f"{label}: interrupted\n")
-        sys.stderr.flush()
-    except (OSError, ValueError):
-        pass
-
-
-if signal.getsignal(signal.SIGINT) is signal.default_int_handler:  # not when a host (Jupyter) set its own
-    signal.signal(signal.SIGINT, _on_sigint)
+# Ctrl-C: Python's own SIGINT handler raises KeyboardInterrupt, and main() catches it around
+# everything it does (the command's imports included), after the output plan has removed its
+# staging folder: one line, exit 130. No handler is installed here, so that importing arkit.cli
+# (in Jupyter, in tests) leaves the host's Ctrl-C alone.
 
 __all__ = ["COMMANDS", "build_parser", "main"]
 
@@ -82,18 +62,18 @@ def build_parser(commands=tuple(COMMANDS)):
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``arkit`` command."""
-    global _running
     argv = sys.argv[1:] if argv is None else list(argv)
     command = _command_in(argv)
     label = f"arkit {command}" if command else "arkit"
-    was_running, _running = _running, True
     try:
         return _main(argv, command, label)
     except KeyboardInterrupt:
-        _interrupted(label)
+        try:
+            sys.stderr.write(f"{label}: interrupted\n")
+            sys.stderr.flush()
+        except (OSError, ValueError):
+            pass
         return 130
-    finally:
-        _running = was_running
 
 
 def _main(argv: list[str], command: str | None, label: str) -> int:

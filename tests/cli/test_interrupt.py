@@ -54,8 +54,8 @@ def _check(code, err, command):
 @pytest.mark.parametrize("delay", [0.4, 1.2])
 def test_ctrl_c_while_the_command_starts(delay, tmp_path, request):
     if _eager_package():
-        request.applymarker(pytest.mark.xfail(reason="import arkit imports numpy before arkit.cli can install "
-                                                     "its Ctrl-C handler (lazy package imports pending)",
+        request.applymarker(pytest.mark.xfail(reason="import arkit imports numpy before arkit.cli.main runs, "
+                                                     "outside its try (lazy package imports pending)",
                                               strict=False))
     code, err = _interrupt(["demo", "--out", tmp_path / "demo"], tmp_path, after=delay)
     _check(code, err, "demo")
@@ -96,3 +96,11 @@ def test_ctrl_c_stops_a_batch_and_its_worker_processes(tmp_path):
     _check(code, err, "batch")
     assert not (tmp_path / "res.csv").exists()
     assert [p.name for p in tmp_path.iterdir() if p.name.startswith(".arkit-stage-")] == []
+
+
+def test_importing_the_cli_leaves_the_hosts_ctrl_c_alone():
+    """In Jupyter or pytest, ``import arkit.cli`` must not replace the SIGINT handler."""
+    probe = ("import signal; before = signal.getsignal(signal.SIGINT); import arkit.cli; "
+             "print(signal.getsignal(signal.SIGINT) is before)")
+    done = subprocess.run([sys.executable, "-c", probe], env=env(), capture_output=True, text=True, timeout=120)
+    assert done.stdout.strip() == "True", done.stderr
