@@ -19,6 +19,7 @@ nav:
   - Vector AR: var.md
   - Reading motion: io.md
   - Evaluation through occlusion: evaluation.md
+  - Joint prediction and CMU-Mocap: prediction.md
   - The gradient tracker: tracker.md
   - Many sequences: batch.md
   - The command line: cli.md
