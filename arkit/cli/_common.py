@@ -10,8 +10,11 @@ import numpy as np
 import pandas as pd
 
 
-__all__ = ["Progress", "baseline_fill", "flatten", "group_warnings", "jobs_arg", "load_angles", "order_arg", "pick_channels",
+__all__ = ["HISTORY_PER_ORDER", "Progress", "baseline_fill", "flatten", "group_warnings", "jobs_arg", "load_angles", "order_arg", "pick_channels",
            "rate_arg", "rmse"]
+
+#: frames of history per AR coefficient below which a fit is reported as resting on a short history
+HISTORY_PER_ORDER = 10
 
 
 class Progress:

@@ -46,8 +46,7 @@ def add_parser(sub) -> None:
 
 #: coverage of the nominal 95% intervals below this is reported as poor
 POOR_COVERAGE = 0.8
-#: frames of history per unit of AR order below which the order search is reported as short
-HISTORY_PER_ORDER = 10
+
 
 
 class _Steps:
@@ -178,6 +177,8 @@ def _show(errors: pd.DataFrame, width: int = 8) -> str:
 
 def _notes(errors, chosen, max_order: int, history: int, rate: float) -> list[str]:
     """What a reader should not miss: poor coverage, orders at the search maximum, a short history."""
+    from ._common import HISTORY_PER_ORDER
+
     notes = []
     for name, cov in errors["95% coverage"].dropna().items():
         if cov < POOR_COVERAGE:

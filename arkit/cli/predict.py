@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import logging
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -11,7 +12,7 @@ import pandas as pd
 
 from ..errors import ArkitValueError
 from . import COMMANDS
-from ._common import baseline_fill, load_angles, order_arg, pick_channels, rmse
+from ._common import HISTORY_PER_ORDER, baseline_fill, group_warnings, load_angles, order_arg, pick_channels, rmse
 
 log = logging.getLogger(__name__)
 
@@ -80,7 +81,9 @@ def run(args: argparse.Namespace) -> int:
     if inside[0]:
         raise ArkitValueError("--gap starts at the first frame: a causal prediction needs frames before it")
     log.info("predicting %d channel(s) of %s through %g-%g s", len(hidden), args.file, start, end)
-    gp, values, variance = _predict(args, frame, hidden, visible, inside)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        gp, values, variance = _predict(args, frame, hidden, visible, inside)
     table = pd.DataFrame({"time": seconds})
     sd = np.sqrt(variance)
     for c in hidden:
@@ -101,6 +104,15 @@ def run(args: argparse.Namespace) -> int:
     for name, value in scores.items():
         print(f"  {name:<28} {value:8.3f}")
     print(f"wrote {table_path} and {png_path}")
+    history = int(np.flatnonzero(inside)[0])
+    orders = [getattr(m, "order", 0) for runs in gp.models.values() for *_, m in runs]
+    top = max(orders, default=0)
+    if history < HISTORY_PER_ORDER * max(top, 1):
+        print(f"note: short history: the AR model (order up to {top}) was fitted on the {history} frame(s) "
+              f"({seconds[history] - seconds[0]:.2f} s) before the gap, fewer than {HISTORY_PER_ORDER} per "
+              "coefficient, so its coefficients are uncertain")
+    for kind, count, message in group_warnings(caught):
+        print(f"warning: {kind} x{count}, e.g.: {message}")
     return 0
 
 

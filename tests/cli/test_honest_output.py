@@ -220,3 +220,22 @@ def test_options_that_would_be_ignored_are_usage_errors(args, words, tmp_path, c
     code, _, err = run(args, capsys)
     assert code == 2 and words in err
     assert list(tmp_path.iterdir()) == []
+
+
+def test_predict_reports_a_short_history_and_the_library_warnings(tmp_path, capsys, monkeypatch):
+    import arkit.gaps
+
+    real = arkit.gaps.predict_gaps
+
+    def warning(*a, **k):
+        warnings.warn("simulated: shaky", IllConditionedWarning)
+        return real(*a, **k)
+    monkeypatch.setattr(arkit.gaps, "predict_gaps", warning)
+    code, text, err = run(["predict", WALK, "--gap", "0.05:1.0", "--channels", "RightArm/Xrotation", "--out",
+                           tmp_path / "x.csv"], capsys)
+    assert code == 0, err
+    assert "note: short history: the AR model" in text and "fitted on the 6 frame(s)" in text
+    assert "warning: IllConditionedWarning x1, e.g.: simulated: shaky" in text
+    code, text, _ = run(["predict", WALK, "--gap", "2.5:2.8", "--channels", "RightArm/Xrotation", "--max-order",
+                         "5", "--out", tmp_path / "y.csv"], capsys)
+    assert code == 0 and "short history" not in text  # 300 frames for order <= 5
