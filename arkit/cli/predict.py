@@ -105,8 +105,7 @@ def run(args: argparse.Namespace) -> int:
         print(f"  {name:<28} {value:8.3f}")
     print(f"wrote {table_path} and {png_path}")
     history = int(np.flatnonzero(inside)[0])
-    orders = [getattr(m, "order", 0) for runs in gp.models.values() for *_, m in runs]
-    top = max(orders, default=0)
+    top = max(_orders(gp.models), default=0)
     if history < HISTORY_PER_ORDER * max(top, 1):
         print(f"note: short history: the AR model (order up to {top}) was fitted on the {history} frame(s) "
               f"({seconds[history] - seconds[0]:.2f} s) before the gap, fewer than {HISTORY_PER_ORDER} per "
@@ -114,6 +113,17 @@ def run(args: argparse.Namespace) -> int:
     for kind, count, message in group_warnings(caught):
         print(f"warning: {kind} x{count}, e.g.: {message}")
     return 0
+
+
+def _orders(models) -> list[int]:
+    """The AR orders of a GapPrediction's models, however they are grouped (per channel, per run)."""
+    if hasattr(models, "order"):
+        return [int(models.order)]
+    if isinstance(models, dict):
+        models = list(models.values())
+    if isinstance(models, (list, tuple)):
+        return [p for m in models for p in _orders(m)]
+    return []
 
 
 def _units(channels: list[str]) -> str:
