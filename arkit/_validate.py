@@ -50,8 +50,16 @@ def _numeric_array(values, name: str) -> np.ndarray:
     return arr.astype(float, copy=False)
 
 
+def _finite_sum(arr: np.ndarray) -> bool:
+    """True when the sum is finite, which proves every element finite (False may be an overflow)."""
+    with np.errstate(over="ignore", invalid="ignore"):
+        return bool(np.isfinite(np.add.reduce(arr, axis=None)))
+
+
 def check_finite(arr: np.ndarray, name: str) -> None:
     """Raise :class:`NonFiniteError` naming the position of the first NaN or inf."""
+    if arr.dtype.kind == "f" and _finite_sum(arr):
+        return  # a finite sum has no NaN or inf in it (one pass, no temporary)
     bad = ~np.isfinite(arr)
     if bad.any():
         pos = tuple(int(i) for i in np.argwhere(bad)[0])
@@ -130,9 +138,9 @@ def as_frame_2d(y, name: str = "y", allow_nan: bool = False) -> tuple[np.ndarray
 
 def check_not_constant(arr: np.ndarray, name: str = "y") -> None:
     """Zero variance, or variance at rounding level, cannot identify an AR model."""
-    x = arr[np.isfinite(arr)] if arr.ndim == 1 else arr
-    scale = np.max(np.abs(x)) if x.size else 0.0
-    if x.size == 0 or np.ptp(x) <= 1e-13 * max(scale, 1e-300):
+    x = arr[np.isfinite(arr)] if arr.ndim == 1 and not _finite_sum(arr) else arr
+    lo, hi = (np.min(x), np.max(x)) if x.size else (0.0, 0.0)  # ptp and max |x| from two passes
+    if x.size == 0 or hi - lo <= 1e-13 * max(abs(lo), abs(hi), 1e-300):
         raise ConstantSeriesError(f"{name} is constant (every value equals {x.flat[0]:g}); "
                                   "an AR model needs a varying series")
 
@@ -144,7 +152,7 @@ def unit_scale(xc: np.ndarray, name: str = "y") -> tuple[np.ndarray, float]:
     underflow (a series of size 1e-200) nor overflow (1e200); variances are
     scaled back by ``scale**2``. Raises when even that cannot be represented.
     """
-    scale = np.max(np.abs(xc), axis=-1, keepdims=xc.ndim > 1)
+    scale = np.maximum(-np.min(xc, axis=-1, keepdims=xc.ndim > 1), np.max(xc, axis=-1, keepdims=xc.ndim > 1))
     if np.any(scale == 0):
         raise ConstantSeriesError(f"{name} is constant after removing its mean")
     with np.errstate(over="ignore"):

@@ -1,20 +1,29 @@
 """Order selection speed: arkit against statsmodels, in the same run.
 
-    python benchmarks/bench_order_selection.py [--quick]
+    python benchmarks/bench_order_selection.py [--quick] [--acceptance]
 
 For a synthetic AR(8) series and max_order 40 at N = 1e3 .. 1e6 it times
 * lsq: ``arkit.fit_ar(method="lsq")`` against ``ar_select_order(maxlag=40, ic="aic")``,
   and checks that the AIC vectors agree (up to statsmodels' likelihood constant)
   with per-order ``AutoReg(trend="n")`` fits on the same common sample;
 * burg: ``arkit.fit_ar(method="burg")`` (all orders) against ``pacf_burg(nlags=40)``;
-* levinson: ``arkit.fit_ar(method="levinson")`` against ``acovf`` + ``levinson_durbin``;
+* levinson: ``arkit.fit_ar(method="levinson")`` against ``acovf(fft=False)`` + ``levinson_durbin``;
 then a 60-channel DataFrame (N = 1e4 each) through ``arkit.select_order`` against
 looping the fastest statsmodels route of each method over the columns.
+
+Then the acceptance of issue 12 ("fast single calls") at N = 1e5, max_order 40,
+timed alternately (arkit, peer, arkit, ...) so that both see the same machine load:
+burg <= 0.5x ``pacf_burg``, levinson <= 1.0x ``acovf(fft=False)`` + ``levinson_durbin``,
+lsq >= 50x faster than ``ar_select_order``; and the orders and criteria of the
+code before that work (tests/fixtures/ar_baseline_6e40194.json) are asserted. Last,
+the direct-versus-FFT autocovariance crossover that ``arkit.ar.levinson.use_fft`` encodes.
 """
 
 from __future__ import annotations
 
+import json
 import sys
+import time
 import warnings
 from pathlib import Path
 
@@ -64,9 +73,9 @@ def univariate(sizes) -> None:
             print(f"{n:>8.0e} {'burg':<9} {fmt(t_ark)} {fmt(t_sm)} {t_sm / t_ark:8.1f}  "
                   f"max |pacf diff| {np.abs(pacf[1:] - ours).max():.1e}")
             t_ark = median_time(lambda: arkit.fit_ar(y, method="levinson", max_order=MAX_ORDER), repeat=reps)
-            t_sm = median_time(lambda: levinson_durbin(acovf(x, nlag=MAX_ORDER, fft=True), MAX_ORDER,
+            t_sm = median_time(lambda: levinson_durbin(acovf(x, nlag=MAX_ORDER, fft=False), MAX_ORDER,
                                                        isacov=True), repeat=reps)
-            sm = levinson_durbin(acovf(x, nlag=MAX_ORDER, fft=True), MAX_ORDER, isacov=True)
+            sm = levinson_durbin(acovf(x, nlag=MAX_ORDER, fft=False), MAX_ORDER, isacov=True)
             ours = arkit.fit_ar(y, method="levinson", order=MAX_ORDER)
             print(f"{n:>8.0e} {'levinson':<9} {fmt(t_ark)} {fmt(t_sm)} {t_sm / t_ark:8.1f}  "
                   f"max |coef diff| {np.abs(sm[1] - ours.coef).max():.1e}")
@@ -98,7 +107,98 @@ def many_channels(n: int = 10_000, k: int = 60, max_order: int = MAX_ORDER) -> N
           f"arkit / statsmodels = {t_ark / t_sm:.3f} (target < 0.5)")
 
 
+def alternate(ours, peer, repeat: int) -> tuple[float, float]:
+    """Median times of ``ours`` and ``peer``, run in turn so that load spikes hit both."""
+    t_ours, t_peer = [], []
+    for _ in range(repeat):
+        for f, out in ((ours, t_ours), (peer, t_peer)):
+            t0 = time.perf_counter()
+            f()
+            out.append(time.perf_counter() - t0)
+    return float(np.median(t_ours)), float(np.median(t_peer))
+
+
+def acceptance(n: int = 100_000, max_order: int = MAX_ORDER) -> bool:
+    """Issue 12's targets at N = 1e5, and the orders and AICs of the code before the speed work."""
+    y = AR8.simulate(n, seed=1)
+    x = y - y.mean()
+    base = json.loads((Path(__file__).resolve().parents[1] / "tests" / "fixtures"
+                       / "ar_baseline_6e40194.json").read_text())
+    print(f"\nacceptance (issue 12), N={n:.0e}, max_order={max_order}, alternating medians:")
+    ok = True
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        for case in base["cases"]:
+            if case["series"] != f"ar8_n{n}_seed1":
+                continue
+            fit = arkit.fit_ar(y, method=case["method"], max_order=max_order, criterion=case["criterion"])
+            old = np.asarray(case["criteria"][case["criterion"]])
+            new = fit.criteria[case["criterion"]].to_numpy()
+            dev = float(np.abs(new - old).max() / np.abs(old).max())
+            same = fit.order == case["order"] and dev <= 1e-12
+            ok &= same
+            print(f"  {case['method']:<9} {case['criterion']}: order {fit.order} (before {case['order']}), "
+                  f"max |{case['criterion']} - before| / max |{case['criterion']}| = {dev:.1e}  "
+                  f"{'same' if same else 'DIFFERENT'}")
+        rows = [
+            ("burg", lambda: arkit.fit_ar(y, method="burg", max_order=max_order),
+             lambda: pacf_burg(x, nlags=max_order, demean=False), "pacf_burg(nlags=40)", "<=", 0.5, 21),
+            ("levinson", lambda: arkit.fit_ar(y, method="levinson", max_order=max_order),
+             lambda: levinson_durbin(acovf(x, nlag=max_order, fft=False), max_order, isacov=True),
+             "acovf(fft=False) + levinson_durbin", "<=", 1.0, 41),
+            ("lsq", lambda: arkit.fit_ar(y, method="lsq", max_order=max_order),
+             lambda: ar_select_order(y, maxlag=max_order, ic="aic"), "ar_select_order", ">=", 50.0, 3),
+        ]
+        for name, ours, peer, what, op, target, repeat in rows:
+            ours(), peer()
+            t_ours, t_peer = alternate(ours, peer, repeat)
+            if op == "<=":
+                value, met = t_ours / t_peer, t_ours / t_peer <= target
+                text = f"arkit / peer = {value:.2f}x (target <= {target}x)"
+            else:
+                value, met = t_peer / t_ours, t_peer / t_ours >= target
+                text = f"peer / arkit = {value:.0f}x faster (target >= {target:.0f}x)"
+            ok &= met
+            print(f"  fit_ar(method={name!r}) {fmt(t_ours)}; {what} {fmt(t_peer)}; {text}  "
+                  f"{'met' if met else 'NOT MET'}")
+    return ok
+
+
+def crossover(sizes=(1_000, 10_000, 100_000), lags=(40, 200, 1000)) -> None:
+    """Direct lag sums against the FFT autocovariance, and what ``use_fft`` chooses."""
+    from arkit.ar import levinson
+
+    print("\nautocovariance: direct (np.correlate) / FFT time, and use_fft's choice")
+    rng = np.random.default_rng(0)
+    for n in sizes:
+        x = rng.standard_normal(n)
+        cells = []
+        for m in lags:
+            if m >= n:
+                continue
+            nfft = 1 << max(2 * n - 2, 1).bit_length()
+
+            def fft():
+                spec = np.fft.rfft(x, nfft)
+                return np.fft.irfft(spec * spec.conj(), nfft)[: m + 1]
+
+            def direct_sums():
+                r = np.correlate(x, x[: n - m], "valid")
+                tail = x[n - m:]
+                r[:m] += np.correlate(tail, tail, "full")[m - 1:]
+                return r
+
+            direct = median_time(direct_sums, repeat=7)
+            ratio = direct / median_time(fft, repeat=7)
+            cells.append(f"M={m}: {ratio:5.2f} ({'fft' if levinson.use_fft(n, m) else 'direct'})")
+        print(f"  N={n:>7}: " + "  ".join(cells))
+
+
 if __name__ == "__main__":
     quick = "--quick" in sys.argv
-    univariate([1_000, 10_000] if quick else [1_000, 10_000, 100_000, 1_000_000])
-    many_channels(n=2_000 if quick else 10_000)
+    if "--acceptance" not in sys.argv:
+        univariate([1_000, 10_000] if quick else [1_000, 10_000, 100_000, 1_000_000])
+        many_channels(n=2_000 if quick else 10_000)
+    met = acceptance()
+    crossover()
+    print("\nall acceptance items met" if met else "\nSOME ACCEPTANCE ITEMS NOT MET")

@@ -13,6 +13,7 @@ import numpy as np
 from numpy.lib.stride_tricks import as_strided
 
 from ._path import OrderPath, floor_variance, step_down_update
+from .levinson import acovf
 
 __all__ = ["burg_path"]
 
@@ -59,8 +60,12 @@ def burg_path(x: np.ndarray, max_order: int, var_method: int = 1) -> OrderPath:
     x2 = np.atleast_2d(x)
     c, n = x2.shape
     M = max_order
-    lattice = _lattice_single if c == 1 else _lattice_batch
-    k_all, power = lattice(x2, M, var_method == 2)   # (c, M) reflections, (c, M) sum f^2 + b^2 after each order
+    k_all = _fast_reflections(x2[0], M) if c == 1 and var_method == 1 else None
+    if k_all is not None:
+        power = None
+    else:
+        lattice = _lattice_single if c == 1 else _lattice_batch
+        k_all, power = lattice(x2, M, var_method == 2)  # (c, M) reflections, (c, M) sum f^2 + b^2 after each order
     coef = np.zeros((c, M + 1, M))
     sigma2 = np.empty((c, M + 1))
     sigma2[:, 0] = np.einsum("ct,ct->c", x2, x2) / n
@@ -77,6 +82,64 @@ def burg_path(x: np.ndarray, max_order: int, var_method: int = 1) -> OrderPath:
     if one_d:
         return OrderPath(coef[0], sigma2[0], k_all[0], n)
     return OrderPath(coef, sigma2, k_all, n)
+
+
+#: The autocovariance form of the recursion is used only while its estimated
+#: relative rounding error, ``eps * max_m r_0 (1 + sum_i |a_{m,i}|)^2 / v_m``, stays
+#: below this; beyond it (persistent series such as finely sampled joint angles)
+#: the lattice runs instead. Measured against the lattice on the CMU 02_01
+#: channels and synthetic AR(8) series: the actual error of ``v_m`` was 0.05 to
+#: 0.2 times the estimate, so 1e-13 keeps ``v_m`` (and the criteria) within
+#: about 2e-14 of the lattice's.
+FAST_BURG_TOLERANCE = 1e-13
+
+
+def _fast_reflections(x: np.ndarray, M: int) -> np.ndarray | None:
+    """Burg's reflections from the autocovariances, without running the lattice.
+
+    At order m the lattice's errors are FIR filters of ``x``: with the
+    prediction-error filter ``alpha = [1, -a_1, ..., -a_{m-1}]`` the forward
+    errors are ``y = alpha * x`` and the backward ones ``z = reverse(alpha) * x``
+    (full convolutions of the zero-padded series). Over all ``t`` their sums are
+    autocovariance sums (the idea of Vos, "A fast implementation of Burg's
+    method", 2013):
+
+    * ``sum y_t^2 = sum z_t^2 = sum_d c_|d| rho_d``, ``rho`` the autocorrelation of ``alpha``;
+    * ``sum y_t z_{t-1} = sum_s w_s c_|m - s|``, ``w = alpha * alpha``;
+
+    and the lattice's sums (``t = m..n-1``) are these less the few edge errors,
+    computed from the first and last ``m`` samples. One pass of ``M + 1`` dot
+    products over the data and O(M^2) small arithmetic replace the ``M`` passes
+    of the lattice. Returns ``None`` when these differences would lose too many
+    digits (:data:`FAST_BURG_TOLERANCE`), so that the caller runs the lattice.
+    """
+    n = x.size
+    if n < 2 * M + 2:
+        return None
+    c = acovf(x, M) * n
+    ks = np.empty(M)
+    alpha = np.ones(1)
+    v, limit = c[0] / n, FAST_BURG_TOLERANCE / np.finfo(float).eps
+    for m in range(1, M + 1):
+        head, tail = x[:m], x[n - m :]
+        rev = alpha[::-1]
+        rho = np.correlate(alpha, alpha, "full")[m - 1 :]          # rho_0..rho_{m-1}
+        total = c[0] * rho[0] + 2.0 * np.dot(c[1:m], rho[1:])
+        w = np.convolve(alpha, alpha)                               # w_0..w_{2m-2}
+        cross = np.dot(w, c[np.abs(m - np.arange(2 * m - 1))])
+        y_head, y_tail = np.convolve(alpha, head)[:m], np.convolve(alpha, tail)[m:]
+        z_head, z_tail = np.convolve(rev, head)[:m], np.convolve(rev, tail)[m - 1 :]
+        # t = m..n-1: drop y_t for t < m and t >= n; z_{t-1} for t - 1 < m - 1 and t - 1 >= n - 1
+        den = (2.0 * total - np.dot(y_head, y_head) - np.dot(y_tail, y_tail)
+               - np.dot(z_head[:-1], z_head[:-1]) - np.dot(z_tail, z_tail))
+        num = cross - np.dot(y_head[1:], z_head[:-1]) - np.dot(y_tail, z_tail[:-1])
+        k = 2.0 * num / den if den > 0 else 0.0
+        ks[m - 1] = k
+        alpha = np.r_[alpha, 0.0] - k * np.r_[0.0, rev]
+        v *= 1.0 - k * k
+        if not (v > 0) or c[0] / n * np.abs(alpha).sum() ** 2 / v > limit:
+            return None
+    return ks[None, :]
 
 
 def _reflection(num, den):

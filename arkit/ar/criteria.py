@@ -47,7 +47,11 @@ def information_criteria(sigma2: np.ndarray, nobs: int) -> dict[str, np.ndarray]
     check_finite(v, "sigma2")
     if np.any(v <= 0):
         raise ArkitValueError("sigma2 must be positive (innovation variances); got a value <= 0")
-    n = float(check_order(nobs, "nobs", minimum=1))
+    return _criteria(v, float(check_order(nobs, "nobs", minimum=1)))
+
+
+def _criteria(v: np.ndarray, n: float) -> dict[str, np.ndarray]:
+    """:func:`information_criteria` without the input checks (``v`` positive and finite)."""
     k = np.arange(v.shape[-1], dtype=float)
     logv = np.log(v)
     aic = n * logv + 2.0 * k

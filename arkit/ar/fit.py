@@ -5,7 +5,6 @@ from __future__ import annotations
 import logging
 import warnings
 from collections.abc import Iterable
-from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
@@ -15,10 +14,11 @@ from ..errors import (InsufficientDataError, IllConditionedWarning, OrderError, 
                       UnstableModelWarning)
 from ._path import OrderPath
 from .burg import burg_path
-from .criteria import CRITERIA, criteria_table, select
-from .levinson import levinson_path
+from .criteria import CRITERIA, _criteria, information_criteria, select
+from .levinson import acovf, levinson_durbin
 from .lsq import lsq_fit, lsq_path
 from .model import ARModel
+from .results import ARFit
 
 __all__ = ["ARFit", "fit_ar", "select_order", "default_max_order", "METHODS"]
 
@@ -52,81 +52,9 @@ def default_max_order(n: int) -> int:
     return int(min(n - 1, np.floor(10 * np.log10(n))))
 
 
-@dataclass(frozen=True)
-class ARFit:
-    """The result of :func:`fit_ar`.
-
-    Attributes
-    ----------
-    order : int
-        The selected (or given) order p.
-    coef : ndarray
-        ``a_1..a_p``, paper's sign: ``y_n = sum a_i y_{n-i} + v_n``.
-    sigma2 : float
-        The innovation variance at order p (levinson: ``v_p``; burg: ``v_p`` of the
-        chosen ``var_method``; lsq: ``RSS / (n - p)`` of the final refit).
-    mean : float
-        The mean subtracted before fitting (0 with ``demean=False``).
-    method : str
-        ``"levinson"``, ``"lsq"`` or ``"burg"``.
-    reflection : ndarray
-        ``k_1..k_p``, the PARCOR coefficients (for lsq: the last coefficient of
-        each nested fit on the common sample).
-    criteria : DataFrame
-        Indexed by order 0..max_order: ``sigma2, aic, bic, fpe, aicc``.
-    criterion : str
-        The criterion the order was selected by (``None`` when the order was given).
-    nobs : int
-        The ``n`` that enters the criteria.
-    model : ARModel
-        The fitted model, with its mean.
-    resid : ndarray or Series
-        One-step residuals ``y_t - mean - sum a_i (y_{t-i} - mean)``, ``t >= p``.
-    """
-
-    order: int
-    coef: np.ndarray
-    sigma2: float
-    mean: float
-    method: str
-    reflection: np.ndarray
-    criteria: pd.DataFrame
-    criterion: str | None
-    nobs: int
-    model: ARModel
-    resid: np.ndarray | pd.Series
-
-    @property
-    def is_stable(self) -> bool:
-        """Whether the fitted model is stationary (all roots inside the unit circle)."""
-        return self.model.is_stable
-
-    def summary(self) -> str:
-        """A readable text table of the fit.
-
-        Examples
-        --------
-        >>> import numpy as np
-        >>> fit = fit_ar(ARModel([0.6], 1.0).simulate(500, seed=1), order=1)
-        >>> print(fit.summary().splitlines()[0])
-        AR(1) fit by burg
-        """
-        lines = [f"AR({self.order}) fit by {self.method}",
-                 f"  nobs = {self.nobs}, mean = {self.mean:.6g}, sigma2 = {self.sigma2:.6g}, "
-                 f"stable = {self.is_stable}"]
-        if self.criterion:
-            lines.append(f"  order chosen by {self.criterion.upper()} over 0..{len(self.criteria) - 1}")
-        lines.append(f"  {'lag':>4}  {'coef':>12}  {'reflection':>12}")
-        for i, a in enumerate(self.coef, 1):
-            lines.append(f"  {i:>4}  {a:>12.6f}  {self.reflection[i - 1]:>12.6f}")
-        lines.append("")
-        lines.append(self.criteria.to_string(float_format=lambda v: f"{v:.6g}"))
-        return "\n".join(lines)
-
-
-def _path(x: np.ndarray, method: str, max_order: int, var_method: int) -> OrderPath:
+def _path(x: np.ndarray, method: str, max_order: int, var_method: int, acov: np.ndarray | None = None) -> OrderPath:
     if method == "levinson":
-        return levinson_path(x, max_order)
+        return levinson_durbin(acovf(x, max_order) if acov is None else acov, max_order, x.shape[-1])
     if method == "burg":
         return burg_path(x, max_order, var_method=var_method)
     return lsq_path(x, max_order)
@@ -151,13 +79,6 @@ def _check_orders(n: int, method: str, order: int | None, max_order: int | None)
     if method != "lsq" and n < 2:
         raise InsufficientDataError(f"need at least 2 samples, got n={n}")
     return max_order
-
-
-def _residuals(x: np.ndarray, coef: np.ndarray) -> np.ndarray:
-    """One-step prediction errors ``x_t - sum a_i x_{t-i}`` for ``t >= p`` (an FIR filter)."""
-    from scipy.signal import lfilter
-
-    return lfilter(np.r_[1.0, -coef], [1.0], x)[coef.size:]
 
 
 def fit_ar(y, order: int | None = None, *, method: str = "burg", max_order: int | None = None,
@@ -204,29 +125,48 @@ def fit_ar(y, order: int | None = None, *, method: str = "burg", max_order: int 
             or var_method not in (1, 2):
         raise UnknownOptionError(f"var_method must be the integer 1 or 2 (R's var.method), got {var_method!r}")
     demean = check_flag(demean, "demean")
-    check_not_constant(x, "y")
+    lo, hi = float(x.min()), float(x.max())
+    if hi - lo <= 1e-13 * max(abs(lo), abs(hi), 1e-300):
+        check_not_constant(x, "y")  # raises, with the validator's message
     n = x.size
     M = _check_orders(n, method, order, max_order)
     mu = float(x.mean()) if demean else 0.0
-    xs, scale = unit_scale(x - mu, "y")
-    path = _path(xs, method, M, var_method)
-    table = criteria_table(path.sigma2 * scale**2, path.nobs)
-    p = order if order is not None else select(table[criterion].to_numpy())
+    xs, scale = _scaled(x - mu, lo - mu, hi - mu) if method == "levinson" else unit_scale(x - mu, "y")
+    acov = acovf(xs, M) if method == "levinson" else None
+    path = _path(xs, method, M, var_method, acov)
+    path_sigma2 = path.sigma2 * scale**2
+    p = order if order is not None else select(_criteria(path_sigma2, float(path.nobs))[criterion])
     if method == "lsq":
-        coef, sigma2, resid = lsq_fit(xs, p)
+        coef, sigma2, _ = lsq_fit(xs, p)
     else:
         coef, sigma2 = path.coef[p, :p].copy(), float(path.sigma2[p])
-        resid = _residuals(xs, coef)
-    sigma2, resid = sigma2 * scale**2, resid * scale
+    sigma2 = sigma2 * scale**2
     model = ARModel(coef, sigma2, mu)
-    _warn_about(method, xs, p, n, model)
-    if series is not None:
-        resid = pd.Series(resid, index=series.index[p:], name=series.name)
+    _warn_about(method, acov, p, n, model)
     log.debug("fit_ar: method=%s order=%d sigma2=%g", method, p, sigma2)
     return ARFit(order=p, coef=model.coef, sigma2=sigma2, mean=mu, method=method,
-                 reflection=path.reflection[:p].copy(), criteria=table,
-                 criterion=None if order is not None else criterion, nobs=path.nobs,
-                 model=model, resid=resid)
+                 reflection=path.reflection[:p].copy(), criterion=None if order is not None else criterion,
+                 nobs=path.nobs, model=model, _path_sigma2=path_sigma2, _scaled=_frozen(xs), _scale=scale,
+                 _index=None if series is None else series.index, _name=None if series is None else series.name)
+
+
+def _scaled(xc: np.ndarray, lo: float, hi: float) -> tuple[np.ndarray, float]:
+    """``xc`` itself when its squares are safely representable, else :func:`unit_scale`'s copy.
+
+    Squares (and the lag products) of values between 1e-100 and 1e100 neither
+    overflow nor underflow, so for Yule-Walker, whose whole cost is a few passes
+    over the data, the extra pass and copy of unit scaling buy nothing. (Burg and
+    lsq keep unit scaling: their recursions are where rounding would differ.)
+    """
+    if 1e-100 < max(-lo, hi) < 1e100:  # lo, hi: the extremes of xc
+        return xc, 1.0
+    return unit_scale(xc, "y")
+
+
+def _frozen(x: np.ndarray) -> np.ndarray:
+    """Our own (unit-scaled) copy of the data, read-only from here on."""
+    x.flags.writeable = False
+    return x
 
 
 def warn_if_unreliable(method: str, label: str, toeplitz_matrix, p: int, n: int, roots: np.ndarray) -> None:
@@ -252,12 +192,14 @@ def warn_if_unreliable(method: str, label: str, toeplitz_matrix, p: int, n: int,
                       "(P0, long-range forecasts) are undefined", UnstableModelWarning, stacklevel=4)
 
 
-def _warn_about(method: str, xc: np.ndarray, p: int, n: int, model: ARModel) -> None:
-    from scipy.linalg import toeplitz
+def _warn_about(method: str, acov: np.ndarray | None, p: int, n: int, model: ARModel) -> None:
+    """``acov``: the (unit-scaled) autocovariances the Yule-Walker fit used (levinson only)."""
 
-    from .levinson import acovf
+    def toeplitz_matrix():
+        lags = np.arange(p)
+        return acov[np.abs(lags[:, None] - lags[None, :])]
 
-    warn_if_unreliable(method, "AR", lambda: toeplitz(acovf(xc, p - 1)), p, n, model.roots)
+    warn_if_unreliable(method, "AR", toeplitz_matrix, p, n, model.roots)
 
 
 def _select_one(x: np.ndarray, methods: tuple[str, ...], max_order: int | None, criterion: str,
@@ -273,7 +215,7 @@ def _select_one(x: np.ndarray, methods: tuple[str, ...], max_order: int | None, 
     for method in methods:
         M = _check_orders(n, method, None, max_order)
         path = _path(xs, method, M, 1)
-        out[method] = criteria_table(path.sigma2 * scale**2, path.nobs)[criterion].to_numpy()
+        out[method] = information_criteria(path.sigma2 * scale**2, path.nobs)[criterion]
     return out, max_order
 
 

@@ -17,7 +17,6 @@ or from a Householder QR of ``Z`` when that Gram matrix is ill-conditioned.
 from __future__ import annotations
 
 import numpy as np
-import scipy.linalg as sla
 from numpy.lib.stride_tricks import sliding_window_view
 
 from ._path import OrderPath, floor_variance
@@ -120,6 +119,8 @@ def _triangular_factor(x: np.ndarray, M: int) -> np.ndarray:
     except np.linalg.LinAlgError:
         pass
     Z = lagged_design(x, M)
+    import scipy.linalg as sla  # lazy, as everywhere in arkit.ar: import arkit stays cheap
+
     return sla.qr(Z, mode="r", overwrite_a=True, check_finite=False)[0][: M + 1]
 
 
@@ -133,6 +134,8 @@ def lsq_fit(x: np.ndarray, order: int) -> tuple[np.ndarray, float, np.ndarray]:
     X, y = Z[:, :order], Z[:, order]
     if order == 0:
         return np.zeros(0), float(y @ y / len(y)), y
+    import scipy.linalg as sla  # lazy, as everywhere in arkit.ar: import arkit stays cheap
+
     coef = sla.lstsq(X, y, check_finite=False, lapack_driver="gelsy")[0]
     resid = y - X @ coef
     return coef, float(resid @ resid / len(y)), resid
@@ -143,4 +146,6 @@ def _solve_upper(Rk: np.ndarray, rhs: np.ndarray) -> np.ndarray:
     if diag.min() <= 1e-14 * max(diag.max(), 1e-300):
         # a rank-deficient design (a perfectly predictable series): minimum-norm solution
         return np.linalg.lstsq(Rk, rhs, rcond=None)[0]
+    import scipy.linalg as sla  # lazy, as everywhere in arkit.ar: import arkit stays cheap
+
     return sla.solve_triangular(Rk, rhs, check_finite=False)

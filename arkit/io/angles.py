@@ -13,7 +13,6 @@ from fractions import Fraction
 
 import numpy as np
 import pandas as pd
-from scipy import signal
 
 from .._validate import as_frame_2d, check_finite, check_index, check_positive
 from ..errors import ArkitValueError, InsufficientDataError, ShapeError
@@ -175,6 +174,8 @@ def resample(frame, fps: float, *, from_fps: float | None = None):
         raise ArkitValueError(f"cannot resample from {old:g} to {fps:g} fps: the ratio is not "
                               "a fraction with numerator and denominator up to 1000")
     up, down = ratio.numerator, ratio.denominator
+    from scipy import signal  # lazy: scipy.signal costs ~1 s of `import arkit`
+
     out = values.copy() if up == down else signal.resample_poly(values, up, down, axis=0, padtype="line")
     check_finite(out, "resampled frame")
     if not isinstance(frame, (pd.Series, pd.DataFrame)):

@@ -70,3 +70,24 @@ def test_burg_variance_choice_changes_selected_order_on_persistent_joint_angle(w
     two = fit_ar(y, method="burg", var_method=2)
     assert one.order != two.order
     assert (one.order, two.order) == (6, 25)
+
+
+def test_autocovariance_form_matches_the_lattice():
+    """Burg from the autocovariances (Vos 2013) gives the lattice's reflections, and is only used
+    where its rounding is small: on a persistent (random-walk-like) series it defers to the lattice."""
+    from arkit.ar.burg import _fast_reflections, _lattice_single
+
+    rng = np.random.default_rng(4)
+    for n, M in [(5000, 30), (300, 40), (90, 40), (64, 3)]:
+        y = ARModel([0.9, -0.3, 0.25, -0.2], 1.0).simulate(n, seed=n)
+        x = y - y.mean()
+        fast = _fast_reflections(x, M)
+        assert fast is not None
+        np.testing.assert_allclose(fast, _lattice_single(x[None], M, False)[0], rtol=0, atol=1e-12)
+        w = rng.standard_normal(n)
+        np.testing.assert_allclose(_fast_reflections(w, M), _lattice_single(w[None], M, False)[0],
+                                   rtol=0, atol=1e-13)
+    walk = np.cumsum(rng.standard_normal(4000))
+    assert _fast_reflections(walk - walk.mean(), 20) is None
+    np.testing.assert_allclose(burg_path(walk - walk.mean(), 20).reflection,
+                               _lattice_single((walk - walk.mean())[None], 20, False)[0][0], rtol=1e-15)

@@ -53,3 +53,18 @@ def test_batch_equals_single_channel():
         one = levinson_path(X[j], 8)
         np.testing.assert_allclose(batch.coef[j], one.coef, rtol=1e-12, atol=1e-14)
         np.testing.assert_allclose(batch.sigma2[j], one.sigma2, rtol=1e-12)
+
+
+def test_direct_and_fft_autocovariance_agree():
+    from arkit.ar.levinson import use_fft
+
+    rng = np.random.default_rng(0)
+    x = rng.standard_normal(3000)
+    x -= x.mean()
+    ref = sm_acovf(x, nlag=700, fft=True, demean=False)
+    assert not use_fft(x.size, 20) and use_fft(x.size, 700)
+    np.testing.assert_allclose(acovf(x, 20), ref[:21], rtol=0, atol=1e-13)
+    np.testing.assert_allclose(acovf(x, 700), ref, rtol=0, atol=1e-13)
+    np.testing.assert_allclose(acovf(np.vstack([x, 2 * x]), 20)[1], 4 * ref[:21], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(acovf(x[:5], 8), np.r_[sm_acovf(x[:5], nlag=4, demean=False), 0, 0, 0, 0],
+                               rtol=0, atol=1e-15)
