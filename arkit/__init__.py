@@ -28,13 +28,13 @@ __version__ = "0.1.0"
 #: public name -> the module it is imported from on first access
 _LAZY = {
     "ARFit": ".ar", "ARModel": ".ar", "fit_ar": ".ar", "select_order": ".ar",
-    "Skeleton": ".io", "read_bvh": ".io", "read_expmap": ".io", "resample": ".io",
-    "unwrap_angles": ".io",
+    "Skeleton": ".io", "read_angles": ".io", "read_bvh": ".io", "read_expmap": ".io", "resample": ".io",
+    "unwrap_angles": ".io", "write_angles": ".io",
     "StateSpace": ".statespace",
     "VARFit": ".var", "VARModel": ".var", "fit_var": ".var",
     "Forecast": ".kalman", "KalmanFilter": ".kalman", "KalmanResult": ".kalman",
     "SmootherResult": ".kalman",
-    "GapPrediction": ".gaps", "predict_gaps": ".gaps",
+    "GapPrediction": ".gaps", "predict_gaps": ".gaps", "predict_gaps_var": ".gaps",
 }
 #: subpackages reachable as attributes (``arkit.tracking`` imports OpenCV only then)
 _SUBMODULES = ("ar", "batch", "datasets", "evaluate", "io", "kalman", "plot", "statespace", "tracking",

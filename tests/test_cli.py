@@ -23,6 +23,8 @@ def test_fit_bvh_channel_json(capsys):
     out = json.loads(capsys.readouterr().out)
     fit = out["channels"]["RightArm/Xrotation"]["fits"]["burg"]
     assert out["criterion"] == "aic" and 0 <= fit["order"] <= 15 and len(fit["coef"]) == fit["order"]
+    assert out["channels"]["RightArm/Xrotation"]["max_order"] == 15
+    assert fit["at_max_order"] == (fit["order"] == 15)
 
 
 def test_fit_unknown_channel_is_data_error(capsys):
@@ -65,7 +67,7 @@ def test_demo_writes_report_and_refuses_to_overwrite(capsys, tmp_path):
     report = (out / "report.md").read_text()
     assert "RMSE" in report and "![" in report
     pngs = sorted(p.name for p in out.glob("*.png"))
-    assert "aic.png" in pngs and len(pngs) == 4
+    assert pngs == ["aic.png", "gaps.png"]
     stamp = (out / "report.md").stat().st_mtime_ns
     assert main(["demo", "--out", str(out)]) == 1
     assert "not empty" in capsys.readouterr().err

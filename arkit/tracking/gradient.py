@@ -32,7 +32,7 @@ from ..errors import ArkitValueError
 from .body import Body
 from .camera import Camera
 
-__all__ = ["Pyramid", "build_pyramid", "sample", "robust_weights", "ViewTerms", "SolveResult",
+__all__ = ["Pyramid", "build_pyramid", "sample", "robust_weights", "ViewTerms", "SolveResult", "covariance_diag",
            "gauss_newton", "LOSSES"]
 
 LOSSES = ("huber", "tukey", "l2")
@@ -74,8 +74,7 @@ def build_pyramid(frame: np.ndarray, camera: Camera, levels: int = 3, sigma: flo
     for level in range(levels):
         if level > 0:
             image = cv2.pyrDown(image)  # pixel i of the result is centred on pixel 2i of its source
-            cam = Camera(cam.f / 2.0, cam.cx / 2.0, cam.cy / 2.0, R=cam.R, t=cam.t,
-                         size=None if cam.size is None else ((cam.size[0] + 1) // 2, (cam.size[1] + 1) // 2))
+            cam = cam.scaled(0.5, pyramid=True)
         smooth = cv2.GaussianBlur(image, (0, 0), sigma) if sigma > 0 else image
         if operator == "scharr":
             ex = cv2.Scharr(smooth, cv2.CV_32F, 1, 0, scale=1.0 / 32.0, borderType=cv2.BORDER_REPLICATE)
@@ -144,6 +143,13 @@ class ViewTerms:
         The physical radius of each point's segment. At each level a point's rows
         are used only if that radius spans at least ``min_radius`` pixels, so that
         small limbs are solved only at the levels that resolve them.
+    start_level : (N_points,) int array, optional
+        The coarsest level at which each point gives rows even where its radius
+        is below ``min_radius`` there: a fast limb starts coarser (capture range).
+    edge_distance : (N_points,) array, optional
+        Distance (level-0 pixels) from each point to the nearest edge where one
+        segment covers another. On a level ``L > 0`` a point closer than
+        ``1.5 * 2**L`` gives no rows: blurred, the near limb's edge would pull the far one.
     """
 
     pyramid: Pyramid
@@ -151,6 +157,8 @@ class ViewTerms:
     templates: list = field(default_factory=list)
     template_weights: list = field(default_factory=list)
     radius: np.ndarray | None = None
+    start_level: np.ndarray | None = None
+    edge_distance: np.ndarray | None = None
 
 
 @dataclass(frozen=True, eq=False)
@@ -239,9 +247,9 @@ def gauss_newton(body: Body, q0: np.ndarray, channel_ids, views: list[ViewTerms]
 
 def _project_rows(body: Body, q: np.ndarray, ids: np.ndarray, view: ViewTerms, level: int, need_rows: bool,
                   min_radius: float = 0.0):
-    Rg, pg, axes = body._forward(q)
+    Rg, pg, axes = body.kinematics(q)
     idx = view.points
-    p = body._points(Rg, pg, idx)
+    p = body.point_positions(Rg, pg, idx)
     cam = view.pyramid.cameras[level]
     Xc = cam.to_camera(p)
     z = Xc[:, 2]
@@ -251,7 +259,12 @@ def _project_rows(body: Body, q: np.ndarray, ids: np.ndarray, view: ViewTerms, l
     vals, inside = sample(view.pyramid.images[level], uv)
     ok = inside & front
     if min_radius > 0 and view.radius is not None:
-        ok &= cam.f * view.radius >= min_radius * np.where(front, z, np.inf)
+        wide = cam.f * view.radius >= min_radius * np.where(front, z, np.inf)
+        if view.start_level is not None:
+            wide |= level <= view.start_level
+        ok &= wide
+    if level > 0 and view.edge_distance is not None:
+        ok &= view.edge_distance >= 1.5 * 2.0 ** level
     if not need_rows:
         return vals, ok, None
     # eq. (1): the row of a point is w . v with w = (f/Z) (Ex, Ey, -(x Ex + y Ey)) in camera
@@ -260,7 +273,7 @@ def _project_rows(body: Body, q: np.ndarray, ids: np.ndarray, view: ViewTerms, l
     ex, ey = vals[:, 1] * inv, vals[:, 2] * inv
     x, y = Xc[:, 0] / np.where(front, z, 1.0), Xc[:, 1] / np.where(front, z, 1.0)
     w = np.column_stack([ex, ey, -(x * ex + y * ey)]) @ cam.R
-    G = body._jacobian_rows(w, p, idx, pg, axes, ids)
+    G = body.jacobian_rows(w, p, idx, pg, axes, ids)
     return vals, ok, G
 
 
@@ -320,3 +333,21 @@ def _final_residuals(body, q, views):
         residuals.append([value - t[:, 0] for t in view.templates])
         intensity.append(value)
     return residuals, intensity
+
+
+def covariance_diag(result: SolveResult) -> np.ndarray:
+    """Diagonal of ``s^2 (G^T W G)^-1``, the least-squares variance of the solved DOFs.
+
+    Examples
+    --------
+    >>> r = SolveResult(np.zeros(2), [], [], 2.0, np.diag([4.0, 1.0]), 1)
+    >>> covariance_diag(r).round(6).tolist()
+    [1.0, 4.0]
+    """
+    H = result.hessian
+    K = len(H)
+    reg = 1e-9 * max(float(np.trace(H)), 1e-12) * np.eye(K)
+    try:
+        return np.diag(np.linalg.inv(H + reg)) * result.scale ** 2
+    except np.linalg.LinAlgError:
+        return np.full(K, np.inf)

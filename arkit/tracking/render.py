@@ -11,12 +11,12 @@ one limb behind another, as in the paper's Fig. 2.
 from __future__ import annotations
 
 import zlib
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import pandas as pd
 
-from .._validate import _numeric_array, check_order, check_positive
+from .._validate import _numeric_array, check_order, check_positive, check_size
 from ..errors import ArkitTypeError, ArkitValueError, ShapeError
 from .body import Body
 from .camera import Camera
@@ -171,7 +171,7 @@ def render_pose(body: Body, q, camera: Camera, size=(320, 240), *, texture=None,
     >>> image.shape, int((seg >= 0).sum()) > 500
     ((120, 160), True)
     """
-    w, h = int(size[0]), int(size[1])
+    w, h = check_size(size)
     q = body.vector(q) if not isinstance(q, np.ndarray) else q
     texture = texture if texture is not None else _Texture(body)
     Rg, pg = body.transforms(q)
@@ -279,7 +279,7 @@ def render_motion(body: Body, angles: pd.DataFrame, camera: Camera, size=(320, 2
         raise ArkitTypeError(f"camera must be an arkit.tracking.Camera, got {type(camera).__name__}")
     if not isinstance(angles, pd.DataFrame) or len(angles) == 0:
         raise ArkitTypeError("angles must be a non-empty DataFrame with (joint, channel) columns")
-    w, h = int(size[0]), int(size[1])
+    w, h = check_size(size)
     if camera.size is not None and camera.size != (w, h):
         raise ShapeError(f"size {w}x{h} does not match the camera's {camera.size[0]}x{camera.size[1]}; "
                          "use camera.scaled(...) or another size")
@@ -296,8 +296,7 @@ def render_motion(body: Body, angles: pd.DataFrame, camera: Camera, size=(320, 2
     rate = frame_rate or angles.attrs.get("frame_rate") or _rate_from_index(angles.index) or 30.0
     texture = _Texture(body)
     ss = supersample
-    fine = camera if ss == 1 else Camera(camera.f * ss, (camera.cx + 0.5) * ss - 0.5, (camera.cy + 0.5) * ss - 0.5,
-                                         R=camera.R, t=camera.t, size=(w * ss, h * ss))
+    fine = camera if ss == 1 else replace(camera, size=(w, h)).scaled(float(ss))
     background = _background((w * ss, h * ss), seed, scale=ss)
     rng = np.random.default_rng(seed + 1)
     frames = np.empty((len(Q), h, w), dtype=np.uint8)
@@ -355,7 +354,7 @@ def segment_map(body: Body, q: np.ndarray, camera: Camera, size) -> np.ndarray:
     """
     import cv2  # noqa: PLC0415
 
-    w, h = int(size[0]), int(size[1])
+    w, h = check_size(size)
     Rg, pg = body.transforms(q)
     centres, E = _world_ellipsoids(body, Rg, pg)
     x0, S, valid = ellipse_params(camera, centres, E)

@@ -422,7 +422,7 @@ def build(tmp) -> list[Case]:
                E.ShapeError, ("frame", "unsorted")),
           Case("unwrap_angles", "bad value", lambda: unwrap_angles(Y, period=0), E.ArkitValueError, ("period", "positive")),
           Case("unwrap_angles", "nan", lambda: unwrap_angles(Y, period=np.nan), E.NonFiniteError, ("period",)),
-          Case("unwrap_angles", "bad value", lambda: unwrap_angles(WALK, columns=["zz"]), E.ShapeError, ("columns", "'zz'")),
+          Case("unwrap_angles", "bad value", lambda: unwrap_angles(WALK, columns=["zz"]), E.UnknownNameError, ("column", "'zz'")),
           Case("unwrap_angles", "bad value", lambda: unwrap_angles(Y2, columns=[5]), E.ShapeError, ("columns", "5"),
                note="array position"),
           Case("unwrap_angles", "wrong type", lambda: unwrap_angles(Y2, columns=["a"]), E.ShapeError, ("columns",),
@@ -632,8 +632,8 @@ def build(tmp) -> list[Case]:
     yg[50:70] = np.nan
     kf = KalmanFilter(m)
     C += [Case("KalmanFilter", "wrong type", lambda: KalmanFilter("abc"), E.ArkitTypeError, ("model", "statespace")),
-          Case("KalmanFilter", "wrong type", lambda: KalmanFilter(VARModel(A, np.eye(2))), E.ArkitTypeError, ("model",),
-               note="a VARModel"),
+          Case("KalmanFilter", "wrong type", lambda: KalmanFilter(np.eye(2)), E.ArkitTypeError,
+               ("model", "to_statespace"), note="a matrix, not a model"),
           Case("KalmanFilter", "unstable model", lambda: KalmanFilter(ARModel([1.0], 1.0)), E.UnstableModelError,
                ("stationary", "modulus 1", "diffuse")),
           Case("KalmanFilter", "unstable model", lambda: KalmanFilter(ARModel([0.5, 0.6], 1.0)), E.UnstableModelError,
@@ -661,7 +661,7 @@ def build(tmp) -> list[Case]:
                ("y", "no observed values"), note="NaN is missing: all of it"),
           Case("KalmanFilter.filter", "bad shape", lambda: kf.filter(np.c_[Y, Y]), E.ShapeError, ("y", "2 channel")),
           Case("KalmanFilter.filter", "overflow", lambda: kf.filter(Y * 1e200), E.ArkitValueError,
-               ("out of scale", "rescale"), note="data of size 1e200"),
+               ("magnitude", "e+200", "rescale"), note="data of size 1e200"),
           Case("KalmanFilter.filter", "unstable model",
                lambda: KalmanFilter(StateSpace.from_ar(ARModel([1.2], 1.0), obs_var=1.0), init="diffuse").filter(
                    np.r_[np.arange(50.0), np.full(5000, np.nan)]), E.ArkitValueError, ("diverged", "explosive"),
@@ -710,7 +710,7 @@ def build(tmp) -> list[Case]:
                ("alpha",)),
           Case("GapPrediction.conf_int", "wrong type", lambda: predict_gaps(yg).conf_int(alpha="x"), E.ArkitTypeError,
                ("alpha",))]
-    from arkit.gaps_var import predict_gaps_var
+    from arkit.gaps import predict_gaps_var
 
     Yg2 = Y2.copy()
     Yg2[50:70, 0] = np.nan
@@ -737,6 +737,9 @@ def build(tmp) -> list[Case]:
 
     # ---- tracking
     C += _tracking_cases(tmp)
+    from _families import build as second_round
+
+    C += second_round(tmp)
 
     # ---- safe output
     from arkit._files import atomic_write, prepare_out_dir
