@@ -1,241 +1,238 @@
-"""The acceptance protocol of issue 4: prediction through occlusion on real motion capture.
+"""Occlusion protocol v2 (issue 15): causal prediction and offline filling on every activity.
 
-    python benchmarks/bench_occlusion.py [--figures DIR] [--errors CSV]
+    python benchmarks/bench_occlusion.py [--jobs 2] [--errors CSV] [--causal-all] [--skip-causal]
 
-Protocol (fixed before any number was looked at, as the issue states it):
+The protocol is :data:`arkit.evaluate.PROTOCOL_V2`, fixed in code before any of its results
+was looked at: 36 sequences of the shared motion-capture folder (``../shared/datasets/mocap``
+beside the repository; missing files are skipped and said so) in nine activity groups, each
+prepared the same way (limbs, unwrapped, 30 fps), seed 2 s, gaps 0.2 / 0.5 / 1.0 s, the right
+arm and the left leg hidden in turn, a window every 30 frames (1 s, chosen so that the whole run
+takes about 15 minutes on 2 cores).
 
-* data, read from the shared folder (``../shared/datasets/mocap`` next to the clone; files
-  that are missing are skipped with a note): the CMU BVH walks ``02_01`` and ``131_01``, the
-  CMU exponential-map ``walking_1..5`` and ``running_1..5`` (T-pose frame dropped), the Bandai
-  Namco walks ``dataset-1_walk_normal_001`` and ``dataset-2_walk_normal_001`` (non-commercial:
-  read in place, never copied);
-* each unwrapped (:func:`arkit.unwrap_angles`), resampled to 30 fps
-  (:func:`arkit.resample`), reduced to the limbs' rotation channels
-  (:func:`arkit.evaluate.limb_frame`), channels that never move dropped;
-* the right arm and the left leg occluded in turn; seed 2 s (60 frames); gaps 0.2, 0.5 and
-  1 s (6, 15, 30 frames); a window every 15 frames;
-* every predictor of :func:`arkit.evaluate.default_predictors` in the same run on the same
-  windows, plus the best AR and the VAR with their raw (uncalibrated) Kalman variances,
-  for the coverage before/after; ``history="seed"`` and ``history="all"``.
+* **causal** (``history="seed"`` and ``"all"``): zero and constant velocity, ``ARKalman("burg")``
+  and ``VARKalman()`` (``--causal-all``: every predictor of ``default_predictors()``);
+* **offline** (``mode="offline"``, ``history="all"``: the filler sees every frame before and
+  after the gap): the practitioners' fillers (linear, cubic spline, PCHIP, Akima, Pose2Sim's
+  Butterworth-filtered spline, the donor pattern fill) and arkit's (``predict_gaps(causal=False)``
+  and ``predict_gaps_var(causal=False)``), on the same windows.
 
-Prints, per history, the pooled RMSE (deg) with bootstrap 95% intervals, the end-of-gap
-error and the 95% coverage, then the relative improvements at 0.5 s with paired bootstrap
-intervals: the best univariate AR against zero and constant velocity, and the VAR updating
-with the visible channel against the best univariate AR. A benchmark, not a test: it takes
-a few minutes.
+Prints pooled RMSE (deg) with bootstrap 95% intervals, the end-of-gap error, the 95% coverage and
+the cost per window; per activity group the RMSE of each predictor; and ratios with *paired*
+bootstrap 95% intervals (the same resampled windows for both): for offline, the best arkit filler
+over the best practitioners' filler at each gap, pooled, per activity group with at least 20
+windows, and on the sequences with Euler flips. The best of each family is chosen on the full
+sample and then held fixed in the bootstrap.
 """
 
 from __future__ import annotations
 
-import argparse
-import sys
-import time
-import warnings
-from pathlib import Path
+import os
 
-import numpy as np
-import pandas as pd
+for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):  # one BLAS thread per process:
+    os.environ.setdefault(_var, "1")  # with more, the 2 workers' threads spin against each other
+
+import argparse  # noqa: E402
+import sys  # noqa: E402
+import time  # noqa: E402
+import warnings  # noqa: E402
+from concurrent.futures import ProcessPoolExecutor  # noqa: E402
+from multiprocessing import get_context  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
-import arkit  # noqa: E402
-from arkit.evaluate import limb_frame, limb_groups, occlusion_benchmark  # noqa: E402
-from arkit.evaluate.predictors import ARKalman, VARKalman, default_predictors  # noqa: E402
+from arkit.evaluate import PROTOCOL_V2, load_protocol, occlusion_benchmark  # noqa: E402
+from arkit.evaluate.fillers import offline_fillers  # noqa: E402
+from arkit.evaluate.predictors import default_predictors  # noqa: E402
+from arkit.gaps.flips import detect_flips  # noqa: E402
 
 SHARED = REPO.parent / "shared" / "datasets" / "mocap"
-FPS, SEED, GAPS, STEP = 30, 60, (6, 15, 30), 15
-LIMBS = ("right arm", "left leg")
-N_BOOT = 2000
-
-SOURCES = (
-    [("cmu_bvh", f"cmu_bvh/{name}.bvh") for name in ("02_01", "131_01")]
-    + [("cmu_expmap walk", f"cmu_expmap/train/walking_{i}.txt") for i in range(1, 6)]
-    + [("cmu_expmap run", f"cmu_expmap/train/running_{i}.txt") for i in range(1, 6)]
-    + [("bandai walk", f"bandai_namco/dataset-{i}_walk_normal_001.bvh") for i in (1, 2)]
-)
-
-UNIVARIATE = ["AR levinson", "AR lsq", "AR burg", "AR levinson on velocity", "AR lsq on velocity",
-              "AR burg on velocity"]
+P = PROTOCOL_V2
+CAUSAL = ("zero velocity", "constant velocity", "AR burg", "VAR updating")
+PRACTITIONERS = ("linear", "cubic spline", "PCHIP", "Akima", "Butterworth spline", "pattern fill")
+ARKIT_OFFLINE = ("AR smoother", "VAR smoother")
+KEYS = ["sequence", "group", "window"]
 
 
-def load(relative: str) -> pd.DataFrame:
-    path = SHARED / relative
-    frame = (arkit.read_expmap(path, euler="ZYX", drop_tpose=True) if path.suffix == ".txt"
-             else arkit.read_bvh(path))
-    limbs = limb_frame(arkit.unwrap_angles(frame))
-    if limbs.attrs["frame_rate"] != FPS:
-        limbs = arkit.resample(limbs, FPS)
-    return limbs[[c for c in limbs.columns if np.ptp(limbs[c].to_numpy()) > 1e-6]]
-
-
-def load_all() -> tuple[list[str], list[pd.DataFrame], dict[str, str]]:
-    names, frames, kinds = [], [], {}
-    for kind, relative in SOURCES:
-        if not (SHARED / relative).is_file():
-            print(f"  skipped (not found): {SHARED / relative}")
-            continue
-        frame = load(relative)
-        name = Path(relative).stem
-        names.append(name)
-        frames.append(frame)
-        kinds[name] = kind
-        fits = len(frame) >= SEED + min(GAPS)
-        print(f"  {kind:16s} {name:26s} {len(frame):4d} frames at {FPS} fps ({len(frame) / FPS:4.1f} s)"
-              + ("" if fits else f"  -> no window: shorter than seed + shortest gap ({SEED + min(GAPS)})"))
-    return names, frames, kinds
-
-
-def predictors() -> dict:
+def causal_predictors(everything: bool) -> dict:
     preds = default_predictors()
-    preds["AR burg, raw variance"] = ARKalman("burg", calibrate=False)
-    preds["VAR updating, raw variance"] = VARKalman(update=True, calibrate=False)
-    return preds
+    return preds if everything else {k: preds[k] for k in CAUSAL if k in preds}
 
 
-def paired_ratio(errors: pd.DataFrame, gap: int, a: str, b: str, n_boot: int = N_BOOT, seed: int = 1):
-    """Pooled RMSE of ``a`` over that of ``b`` at one gap, with a paired bootstrap 95% interval
-    (the same resampled windows for both)."""
-    part = errors[errors["gap"] == gap]
-    keys = ["sequence", "group", "window"]
-    wide = part.pivot_table(index=keys, columns="predictor", values="mse")
-    ma, mb = wide[a].to_numpy(), wide[b].to_numpy()
-    draws = np.random.default_rng(seed).integers(0, len(wide), size=(n_boot, len(wide)))
-    boot = np.sqrt(ma[draws].mean(axis=1) / mb[draws].mean(axis=1))
-    return float(np.sqrt(ma.mean() / mb.mean())), *np.percentile(boot, [2.5, 97.5])
+def offline_predictors() -> dict:
+    fill = offline_fillers(P.fps)
+    return {k: fill[k] for k in PRACTITIONERS + ARKIT_OFFLINE}
 
 
-def table(summary: pd.DataFrame, order: list[str]) -> str:
-    lines = []
-    gaps = sorted(summary["gap"].unique())
-    head = f"{'predictor':28s}" + "".join(f" | {f'{g / FPS:.1f} s RMSE [95% CI]':>22s}  end   cov" for g in gaps)
-    lines += [head, "-" * len(head)]
-    s = summary.set_index(["predictor", "gap"])
-    for name in order:
-        row = f"{name:28s}"
+def _task(args):
+    name, frame, groups, mode, history, everything = args
+    preds = causal_predictors(everything) if mode == "causal" else offline_predictors()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        res = occlusion_benchmark([frame], groups, gaps=P.gaps, seed_frames=P.seed_frames, history=history,
+                                  step=P.step, predictors=preds, names=[name], n_boot=1, seed=0, mode=mode)
+    return res.errors.assign(mode=mode, history=history)
+
+
+def run(data, mode: str, history: str, jobs: int, everything: bool) -> pd.DataFrame:
+    tasks = []
+    for name, frame in zip(data.names, data.frames):
+        for limb, cols in data.groups.items():
+            if any(c in frame.columns for c in cols):
+                tasks.append((name, frame, {limb: cols}, mode, history, everything))
+    tasks.sort(key=lambda t: -len(t[1]))  # longest first, so the pool ends together
+    if jobs <= 1:
+        parts = [_task(t) for t in tasks]
+    else:
+        with ProcessPoolExecutor(jobs, mp_context=get_context("spawn")) as pool:
+            parts = list(pool.map(_task, tasks))
+    errors = pd.concat(parts, ignore_index=True)
+    return errors.assign(activity=errors["sequence"].map(data.activity))
+
+
+def pooled(errors: pd.DataFrame, order, rng_seed: int = 0) -> pd.DataFrame:
+    rows = []
+    rng = np.random.default_rng(rng_seed)
+    for gap, block in errors.groupby("gap"):
+        wide = block.pivot_table(index=KEYS, columns="predictor", values="mse")
+        draws = rng.integers(0, len(wide), size=(P.n_boot, len(wide)))
+        for name in order:
+            if name not in wide:
+                continue
+            mse = wide[name].to_numpy()
+            boot = np.sqrt(mse[draws].mean(axis=1))
+            part = block[block["predictor"] == name]
+            rows.append({"predictor": name, "gap": gap, "windows": len(wide), "rmse": np.sqrt(mse.mean()),
+                         "lo": np.percentile(boot, 2.5), "hi": np.percentile(boot, 97.5),
+                         "end": np.sqrt(np.mean(part["end_error"] ** 2)), "coverage": part["coverage"].mean(),
+                         "ms": 1000 * part["seconds"].mean()})
+    return pd.DataFrame(rows)
+
+
+def print_pooled(table: pd.DataFrame, title: str) -> None:
+    print(f"\n{title}")
+    gaps = sorted(table["gap"].unique())
+    head = f"{'predictor':22s}" + "".join(f" | {f'{g / P.fps:.1f} s RMSE [95% CI]':>23s}   end   cov" for g in gaps)
+    print(head + " |  ms/window")
+    print("-" * (len(head) + 13))
+    s = table.set_index(["predictor", "gap"])
+    for name in dict.fromkeys(table["predictor"]):
+        row = f"{name:22s}"
         for g in gaps:
             r = s.loc[(name, g)]
-            cov = "   - " if np.isnan(r["coverage"]) else f"{100 * r['coverage']:4.1f}%"
-            row += (f" | {r['rmse']:7.2f} [{r['rmse_lo']:6.2f}, {r['rmse_hi']:6.2f}]"
-                    f" {r['end_error']:6.2f} {cov}")
-        lines.append(row)
-    return "\n".join(lines)
+            cov = "   -  " if np.isnan(r["coverage"]) else f"{100 * r['coverage']:5.1f}%"
+            row += f" | {r['rmse']:7.2f} [{r['lo']:6.2f}, {r['hi']:6.2f}] {r['end']:6.2f} {cov}"
+        print(row + f" | {s.loc[name]['ms'].mean():9.1f}")
+    print("windows: " + ", ".join(f"{g / P.fps:.1f} s: {int(s.xs(g, level='gap')['windows'].iloc[0])}" for g in gaps))
 
 
-def report(history: str, res, kinds: dict[str, str]) -> dict:
-    summary, errors = res.summary, res.errors
-    windows = summary.groupby("gap")["windows"].first()
-    print(f"\n=== history={history!r}: pooled over {', '.join(f'{w} windows at {g / FPS:.1f} s' for g, w in windows.items())}"
-          " (both limbs) ===")
-    order = list(dict.fromkeys(summary["predictor"]))
-    print(table(summary, order))
-    mid = 15
-    s = summary[summary["gap"] == mid].set_index("predictor")
-    best = min(UNIVARIATE, key=lambda p: s.loc[p, "rmse"])
-    out = {"best": best}
-    print(f"\nat {mid / FPS:.1f} s (RMSE ratio, paired bootstrap 95% CI; reduction = 1 - ratio):")
-    for a, b, target in ((best, "zero velocity", 0.20), (best, "constant velocity", 0.40),
-                         ("VAR updating", best, 0.20)):
-        r, lo, hi = paired_ratio(errors, mid, a, b)
-        met = "met" if 1 - r >= target else "NOT met"
-        print(f"  {a:22s} vs {b:22s}: ratio {r:.3f} [{lo:.3f}, {hi:.3f}], reduction {100 * (1 - r):5.1f}%"
-              f" (target >= {100 * target:.0f}%: {met})")
-        out[(a, b)] = (r, lo, hi)
-    cov = summary[summary["coverage"].notna()].pivot(index="predictor", columns="gap", values="coverage")
-    print("\n95% interval coverage (target 90-98%):")
-    print((100 * cov).round(1).rename(columns=lambda g: f"{g / FPS:.1f} s").to_string())
-    errors = errors.assign(source=errors["sequence"].map(kinds))
-    by = (errors[errors["predictor"].isin(["zero velocity", "constant velocity", best, "VAR updating"])]
-          .groupby(["source", "group", "predictor", "gap"])["mse"].mean().pow(0.5).unstack("gap"))
-    print("\nRMSE by source and limb (deg):")
-    print(by.round(2).rename(columns=lambda g: f"{g / FPS:.1f} s").to_string())
-    return out
+def paired_ratio(errors: pd.DataFrame, a: str, b: str, seed: int = 1) -> tuple[float, float, float, int]:
+    wide = errors.pivot_table(index=KEYS, columns="predictor", values="mse")[[a, b]].dropna()
+    ma, mb = wide[a].to_numpy(), wide[b].to_numpy()
+    draws = np.random.default_rng(seed).integers(0, len(wide), size=(P.n_boot, len(wide)))
+    boot = np.sqrt(ma[draws].mean(axis=1) / mb[draws].mean(axis=1))
+    return float(np.sqrt(ma.mean() / mb.mean())), *np.percentile(boot, [2.5, 97.5]), len(wide)
 
 
-def figures(results: dict, names, frames, kinds: dict, folder: Path) -> None:
-    import matplotlib
+def best_of(errors: pd.DataFrame, names) -> str:
+    rmse = errors[errors["predictor"].isin(names)].groupby("predictor")["mse"].mean()
+    return str(rmse.idxmin())
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
 
-    from arkit import plot
+def by_activity(errors: pd.DataFrame, names) -> None:
+    part = errors[errors["predictor"].isin(names)]
+    table = part.groupby(["activity", "predictor", "gap"])["mse"].mean().pow(0.5).unstack("gap")
+    counts = part.groupby(["activity", "gap"])[KEYS].apply(lambda d: len(d.drop_duplicates())).unstack("gap")
+    print("\nRMSE (deg) by activity group; windows per gap in brackets:")
+    for activity in counts.index:
+        n = "/".join(str(int(v)) for v in counts.loc[activity])
+        print(f"  {activity} [{n}]")
+        t = table.loc[activity].reindex([p for p in names if p in table.loc[activity].index])
+        for pname, r in t.iterrows():
+            print(f"    {pname:22s} " + "  ".join(f"{r[g]:7.2f}" for g in t.columns))
 
-    folder.mkdir(parents=True, exist_ok=True)
-    show = ["zero velocity", "constant velocity", "damped velocity", "AR burg", "AR burg on velocity",
-            "VAR forecast", "VAR updating"]
-    fig, axes = plt.subplots(1, 2, figsize=(12, 4.5), layout="constrained", sharey=True)
-    for ax, (history, res) in zip(axes, results.items()):
-        plot.plot_error_horizon(res.summary, ax=ax, fps=FPS, predictors=show)
-        ax.set_title(f"history = {history!r}")
-        ax.set_ylabel("pooled RMSE (deg, log scale)")
-    axes[0].set_yscale("log")  # the y axis is shared
-    axes[0].set_ylim(4, 200)
-    fig.savefig(folder / "occlusion_error_horizon.png", dpi=110)
-    # the same, per source (history="all"), pooled over the windows of each source
-    errors = results["all"].errors.assign(source=lambda e: e["sequence"].map(kinds))
-    sources = list(dict.fromkeys(errors["source"]))
-    fig, axes = plt.subplots(1, len(sources), figsize=(5 * len(sources), 4.2), layout="constrained", sharey=True)
-    for ax, source in zip(np.atleast_1d(axes), sources):
-        part = errors[errors["source"] == source]
-        plot.plot_error_horizon(part, ax=ax, fps=FPS, predictors=["zero velocity", "AR burg", "VAR updating"])
-        ax.set_title(f"{source}: {part['sequence'].nunique()} sequences, {part[part.gap == 15].groupby(['sequence', 'group', 'window']).ngroups} windows at 0.5 s", fontsize=10)
-    fig.savefig(folder / "occlusion_by_source.png", dpi=110)
-    # the window at frame 150 (fixed in advance, not picked) of a Bandai walk and of CMU 131_01,
-    # the limb hidden for 1 s
-    cases = [("dataset-2_walk_normal_001", "left leg", "l_knee/Yrotation", "Bandai walk"),
-             ("131_01", "right arm", "r_elbow/Yrotation", "CMU 131_01")]
-    cases = [c for c in cases if c[0] in names and c[2] in frames[names.index(c[0])].columns]
-    if not cases:
-        return
-    fig, axes = plt.subplots(len(cases), 2, figsize=(12, 4 * len(cases)), layout="constrained", squeeze=False)
-    s, gap = 150, 30
-    for row, (name, limb, col, label) in zip(axes, cases):
-        frame = frames[names.index(name)]
-        hidden = limb_groups(list(frame.columns), (limb,))[limb]
-        others = [c for c in frame.columns if c not in hidden]
-        window = arkit.evaluate.Window(frame.iloc[:s], hidden, frame[others].iloc[s:s + gap], gap)
-        span = slice(s - 60, s + gap + 15)
-        truth = frame[col].iloc[span]
-        mask = pd.Series(np.arange(len(truth)) >= 60, index=truth.index) & (np.arange(len(truth)) < 60 + gap)
-        j = hidden.index(col)
-        for ax, (what, pred) in zip(row, (("AR burg", ARKalman("burg")), ("VAR updating", VARKalman()))):
-            mean, var = pred(window)
-            m, v = truth.copy(), pd.Series(0.0, index=truth.index)
-            m[mask], v[mask] = mean[:, j], var[:, j]
-            plot.plot_gap_forecast(truth, m, v, mask, ax=ax, label=what)
-            ax.set_title(f"{what}: {label}, {limb} hidden for {gap / FPS:.0f} s")
-    fig.suptitle(f"history='all', the window starting at frame {s} (fixed in advance)")
-    fig.savefig(folder / "occlusion_gap_forecast.png", dpi=110)
-    plt.close("all")
+
+def offline_acceptance(errors: pd.DataFrame, flip_seqs: list[str]) -> None:
+    print("\nOFFLINE ACCEPTANCE: best arkit filler / best practitioners' filler (paired bootstrap 95% CI),"
+          " target <= 0.90 on every activity group with >= 20 windows")
+    subsets = [("pooled", errors)] + [(a, errors[errors["activity"] == a]) for a in sorted(errors["activity"].unique())]
+    if flip_seqs:
+        subsets.append((f"Euler-flip sequences ({', '.join(flip_seqs)})", errors[errors["sequence"].isin(flip_seqs)]))
+    for label, part in subsets:
+        for gap in P.gaps:
+            g = part[part["gap"] == gap]
+            if g.empty:
+                continue
+            a, b = best_of(g, ARKIT_OFFLINE), best_of(g, PRACTITIONERS)
+            r, lo, hi, n = paired_ratio(g, a, b)
+            judged = n >= 20
+            verdict = ("met" if r <= 0.9 else "NOT met") if judged else "fewer than 20 windows: not judged"
+            print(f"  {label:24s} {gap / P.fps:.1f} s  {a:13s} / {b:18s} = {r:.3f} [{lo:.3f}, {hi:.3f}]  n={n:4d}  {verdict}")
+
+
+def causal_ratios(errors: pd.DataFrame) -> None:
+    mid = P.gaps[1]
+    g = errors[errors["gap"] == mid]
+    print(f"\nat {mid / P.fps:.1f} s, paired bootstrap 95% CI:")
+    for a, b in (("AR burg", "zero velocity"), ("VAR updating", "AR burg")):
+        if {a, b} <= set(g["predictor"]):
+            r, lo, hi, n = paired_ratio(g, a, b)
+            print(f"  {a:14s} / {b:14s} = {r:.3f} [{lo:.3f}, {hi:.3f}]  ({n} windows)")
+    for activity in sorted(g["activity"].unique()):
+        part = g[g["activity"] == activity]
+        if {"AR burg", "zero velocity"} <= set(part["predictor"]):
+            r, lo, hi, n = paired_ratio(part, "AR burg", "zero velocity")
+            print(f"    {activity:12s} AR burg / zero velocity = {r:.3f} [{lo:.3f}, {hi:.3f}]  ({n} windows)")
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--figures", type=Path, help="save the docs' figures (PNG) to this folder")
-    parser.add_argument("--errors", type=Path, help="save the per-window errors of both histories (CSV)")
+    parser.add_argument("--jobs", type=int, default=2, help="worker processes (default 2)")
+    parser.add_argument("--errors", type=Path, help="save every per-window error (CSV)")
+    parser.add_argument("--causal-all", action="store_true", help="every predictor of default_predictors()")
+    parser.add_argument("--skip-causal", action="store_true", help="offline only")
     args = parser.parse_args()
+    t_start = time.perf_counter()
+    print(f"protocol v{P.version}: {len(P.sequences)} sequences, {P.fps} fps, seed {P.seed_seconds:g} s, gaps "
+          f"{'/'.join(f'{g:g}' for g in P.gap_seconds)} s, limbs {', '.join(P.limbs)}, a window every {P.step} frames")
     print(f"shared data: {SHARED}")
-    names, frames, kinds = load_all()
-    if not frames:
+    data = load_protocol(P, root=SHARED)
+    for note in data.notes:
+        print("  " + note)
+    for path, why in P.excluded:
+        print(f"  excluded: {path}: {why}")
+    if not data.frames:
         print("no shared data found; nothing to measure")
         return
-    names, frames = zip(*[(n, f) for n, f in zip(names, frames) if len(f) >= SEED + min(GAPS)])
-    names, frames = list(names), list(frames)
-    columns = list(dict.fromkeys(c for f in frames for c in f.columns))
-    groups = limb_groups(columns, LIMBS)
-    results = {}
-    for history in ("seed", "all"):
+    flip_seqs = [n for n, f in zip(data.names, data.frames) if detect_flips(f.to_numpy(), 90.0)]
+    print(f"  {len(data.frames)} sequences measured; with Euler flips (steps >= 90 deg after unwrapping): "
+          f"{', '.join(flip_seqs) or 'none'}")
+    results = []
+    if not args.skip_causal:
+        for history in P.histories:
+            t0 = time.perf_counter()
+            errors = run(data, "causal", history, args.jobs, args.causal_all)
+            results.append(errors)
+            order = list(dict.fromkeys(errors["predictor"]))
+            print_pooled(pooled(errors, order), f"=== CAUSAL, history={history!r} (pooled over every activity) ===")
+            causal_ratios(errors)
+            by_activity(errors, order)
+            print(f"(causal, history={history!r}: {time.perf_counter() - t0:.0f} s)")
+    for history in P.offline_histories:
         t0 = time.perf_counter()
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            res = occlusion_benchmark(frames, groups, gaps=GAPS, seed_frames=SEED, history=history, step=STEP,
-                                      predictors=predictors(), names=names, n_boot=N_BOOT, seed=0)
-        results[history] = res
-        report(history, res, kinds)
-        print(f"(history={history!r}: {time.perf_counter() - t0:.0f} s)")
+        errors = run(data, "offline", history, args.jobs, False)
+        results.append(errors)
+        order = list(PRACTITIONERS + ARKIT_OFFLINE)
+        print_pooled(pooled(errors, order), f"=== OFFLINE, history={history!r} (pooled over every activity) ===")
+        by_activity(errors, order)
+        offline_acceptance(errors, flip_seqs)
+        print(f"(offline, history={history!r}: {time.perf_counter() - t0:.0f} s)")
     if args.errors:
-        pd.concat([r.errors.assign(history=h) for h, r in results.items()]).to_csv(args.errors, index=False)
-    if args.figures:
-        figures(results, names, frames, kinds, args.figures)
+        pd.concat(results).to_csv(args.errors, index=False)
+    print(f"\ntotal {time.perf_counter() - t_start:.0f} s with {args.jobs} worker process(es)")
 
 
 if __name__ == "__main__":

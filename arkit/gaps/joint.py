@@ -21,7 +21,7 @@ import warnings
 import numpy as np
 import pandas as pd
 
-from .._validate import as_frame_2d, check_option, check_order
+from .._validate import as_frame_2d, check_flag, check_option, check_order
 from ..ar.fit import METHODS
 from ..errors import ArkitError, GapWarning, InsufficientDataError
 from ..kalman import KalmanFilter
@@ -48,8 +48,21 @@ def _longest_complete_run(complete: np.ndarray, stop: int) -> tuple[int, int]:
 
 
 def predict_gaps_var(frame, *, method: str = "burg", order: int | None = None, max_order: int | None = None,
-                     criterion: str = "aic", shrinkage: float = 0.0) -> GapPrediction:
+                     criterion: str = "aic", shrinkage: float = 0.0, causal: bool = True,
+                     max_donors: int = 1, flips: str = "auto") -> GapPrediction:
     """Predict the hidden entries of several channels with one vector AR model and the Kalman filter.
+
+    ``causal=False`` fills the gaps offline instead, as when cleaning a recording: each hidden
+    channel gets an integrated VAR of its velocities with up to ``max_donors`` visible channels
+    (the number chosen by pseudo-gaps hidden in its own observed frames, the order by AICc, at
+    most ``max_order``, default 8), and the Rauch-Tung-Striebel smoother uses the frames before
+    and after each gap and the donors in it (:mod:`arkit.gaps.offline`). With ``flips="auto"``
+    Euler-angle flips are detected and handled: whole turns are unwrapped and the fill wrapped
+    back; a three-angle joint whose angles still jump by ``>= 90`` degrees (a branch change) is
+    filled as rotation vectors and converted back (:mod:`arkit.gaps.flips`). What was done is in
+    ``values.attrs["flips"]``, with a :class:`~arkit.errors.GapWarning`. ``models[channel]``
+    then holds each channel's donors, velocity order and pseudo-gap scores. ``method``,
+    ``order``, ``criterion`` and ``shrinkage`` apply to the causal model only.
 
     Parameters
     ----------
@@ -86,6 +99,11 @@ def predict_gaps_var(frame, *, method: str = "burg", order: int | None = None, m
     >>> bool(err < 0.1)
     True
     """
+    if not check_flag(causal, "causal"):
+        from .offline import fill_offline
+
+        return fill_offline(frame, max_order=8 if max_order is None else max_order, max_donors=max_donors,
+                            flips=flips)
     method = check_option(method, "method", METHODS)
     order = check_order(order, "order", allow_none=True)
     max_order = check_order(max_order, "max_order", allow_none=True)
