@@ -194,12 +194,13 @@ def main() -> None:
     parser.add_argument("--errors", type=Path, help="save every per-window error (CSV)")
     parser.add_argument("--causal-all", action="store_true", help="every predictor of default_predictors()")
     parser.add_argument("--skip-causal", action="store_true", help="offline only")
+    parser.add_argument("--shared", type=Path, default=SHARED, help=f"the mocap folder (default {SHARED})")
     args = parser.parse_args()
     t_start = time.perf_counter()
     print(f"protocol v{P.version}: {len(P.sequences)} sequences, {P.fps} fps, seed {P.seed_seconds:g} s, gaps "
           f"{'/'.join(f'{g:g}' for g in P.gap_seconds)} s, limbs {', '.join(P.limbs)}, a window every {P.step} frames")
-    print(f"shared data: {SHARED}")
-    data = load_protocol(P, root=SHARED)
+    print(f"shared data: {args.shared}")
+    data = load_protocol(P, root=args.shared)
     for note in data.notes:
         print("  " + note)
     for path, why in P.excluded:

@@ -15,17 +15,20 @@ None for fillers without one. Each is a small picklable class, like the causal p
 
 from __future__ import annotations
 
+import logging
 import warnings
 
 import numpy as np
 import pandas as pd
 
 from .._validate import check_option, check_order, check_positive
-from ..errors import ArkitValueError
+from ..errors import ArkitError, ArkitValueError
 from . import baselines
 from .occlusion import Window
 
 __all__ = ["Interpolation", "ARSmoother", "VARSmoother", "offline_fillers"]
+
+log = logging.getLogger(__name__)
 
 
 def _sides(window: Window) -> tuple[np.ndarray, np.ndarray]:
@@ -116,11 +119,17 @@ class ARSmoother:
         _sides(window)
         data = _filled_frame(window)[list(window.hidden)]
         gap = slice(len(window.history), len(window.history) + window.steps)
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            gp = predict_gaps(data, method=self.method, on=self.on, causal=False)
-        mean = gp.values.to_numpy()[gap]
-        var = gp.variance.to_numpy()[gap]
+        mean = np.full((window.steps, data.shape[1]), np.nan)
+        var = np.zeros_like(mean)
+        for j, col in enumerate(data.columns):
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                try:
+                    gp = predict_gaps(data[[col]], method=self.method, on=self.on, causal=False)
+                except ArkitError as exc:  # the channel is bridged below, and the reason logged
+                    log.info("ARSmoother: channel %s not smoothed: %s", col, exc)
+                    continue
+            mean[:, j], var[:, j] = gp.values[col].to_numpy()[gap], gp.variance[col].to_numpy()[gap]
         if not np.all(np.isfinite(mean)):  # a channel no model fits: bridge it with a straight line
             before, after = _sides(window)
             line = baselines.linear_fill(before, window.steps, after)
@@ -165,9 +174,17 @@ class VARSmoother:
         gap = slice(len(window.history), len(window.history) + window.steps)
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            gp = predict_gaps_var(data, causal=False, max_order=self.max_order, max_donors=self.max_donors)
+            try:
+                gp = predict_gaps_var(data, causal=False, max_order=self.max_order, max_donors=self.max_donors)
+            except ArkitError as exc:  # bridged below, and the reason logged
+                log.info("VARSmoother: window not smoothed: %s", exc)
+                gp = None
         cols = list(window.hidden)
-        mean, var = gp.values[cols].to_numpy()[gap], gp.variance[cols].to_numpy()[gap]
+        if gp is None:
+            mean = np.full((window.steps, len(cols)), np.nan)
+            var = np.zeros_like(mean)
+        else:
+            mean, var = gp.values[cols].to_numpy()[gap], gp.variance[cols].to_numpy()[gap]
         if not np.all(np.isfinite(mean)):  # a channel no model fits: bridge it with a straight line
             before, after = _sides(window)
             line = baselines.linear_fill(before, window.steps, after)

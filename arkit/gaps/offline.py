@@ -354,7 +354,13 @@ def fill_offline(frame, *, max_order: int = 8, max_donors: int = 1, flips: str =
         values[done, j], var[done, j], mask[done, j] = m[done], v[done], True
         models[names[j]] = dict(info, donors=[names[c] for c in info["donors"]])
     for joint, (idx, order, reference) in rotation.items():
-        rows = np.flatnonzero(mask[:, idx[0]])
+        whole = mask[:, idx].all(axis=1)  # a rotation needs all three of its vector's components
+        partial = np.flatnonzero(mask[:, idx].any(axis=1) & ~whole)
+        for j in idx:
+            mask[partial, j] = False
+            values[partial, j] = np.nan
+            var[partial, j] = 0.0
+        rows = np.flatnonzero(whole)
         if rows.size:
             near = _nearest_triples(arr, observed[:, idx[0]], idx, rows)
             values[np.ix_(rows, idx)] = fl.from_rotation_vectors(np.radians(values[np.ix_(rows, idx)]), order,
