@@ -15,7 +15,8 @@ into that convention:
   ``t = -R centre``. Positions become metres (``unit="m"``, the default), the
   principal point is taken relative to the window's corner. The distortion
   coefficients are divided by 64 as Pose2Sim does (``qualisys_distortion="pose2sim"``);
-  ``"raw"`` keeps them as written.
+  ``"raw"`` keeps them as written. On Pose2Sim's demo the raw values bend straight edges
+  that the /64 reading keeps straight (``benchmarks/check_qualisys_distortion.py``).
 * **Pose2Sim / OpenCV toml** (``Calib.toml``): one table per camera with ``name``,
   ``size = [w, h]``, ``matrix`` (K), ``distortions`` (k1, k2, p1, p2[, k3]),
   ``rotation`` (Rodrigues vector) and ``translation`` (world to camera, metres);

@@ -144,3 +144,33 @@ def test_missing_or_binary_file(tmp_path):
 
 def test_cameras_are_cameras():
     assert all(isinstance(c, Camera) for c in read_calibration(FIXTURES / "two_cameras.yml"))
+
+
+@pytest.mark.skipif(not QCA.is_file(), reason="needs ../shared/datasets/video/pose2sim_multiperson")
+def test_default_qualisys_distortion_keeps_straight_edges_straight():
+    """Plumb lines: long straight edges of frame 0, undistorted with the default reading, stay as straight as
+    they are; the raw reading bends them (benchmarks/check_qualisys_distortion.py does it over 30 frames)."""
+    readings = {"default": read_calibration(QCA), "raw": read_calibration(QCA, qualisys_distortion="raw")}
+    rms = {name: [] for name in readings}
+    for k in range(4):
+        ok, frame = cv2.VideoCapture(str(SHARED / f"cam0{k + 1}.mp4")).read()
+        assert ok
+        grey = cv2.cvtColor(frame, cv2.COLOR_BGR2GRAY)
+        edges = cv2.Canny(cv2.GaussianBlur(grey, (5, 5), 0), 50, 150)
+        ys, xs = np.nonzero(edges)
+        pixels = np.column_stack([xs, ys]).astype(float)
+        segments = cv2.HoughLinesP(edges, 1, np.pi / 720, 200, minLineLength=350, maxLineGap=6)
+        for x1, y1, x2, y2 in ([] if segments is None else segments.reshape(-1, 4)):
+            d = np.array([x2 - x1, y2 - y1], float)
+            length = np.linalg.norm(d)
+            d /= length
+            rel = pixels - [x1, y1]
+            P = pixels[(rel @ d > 0) & (rel @ d < length) & (np.abs(rel @ [-d[1], d[0]]) < 4)]
+            if len(P) < 300 or np.hypot(P[:, 0] / 544 - 1, P[:, 1] / 960 - 1).max() < 0.7:
+                continue
+            for name, cams in readings.items():
+                U = cams[k].undistort_points(P)
+                U = U - U.mean(axis=0)
+                rms[name].append(np.sqrt(np.mean((U @ np.linalg.svd(U, full_matrices=False)[2][1]) ** 2)))
+    assert len(rms["default"]) >= 10
+    assert np.mean(rms["default"]) < 0.8 * np.mean(rms["raw"])
