@@ -93,7 +93,7 @@ class OutputPlan:
     >>> plan.check()  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
-    arkit._files.OutputExistsError: ... exists; pass --force to overwrite it
+    arkit.errors.OutputExistsError: ... exists; pass --force to overwrite it
     """
 
     force: bool = False
