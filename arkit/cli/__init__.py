@@ -60,14 +60,29 @@ def build_parser(commands=tuple(COMMANDS)):
     return parser
 
 
+def _interrupted(exc: BaseException) -> bool:
+    """Whether ``exc`` is, or was raised while handling, a Ctrl-C (numpy, for one, turns a
+    KeyboardInterrupt during its import into an ImportError)."""
+    seen = set()
+    while exc is not None and id(exc) not in seen:
+        if isinstance(exc, KeyboardInterrupt):
+            return True
+        seen.add(id(exc))
+        exc = exc.__cause__ or exc.__context__
+    return False
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``arkit`` command."""
-    argv = sys.argv[1:] if argv is None else list(argv)
-    command = _command_in(argv)
-    label = f"arkit {command}" if command else "arkit"
-    try:
+    label = "arkit"
+    try:  # first thing: a Ctrl-C from here on is one line and exit 130
+        argv = sys.argv[1:] if argv is None else list(argv)
+        command = _command_in(argv)
+        label = f"arkit {command}" if command else "arkit"
         return _main(argv, command, label)
-    except KeyboardInterrupt:
+    except BaseException as exc:
+        if not _interrupted(exc):
+            raise
         try:
             sys.stderr.write(f"{label}: interrupted\n")
             sys.stderr.flush()
@@ -107,7 +122,7 @@ def _main(argv: list[str], command: str | None, label: str) -> int:
         print(f"{label}: error: out of memory ({type(exc).__name__}); try a shorter input", file=sys.stderr)
         return 1
     except Exception as exc:  # a bug: one line, and the traceback with -v
-        if args.verbose:
+        if args.verbose or _interrupted(exc):
             raise
         print(f"{label}: internal error: {type(exc).__name__}: {exc} (rerun with -v for the traceback, "
               "and please report it)", file=sys.stderr)

@@ -3,11 +3,14 @@
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 import time
+from typing import TYPE_CHECKING
 
-import numpy as np
-import pandas as pd
+if TYPE_CHECKING:  # numpy and pandas load when a command runs, not for --help
+    import numpy as np
+    import pandas as pd
 
 
 __all__ = ["HISTORY_PER_ORDER", "Progress", "baseline_fill", "flatten", "group_warnings", "jobs_arg", "load_angles", "order_arg", "pick_channels",
@@ -35,6 +38,8 @@ class Progress:
 
 def flatten(frame: pd.DataFrame) -> pd.DataFrame:
     """Name MultiIndex columns ``joint/channel`` (BVH), keeping attrs."""
+    import pandas as pd
+
     if isinstance(frame.columns, pd.MultiIndex):
         attrs = dict(frame.attrs)
         frame = frame.set_axis(["/".join(map(str, c)) for c in frame.columns], axis=1)
@@ -74,7 +79,7 @@ def rate_arg(text: str) -> float:
         value = float(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"must be a number, got {text!r}") from None
-    if not (np.isfinite(value) and value > 0):
+    if not (math.isfinite(value) and value > 0):
         raise argparse.ArgumentTypeError(f"must be a positive frame rate, got {text}")
     return value
 
@@ -82,6 +87,8 @@ def rate_arg(text: str) -> float:
 def _varies(x: np.ndarray) -> bool:
     """Some finite values differ. A channel with NaN is kept, so that fitting it reports the NaN
     (np.ptp would be NaN and drop the channel without a word)."""
+    import numpy as np
+
     x = x[np.isfinite(x)]
     return x.size > 0 and x.max() > x.min()
 
@@ -123,6 +130,9 @@ def group_warnings(caught) -> list[tuple[str, int, str]]:
 def baseline_fill(truth: pd.DataFrame, mask: pd.DataFrame, rule: str) -> pd.DataFrame:
     """``truth`` with each masked run replaced by the zero- or constant-velocity prediction from the
     frames before it (:mod:`arkit.evaluate.baselines`)."""
+    import numpy as np
+    import pandas as pd
+
     from ..evaluate.baselines import constant_velocity, zero_velocity
 
     predict, need = {"zero": (zero_velocity, 1), "constant": (constant_velocity, 2)}[rule]
@@ -140,5 +150,7 @@ def baseline_fill(truth: pd.DataFrame, mask: pd.DataFrame, rule: str) -> pd.Data
 
 def rmse(pred: pd.DataFrame, truth: pd.DataFrame, mask: pd.DataFrame) -> float:
     """Root mean square of ``pred - truth`` over the masked entries."""
+    import numpy as np
+
     err = (pred.to_numpy(dtype=float) - truth.to_numpy(dtype=float))[mask.to_numpy(dtype=bool)]
     return float(np.sqrt(np.mean(err**2))) if err.size else float("nan")

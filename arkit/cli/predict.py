@@ -5,10 +5,8 @@ from __future__ import annotations
 import argparse
 import logging
 import warnings
+import math
 from pathlib import Path
-
-import numpy as np
-import pandas as pd
 
 from ..errors import ArkitValueError
 from . import COMMANDS
@@ -22,7 +20,7 @@ def _span(text: str) -> tuple[float, float]:
         start, end = (float(v) for v in text.split(":"))
     except ValueError:
         raise argparse.ArgumentTypeError(f"--gap must be START:END in seconds, e.g. 1.2:1.7; got {text!r}") from None
-    if not (np.isfinite(start) and np.isfinite(end)) or end <= start or start < 0:
+    if not (math.isfinite(start) and math.isfinite(end)) or end <= start or start < 0:
         raise argparse.ArgumentTypeError(f"--gap {text!r}: need 0 <= START < END")
     return start, end
 
@@ -63,7 +61,9 @@ def run(args: argparse.Namespace) -> int:
     plan = OutputPlan(force=args.force, inputs=(args.file,))
     table_path = plan.add_file(out, "--out")
     png_path = plan.add_file(out.with_suffix(".png"), "the plot")
-    plan.check()
+    plan.check()  # before any work (and before numpy loads)
+    import numpy as np
+    import pandas as pd
 
     frame = load_angles(args.file)
     hidden = pick_channels(frame, args.channels)
@@ -132,6 +132,8 @@ def _units(channels: list[str]) -> str:
 
 
 def _predict(args, frame, hidden, visible, inside):
+    import numpy as np
+
     from ..gaps import predict_gaps, predict_gaps_var
 
     data = frame[hidden + [c for c in visible if c not in hidden]].copy()

@@ -13,19 +13,12 @@ import pytest
 from _cli_helpers import env, listing
 
 
-def _eager_package() -> bool:
-    """Whether ``import arkit`` imports numpy (then a Ctrl-C during it precedes arkit.cli's handler)."""
-    done = subprocess.run([sys.executable, "-c", "import sys, arkit; print('numpy' in sys.modules)"],
-                          env=env(), capture_output=True, text=True, timeout=120)
-    return done.stdout.strip() == "True"
-
-
 def _interrupt(args, cwd, *, after: float | None = None, on_output: str | None = None, stream="stdout",
-               group: bool = False):
+               group: bool = False, python=()):
     """Run ``arkit ARGS``; send SIGINT after ``after`` seconds or once ``on_output`` appears in ``stream``
     (with ``group``, to the whole process group, as a terminal's Ctrl-C does). Returns the exit code
     and what the command wrote to stderr after that."""
-    proc = subprocess.Popen([sys.executable, "-m", "arkit", *map(str, args)], env=env(), cwd=cwd,
+    proc = subprocess.Popen([sys.executable, *python, "-m", "arkit", *map(str, args)], env=env(), cwd=cwd,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=group)
     if on_output is not None:
         seen = ""
@@ -34,7 +27,7 @@ def _interrupt(args, cwd, *, after: float | None = None, on_output: str | None =
             if not char:
                 break
             seen += char
-    else:
+    if after is not None:
         time.sleep(after)
     if group:
         os.killpg(proc.pid, signal.SIGINT)
@@ -45,19 +38,19 @@ def _interrupt(args, cwd, *, after: float | None = None, on_output: str | None =
 
 
 def _check(code, err, command):
+    err = "\n".join(line for line in err.splitlines() if not line.startswith("import time:"))
     assert code == 130, err
     assert "Traceback" not in err and "KeyboardInterrupt" not in err, err
     assert err.strip().splitlines()[-1] in (f"arkit {command}: interrupted", "arkit: interrupted")
     assert len([line for line in err.splitlines() if "interrupted" in line]) == 1
 
 
-@pytest.mark.parametrize("delay", [0.4, 1.2])
-def test_ctrl_c_while_the_command_starts(delay, tmp_path, request):
-    if _eager_package():
-        request.applymarker(pytest.mark.xfail(reason="import arkit imports numpy before arkit.cli.main runs, "
-                                                     "outside its try (lazy package imports pending)",
-                                              strict=False))
-    code, err = _interrupt(["demo", "--out", tmp_path / "demo"], tmp_path, after=delay)
+@pytest.mark.parametrize("delay", [0.0, 0.2, 0.6])
+def test_ctrl_c_while_the_command_starts(delay, tmp_path):
+    """From the moment arkit's own code runs (``-X importtime`` reports ``arkit.cli`` imported), while
+    the command still imports numpy, pandas and the library. (Before that, Python is starting up.)"""
+    code, err = _interrupt(["demo", "--out", tmp_path / "demo"], tmp_path, on_output="| arkit.cli\n",
+                           stream="stderr", after=delay, python=("-X", "importtime"))
     _check(code, err, "demo")
     assert listing(tmp_path) == []
 
