@@ -12,8 +12,9 @@ that a handful of pseudo-gaps give a stable factor):
 
     c = mean_{k, h, j} (e_{k,h,j}^2 / var_{k,h,j}),        var <- c var.
 
-The pseudo-gaps are as long as the real gap, up to a third of the history, and each keeps at
-least half of the history before it; the predictor never sees the frames it is scored on.
+The pseudo-gaps are ``length`` frames long (default 30: one second at 30 fps, the longest gap
+of the occlusion protocol), at most a third of the history, and each keeps at least half of the
+history before it; the predictor never sees the frames it is scored on.
 The factor includes parameter uncertainty for free (each pseudo-fit is on a shorter history
 than the real one, so it errs toward wide), and misspecification that no formula has.
 """
@@ -24,28 +25,30 @@ import numpy as np
 
 from .._validate import check_order
 from ..errors import ArkitError, ArkitTypeError
-from .occlusion import Window
+from .window import Window
 
 __all__ = ["HistoryCalibrated", "pseudo_windows"]
 
 
-def pseudo_windows(window: Window, folds: int) -> list[tuple[Window, np.ndarray]]:
+def pseudo_windows(window: Window, folds: int, length: int = 30) -> list[tuple[Window, np.ndarray]]:
     """Up to ``folds`` windows cut from the end of ``window.history``, each with its truth.
 
-    Pseudo-gap length ``s = min(steps, n // 3)``; origins ``n - s, n - 2 s, ...`` while at
-    least ``n // 2`` frames stay before them.
+    Pseudo-gap length ``s = min(length, n // 3)``; origins ``n - s, n - 2 s, ...`` while at
+    least ``n // 2`` frames stay before them. The length does not depend on the real gap's, so
+    that the prediction ``i`` frames into a gap does not either (``occlusion_benchmark``'s
+    ``reuse``).
 
     Examples
     --------
     >>> import pandas as pd
     >>> h = pd.DataFrame({"a": np.arange(60.0), "b": np.zeros(60)})
-    >>> w = Window(h, ["a"], pd.DataFrame({"b": np.zeros(30)}), 30)
+    >>> w = Window(h, ["a"], pd.DataFrame({"b": np.zeros(10)}), 10)
     >>> [(len(p.history), p.steps) for p, _ in pseudo_windows(w, 3)]
     [(40, 20)]
     """
     H = window.history
     n = len(H)
-    s = min(window.steps, n // 3)
+    s = min(int(length), n // 3)
     if s < 1:
         return []
     others = [c for c in window.visible.columns if c in H.columns]
@@ -67,6 +70,8 @@ class HistoryCalibrated:
     predictor : callable Window -> (mean, var)
     folds : int
         Pseudo-gaps cut from the end of the history (each costs one more call).
+    length : int
+        Frames in a pseudo-gap (at most a third of the history).
 
     Examples
     --------
@@ -83,11 +88,12 @@ class HistoryCalibrated:
     HistoryCalibrated(ARKalman(method='burg', on='angle'), folds=2)
     """
 
-    def __init__(self, predictor, folds: int = 2):
+    def __init__(self, predictor, folds: int = 2, length: int = 30):
         if not callable(predictor):
             raise ArkitTypeError(f"predictor must be callable, got {type(predictor).__name__}")
         self.predictor = predictor
         self.folds = check_order(folds, "folds", minimum=1)
+        self.length = check_order(length, "length", minimum=1)
 
     def __repr__(self) -> str:
         return f"HistoryCalibrated({self.predictor!r}, folds={self.folds})"
@@ -95,7 +101,7 @@ class HistoryCalibrated:
     def factor(self, window: Window) -> float:
         """The variance factor ``c`` of this window (1 when no pseudo-gap fits or scores)."""
         z2 = []
-        for pw, truth in pseudo_windows(window, self.folds):
+        for pw, truth in pseudo_windows(window, self.folds, self.length):
             try:
                 m, v = self.predictor(pw)
             except (ArkitError, np.linalg.LinAlgError):   # a pseudo-history too short to fit: skip it

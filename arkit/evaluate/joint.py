@@ -27,7 +27,7 @@ import numpy as np
 
 from .._validate import check_order
 from ..var.ridge import PENALTY_GRID, loo_errors, ridge_solve
-from .occlusion import Window
+from .window import Window
 
 __all__ = ["RidgeARX", "arx_design", "integrated_variance"]
 

@@ -386,24 +386,38 @@ def default_predictors() -> dict:
 
     The baselines; univariate AR-Kalman with each estimator, on the angles and on the
     angular velocities (ARIMA(p, 1, 0)); the VAR design, as a pure forecast and updating
-    with the visible channel during the gap. AR and VAR variances are calibrated
-    (``calibrate=True``).
+    with the visible channel during the gap; and the joint stack (AR-Kalman, the ridge ARX on
+    the visible channels and zero velocity, weighed by their errors on a pseudo-gap at the end
+    of the history: :class:`arkit.evaluate.stacking.Stacked`). Every model's variance is
+    calibrated on the history (:class:`arkit.evaluate.calibration.HistoryCalibrated`, one
+    pseudo-gap), on top of the small-sample factor.
 
     Examples
     --------
     >>> list(default_predictors())[:4]
     ['zero velocity', 'constant velocity', 'damped velocity', 'AR levinson']
+    >>> default_predictors()["joint stacked"]
+    Stacked(AR burg, ridge ARX, zero velocity; folds=1)
     """
+    from .calibration import HistoryCalibrated
+    from .joint import RidgeARX
+    from .stacking import Stacked
+
+    def cal(p):
+        return HistoryCalibrated(p, folds=1)
+
+    hold = inertial(baselines.zero_velocity)
     return {
-        "zero velocity": inertial(baselines.zero_velocity),
+        "zero velocity": hold,
         "constant velocity": inertial(baselines.constant_velocity),
         "damped velocity": inertial(baselines.damped_velocity),
-        "AR levinson": ARKalman("levinson"),
-        "AR lsq": ARKalman("lsq"),
-        "AR burg": ARKalman("burg"),
-        "AR levinson on velocity": ARKalman("levinson", on="velocity"),
-        "AR lsq on velocity": ARKalman("lsq", on="velocity"),
-        "AR burg on velocity": ARKalman("burg", on="velocity"),
-        "VAR forecast": VARKalman(update=False),
-        "VAR updating": VARKalman(update=True),
+        "AR levinson": cal(ARKalman("levinson")),
+        "AR lsq": cal(ARKalman("lsq")),
+        "AR burg": cal(ARKalman("burg")),
+        "AR levinson on velocity": cal(ARKalman("levinson", on="velocity")),
+        "AR lsq on velocity": cal(ARKalman("lsq", on="velocity")),
+        "AR burg on velocity": cal(ARKalman("burg", on="velocity")),
+        "VAR forecast": cal(VARKalman(update=False)),
+        "VAR updating": cal(VARKalman(update=True)),
+        "joint stacked": Stacked({"AR burg": ARKalman("burg"), "ridge ARX": RidgeARX(), "zero velocity": hold}),
     }

@@ -6,9 +6,12 @@ where the motion is erratic. :class:`Stacked` runs every candidate on pseudo-gap
 end of the history (:func:`arkit.evaluate.calibration.pseudo_windows`; the candidates are fitted
 only on the frames before each pseudo-gap), weighs each candidate by the inverse of its mean
 squared error there (Bates and Granger 1969: the optimal weights of uncorrelated forecasts), and
-rescales the combined variance by the combination's own standardised errors on the same pseudo-
-gaps (:class:`arkit.evaluate.calibration.HistoryCalibrated`'s factor). Nothing is tuned on the
-window being scored.
+gives the combination the weighted mean of the candidates' variances, each rescaled by that
+candidate's own standardised errors on the same pseudo-gaps (the factor of
+:class:`arkit.evaluate.calibration.HistoryCalibrated`; a candidate without a variance gets its
+pseudo-gap mean squared error at each step). The weighted mean of the variances, not the variance
+of the weighted mean, is conservative on purpose: the weights are chosen on those same pseudo-gaps.
+Nothing is tuned on the window being scored.
 """
 
 from __future__ import annotations
@@ -18,7 +21,7 @@ import numpy as np
 from .._validate import check_order
 from ..errors import ArkitError, ArkitTypeError, ArkitValueError
 from .calibration import pseudo_windows
-from .occlusion import Window
+from .window import Window
 
 __all__ = ["Stacked"]
 
@@ -40,6 +43,9 @@ class Stacked:
         pseudo-gaps' squared errors of that candidate at each step.
     folds : int
         Pseudo-gaps cut from the end of the history.
+    length : int
+        Frames in a pseudo-gap (at most a third of the history), as in
+        :func:`arkit.evaluate.calibration.pseudo_windows`.
 
     Examples
     --------
@@ -57,7 +63,7 @@ class Stacked:
     True
     """
 
-    def __init__(self, candidates, folds: int = 1):
+    def __init__(self, candidates, folds: int = 1, length: int = 30):
         if not isinstance(candidates, dict) or not candidates:
             raise ArkitValueError("candidates must be a non-empty dict name -> predictor")
         for name, p in candidates.items():
@@ -65,6 +71,7 @@ class Stacked:
                 raise ArkitTypeError(f"candidate {name!r} is not callable")
         self.candidates = dict(candidates)
         self.folds = check_order(folds, "folds", minimum=1)
+        self.length = check_order(length, "length", minimum=1)
 
     def __repr__(self) -> str:
         return f"Stacked({', '.join(self.candidates)}; folds={self.folds})"
@@ -72,7 +79,7 @@ class Stacked:
     def _pseudo(self, window: Window):
         """Per candidate: the pseudo-gaps' (mean, var) and their truths."""
         runs = []
-        for pw, truth in pseudo_windows(window, self.folds):
+        for pw, truth in pseudo_windows(window, self.folds, self.length):
             out = {}
             try:
                 for name, p in self.candidates.items():
@@ -120,17 +127,14 @@ class Stacked:
             else:
                 e2 = np.full(steps, np.nan)
             fallback[n] = e2[:, None]
-        mean, var = self._combine(outs, w, fallback)
-        # calibrate: the combination's standardised errors on the same pseudo-gaps
-        z2 = []
-        for out, truth in runs:
-            s = truth.shape[0]
-            pf = {n: fb[:s] for n, fb in fallback.items()}
-            m, v = self._combine({n: out[n] for n in w}, w, pf)
-            ok = np.isfinite(v) & (v > 0)
-            z2.append(((truth - m) ** 2)[ok] / v[ok])
-        z2 = np.concatenate(z2) if z2 else np.zeros(0)
-        z2 = z2[np.isfinite(z2)]
-        if z2.size:
-            var = var * float(z2.mean())
+        # calibrate each candidate by its own standardised pseudo-gap errors (not by the
+        # combination's: its weights were chosen on those errors, which would be optimistic)
+        factor = {}
+        for n in w:
+            z2 = [((truth - out[n][0]) ** 2 / out[n][1])[np.isfinite(out[n][1]) & (out[n][1] > 0)]
+                  for out, truth in runs]
+            z2 = np.concatenate(z2) if z2 else np.zeros(0)
+            z2 = z2[np.isfinite(z2)]
+            factor[n] = float(z2.mean()) if z2.size else 1.0
+        mean, var = self._combine({n: (outs[n][0], outs[n][1] * factor[n]) for n in w}, w, fallback)
         return mean, var
