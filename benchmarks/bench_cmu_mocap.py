@@ -13,7 +13,8 @@ every second frame, the Euler-angle error in radians at 80/160/320/400/560/1000 
 
 Predictors: zero velocity (the protocol's baseline); univariate AR (Burg, AIC) fitted on each
 window's seed, no training (the paper's model); the population direct ridge model
-(:class:`arkit.evaluate.cmu_mocap.PopulationDirect`), linear, learned on the training files.
+(:class:`arkit.evaluate.cmu_mocap.PopulationDirect`), linear, learned on the training files; and
+the equal-weight mean of the AR and the population model (:class:`~arkit.evaluate.cmu_mocap.Averaged`).
 LTD's published average row is printed beside them, with the ratio of each to it. Set
 ``OPENBLAS_NUM_THREADS=1`` on a shared machine: the fits are small and BLAS threads only contend.
 """
@@ -29,8 +30,8 @@ import pandas as pd
 
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
-from arkit.evaluate.cmu_mocap import (LTD_PUBLISHED, ARSeed, PopulationDirect, cmu_benchmark,  # noqa: E402
-                                      cmu_table, load_cmu_sequence, zero_velocity)
+from arkit.evaluate.cmu_mocap import (LTD_PUBLISHED, ARSeed, Averaged, PopulationDirect,  # noqa: E402
+                                      cmu_benchmark, cmu_table, load_cmu_sequence, zero_velocity)
 
 
 def shared_train() -> Path:
@@ -67,7 +68,8 @@ def main() -> None:
     args = ap.parse_args()
     train = load(shared_train())
     preds = {"zero velocity": zero_velocity, "AR burg (seed only)": ARSeed("burg"),
-             "population direct ridge": PopulationDirect()}
+             "population direct ridge": PopulationDirect(),
+             "mean of the two": Averaged(ARSeed("burg"), PopulationDirect())}
     t0 = time.perf_counter()
     errors = cmu_benchmark(train, preds)
     print(f"{len(train)} training files, {errors.groupby('predictor').size().iloc[0] // 6} windows "
