@@ -38,7 +38,7 @@ def main() -> None:
 
     from scipy.optimize import differential_evolution
 
-    views = _working_views(cams, frames, 0, 160)
+    views = _working_views(cams, frames, [0], 160)[0]
     objective = _Objective(found.body, views, 0.5)
     q0 = found.pose.to_numpy().copy()
     ids = [found.body.channels.index((j, c)) for j, c, _, _ in _HUMAN_LIMBS]

@@ -339,9 +339,9 @@ class Camera:
         Q[:, 3, :3] = -centres
         Q[:, 3, 3] = -1.0
         P = self.P
-        C = np.einsum("ij,sjk,lk->sil", P, Q, P)
+        C = P @ Q @ P.T  # (n, 3, 3): P Q* P^T for every ellipsoid
         scale = -C[:, 2, 2]
-        depth = self.to_camera(centres)[:, 2]
+        depth = centres @ self.R[2] + self.t[2]
         valid = (scale > 1e-12) & (depth > 0)
         scale = np.where(valid, scale, 1.0)
         C = C / scale[:, None, None]

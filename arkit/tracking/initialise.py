@@ -121,7 +121,8 @@ def world_up(cameras) -> np.ndarray:
     return up / norm
 
 
-def foreground_masks(frames, *, index: int = 0, samples: int = 31, threshold: float | None = None) -> np.ndarray:
+def foreground_masks(frames, *, index: int = 0, samples: int = 31, threshold: float | None = None,
+                     background: np.ndarray | None = None) -> np.ndarray:
     """Foreground of frame ``index`` of a static camera: where it differs from the median background.
 
     Parameters
@@ -132,6 +133,8 @@ def foreground_masks(frames, *, index: int = 0, samples: int = 31, threshold: fl
         The frame whose foreground is returned.
     samples : int
         How many frames, evenly spread over the clip, make the median background.
+    background : array (H, W) or (H, W, 3), optional
+        The background, if already known (default: the median of ``samples`` frames).
     threshold : float, optional
         Grey-level difference for foreground; default 3 robust standard deviations of
         the frame's difference from the background (at least 10).
@@ -153,8 +156,12 @@ def foreground_masks(frames, *, index: int = 0, samples: int = 31, threshold: fl
     frames = np.asarray(frames)
     if frames.ndim not in (3, 4) or len(frames) < 3:
         raise ShapeError(f"frames must be a clip (T, H, W) or (T, H, W, 3) of at least 3 frames, got {frames.shape}")
-    rows = np.unique(np.linspace(0, len(frames) - 1, min(samples, len(frames))).astype(int))
-    background = np.median(frames[rows], axis=0).astype(np.float32)
+    if background is None:
+        rows = np.unique(np.linspace(0, len(frames) - 1, min(samples, len(frames))).astype(int))
+        background = np.median(frames[rows], axis=0)
+    background = np.asarray(background, dtype=np.float32)
+    if background.shape != frames.shape[1:]:
+        raise ShapeError(f"background must have a frame's shape {frames.shape[1:]}, got {background.shape}")
     diff = np.abs(frames[index].astype(np.float32) - background)
     if diff.ndim == 3:
         diff = diff.max(axis=2)
@@ -254,28 +261,30 @@ class _Objective:
         return (cost, ious) if details else cost
 
 
-def _working_views(cameras, frames, index: int, height: int):
+def _working_views(cameras, frames, indices, height: int) -> list[_Views]:
+    """The views of frames ``indices`` at the working resolution (one median background per camera)."""
     import cv2  # noqa: PLC0415
 
-    views_c, masks, dts = [], [], []
+    out = [([], [], []) for _ in indices]
     for cam, clip in zip(cameras, frames):
         h, w = clip.shape[1:3]
         factor = min(1.0, height / h)
         size = (max(8, int(round(w * factor))), max(8, int(round(h * factor))))
-        rows = np.unique(np.append(np.linspace(0, len(clip) - 1, min(31, len(clip))).astype(int), index))
+        rows = np.unique(np.append(np.linspace(0, len(clip) - 1, min(31, len(clip))).astype(int), indices))
         small = np.stack([cv2.resize(clip[r], size, interpolation=cv2.INTER_AREA) for r in rows])
-        at = int(np.flatnonzero(rows == index)[0])
-        mask = foreground_masks(small, index=at, samples=len(small))
-        grey = small[at] if small.ndim == 3 else cv2.cvtColor(small[at], cv2.COLOR_BGR2GRAY)
-        edges = cv2.Canny(cv2.GaussianBlur(grey, (3, 3), 0), 40, 100)
-        near_fg = cv2.dilate(mask, np.ones((5, 5), np.uint8)) > 0
-        edges[~near_fg] = 0
-        dt = cv2.distanceTransform((edges == 0).astype(np.uint8), cv2.DIST_L2, 3)
+        background = np.median(small, axis=0)
         cam_small = cam.scaled(size) if cam.size is not None else cam.scaled(factor)
-        views_c.append(cam_small.pinhole() if cam_small.distorted else cam_small)
-        masks.append(mask)
-        dts.append(dt)
-    return _Views(views_c, masks, dts)
+        cam_small = cam_small.pinhole() if cam_small.distorted else cam_small
+        for (views_c, masks, dts), index in zip(out, indices):
+            at = int(np.flatnonzero(rows == index)[0])
+            mask = foreground_masks(small, index=at, background=background)
+            grey = small[at] if small.ndim == 3 else cv2.cvtColor(small[at], cv2.COLOR_BGR2GRAY)
+            edges = cv2.Canny(cv2.GaussianBlur(grey, (3, 3), 0), 40, 100)
+            edges[cv2.dilate(mask, np.ones((5, 5), np.uint8)) == 0] = 0
+            views_c.append(cam_small)
+            masks.append(mask)
+            dts.append(cv2.distanceTransform((edges == 0).astype(np.uint8), cv2.DIST_L2, 3))
+    return [_Views(*parts) for parts in out]
 
 
 def _up_rotation(up: np.ndarray) -> np.ndarray:
@@ -377,7 +386,9 @@ def initial_pose(body: Body, cameras, frames, *, frame: int = 0, near=None, gues
     frame = check_order(frame, "frame")
     if frame >= n:
         raise ArkitValueError(f"frame {frame} is past the clip's end ({n} frames)")
-    views = _working_views(cameras, frames, frame, working_height)
+    motion = bool(motion_frames) and frame + motion_frames < n
+    views, *later = _working_views(cameras, frames, [frame] + ([frame + motion_frames] if motion else []),
+                                   working_height)
     covered = [float(np.mean(f)) for f in views.fg]
     if max(covered) < 1e-3:
         raise ArkitValueError("no camera sees anyone: the foreground is empty in every view (is the clip static, "
@@ -447,9 +458,8 @@ def initial_pose(body: Body, cameras, frames, *, frame: int = 0, near=None, gues
             if best is None or c < best[0]:
                 best = (c, s, heading)
     _, scale, heading = best
-    if motion_frames and frame + motion_frames < n:
-        later = _working_views(cameras, frames, frame + motion_frames, working_height)
-        moved = _place(body, later, base, pose_at, ground, up, hip_height, e1, e2, body.height / 2)
+    if motion:
+        moved = _place(body, later[0], base, pose_at, ground, up, hip_height, e1, e2, body.height / 2)
         step = moved - ground
         if np.linalg.norm(step) > 0.1 * body.height:
             heading = float(np.degrees(np.arctan2(step @ _forward_axis(lift, 90.0), step @ _forward_axis(lift, 0.0))))
