@@ -56,6 +56,8 @@ def test_conf_int_has_one_form_on_every_result(kind):
         sm = res.smooth()
         _check_interval(sm.conf_int(0.1), sm.smoothed_obs, sm.smoothed_obs_var,
                         "series" if kind == "series" else "array")
+        _check_interval(res.conf_int(0.1), res.predicted_obs, res.predicted_obs_var,
+                        "series" if kind == "series" else "array")
     else:
         fc = filter_batch([ARModel([1.6, -0.8], 1.0, mean=5.0)] * 2, data).forecast(4)
         _check_interval(fc.conf_int(0.1), fc.mean, fc.variance, "frame" if kind == "frame" else "array")

@@ -44,8 +44,8 @@ protocol of ``_engine.py``, with the segment bookkeeping they share in
 ``_segments.py``.
 """
 
-from .filter import DIFFUSE_VAR, INITS, KalmanFilter, filter_batch
+from .filter import DIFFUSE_VAR, INITS, MAX_VARIANCE, KalmanFilter, filter_batch
 from .results import BatchResult, Forecast, KalmanResult, SmootherResult, continue_index
 
 __all__ = ["KalmanFilter", "KalmanResult", "BatchResult", "Forecast", "SmootherResult", "filter_batch",
-           "continue_index", "INITS", "DIFFUSE_VAR"]
+           "continue_index", "INITS", "DIFFUSE_VAR", "MAX_VARIANCE"]

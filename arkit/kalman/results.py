@@ -256,6 +256,11 @@ class KalmanResult:
         """The input's index (a RangeIndex for array input)."""
         return self._meta.index if self._meta.index is not None else pd.RangeIndex(self._meta.n)
 
+    def conf_int(self, alpha: float = 0.05):
+        """Gaussian ``1 - alpha`` intervals of the one-step predictions (``predicted_obs``,
+        ``predicted_obs_var``), in the form of :meth:`Forecast.conf_int`."""
+        return interval(self.predicted_obs, self.predicted_obs_var, alpha)
+
     def to_frame(self) -> pd.DataFrame:
         """Observed, one-step predicted (with variance), innovation and filtered values.
 
@@ -286,7 +291,7 @@ class KalmanResult:
         >>> import arkit
         >>> model = arkit.ARModel([0.9], sigma2=1.0, mean=5.0)
         >>> fc = arkit.KalmanFilter(model).filter([5.0, 6.0, 7.0]).forecast(2)
-        >>> fc.mean.round(3), fc.var.round(3)
+        >>> fc.mean.round(3), fc.variance.round(3)
         (array([6.8 , 6.62]), array([1.  , 1.81]))
         """
         steps = check_order(steps, "steps", minimum=1)
