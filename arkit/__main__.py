@@ -3,9 +3,11 @@
 import sys
 
 if __name__ == "__main__":
-    try:
+    try:  # main() handles Ctrl-C itself; this covers the instants before its first statement
         from .cli import main
-    except KeyboardInterrupt:  # Ctrl-C in the instant before main() takes over
+
+        code = main()
+    except KeyboardInterrupt:
         sys.stderr.write("arkit: interrupted\n")
-        sys.exit(130)
-    sys.exit(main())
+        code = 130
+    sys.exit(code)
