@@ -10,7 +10,14 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from .demo import GAP_LENGTH, GAP_STARTS, HIDDEN_JOINTS, METHODS, POOR_COVERAGE, VISIBLE
+HIDDEN_JOINTS = ("RightArm", "RightForeArm")
+VISIBLE = ("LeftArm/Xrotation", "LeftArm/Yrotation", "LeftArm/Zrotation", "RightUpLeg/Xrotation",
+           "LeftUpLeg/Xrotation")
+GAP_STARTS = (0.8, 1.5, 2.2)  # seconds
+GAP_LENGTH = 0.5              # seconds
+METHODS = ("levinson", "lsq", "burg")
+#: coverage of the nominal 95% intervals below this is reported as poor
+POOR_COVERAGE = 0.8
 
 
 class _Steps:

@@ -18,15 +18,6 @@ import argparse
 
 from . import COMMANDS
 
-HIDDEN_JOINTS = ("RightArm", "RightForeArm")
-VISIBLE = ("LeftArm/Xrotation", "LeftArm/Yrotation", "LeftArm/Zrotation", "RightUpLeg/Xrotation",
-           "LeftUpLeg/Xrotation")
-GAP_STARTS = (0.8, 1.5, 2.2)  # seconds
-GAP_LENGTH = 0.5              # seconds
-METHODS = ("levinson", "lsq", "burg")
-#: coverage of the nominal 95% intervals below this is reported as poor
-POOR_COVERAGE = 0.8
-
 
 def add_parser(sub) -> None:
     p = sub.add_parser(
