@@ -9,6 +9,9 @@ sets it) the gap is predicted by *hold and widen*: the last observed angle, held
 variance of a random walk, ``h sigma2`` after ``h`` frames, ``sigma2`` the mean squared frame-to-
 frame change over the history: the ARIMA(0, 1, 0) model, which fits no coefficient at all.
 A :class:`~arkit.errors.ShortHistoryWarning` says so, naming the channel, the gap and the count.
+The joint model degrades in steps: below its own floor (ten frames per coefficient of a VAR(1)
+equation) but above the univariate one, each hidden channel gets its own AR model
+(:func:`arkit.predict_gaps`); hold-and-widen only below the univariate floor.
 """
 
 from __future__ import annotations
@@ -51,8 +54,10 @@ def hold_and_widen(last: float, sigma2: float, steps: int) -> tuple[np.ndarray, 
     return np.full(steps, float(last)), sigma2 * np.arange(1, steps + 1, dtype=float)
 
 
-def warn_short(what: str, n: int, min_history: int, stacklevel: int = 3) -> None:
-    """The :class:`~arkit.errors.ShortHistoryWarning` of one gap."""
+HOLD = "no model fitted: the last angle is held with a random-walk variance (hold and widen)"
+
+
+def warn_short(what: str, n: int, min_history: int, stacklevel: int = 3, fallback: str = HOLD) -> None:
+    """The :class:`~arkit.errors.ShortHistoryWarning` of one gap, naming the ``fallback`` used."""
     warnings.warn(f"{what}: only {n} frames of history before it, fewer than min_history={min_history}; "
-                  "no model fitted: the last angle is held with a random-walk variance (hold and widen)",
-                  ShortHistoryWarning, stacklevel=stacklevel)
+                  f"{fallback}", ShortHistoryWarning, stacklevel=stacklevel)

@@ -28,6 +28,7 @@ from ..kalman import KalmanFilter
 from ..var import fit_var, max_var_order
 from .guard import MIN_HISTORY, check_min_history, step_variance, warn_short
 from .result import GapPrediction
+from .univariate import predict_gaps
 
 __all__ = ["predict_gaps_var"]
 
@@ -96,9 +97,11 @@ def predict_gaps_var(frame, *, method: str = "burg", order: int | None = None, m
     min_history : int, optional
         Fewest complete frames to fit the VAR on (default ``max(20, 10 k)`` for ``k``
         channels: ten per coefficient of one equation of a VAR(1), and at least
-        :data:`arkit.gaps.guard.MIN_HISTORY`). A shorter run before an episode: each hidden
-        entry is held at its channel's last value with a random-walk variance, with a
-        :class:`~arkit.errors.ShortHistoryWarning`.
+        :data:`arkit.gaps.guard.MIN_HISTORY`). A shorter run before an episode, with a
+        :class:`~arkit.errors.ShortHistoryWarning` naming the fallback: each hidden channel
+        gets its own AR model (:func:`arkit.predict_gaps`) when the run has at least
+        ``min(20, min_history)`` frames; below that, each hidden entry is held at its
+        channel's last value with a random-walk variance.
 
     Returns
     -------
@@ -153,6 +156,18 @@ def predict_gaps_var(frame, *, method: str = "burg", order: int | None = None, m
     for s, e in _episodes(complete):
         a, b = _longest_complete_run(complete, s)
         if 2 <= b - a < min_history:
+            floor = min(MIN_HISTORY, min_history)
+            if b - a >= floor:  # enough for univariate models: one AR per hidden channel
+                warn_short(f"frames {s}:{e}", b - a, min_history, fallback=(
+                    f"a VAR of {k} channels is not fitted: each hidden channel is predicted by its own AR "
+                    f"model (predict_gaps, method={method!r})"))
+                for j in np.flatnonzero((~finite[s:e]).any(axis=0)):
+                    one = predict_gaps(arr[a:e, j], method=method, max_order=max_order, min_history=floor)
+                    hid = ~finite[s:e, j] & np.isfinite(one.values[s - a:])
+                    values[s:e, j][hid], var[s:e, j][hid] = one.values[s - a:][hid], one.variance[s - a:][hid]
+                    mask[s:e, j] = hid
+                    models[labels.channels[j]] += [(a + g0, a + g1, m) for g0, g1, m in one.models[0]]
+                continue
             warn_short(f"frames {s}:{e}", b - a, min_history)
             hv, hvar = _hold_episode(arr, finite, a, b, s, e)
             hidden = ~finite[s:e] & np.isfinite(hv)

@@ -59,19 +59,25 @@ def test_one_frame_is_still_a_gap_warning():
     assert np.isnan(gp.values[1:]).all()
 
 
-def test_var_guard_scales_with_the_channels():
+def test_var_guard_falls_back_to_univariate_ar_then_to_hold():
     rng = np.random.default_rng(2)
     x = np.cumsum(rng.standard_normal((25, 3)), axis=0)
-    x[20:, 0] = np.nan  # 20 complete frames: fewer than 10 k = 30
-    with pytest.warns(ShortHistoryWarning, match="min_history=30"):
+    x[20:, 0] = np.nan  # 20 complete frames: fewer than 10 k = 30, enough for an AR
+    with pytest.warns(ShortHistoryWarning, match="min_history=30.*its own AR"):
         gp = predict_gaps_var(x)
-    np.testing.assert_allclose(gp.values[20:, 0], x[19, 0])
-    np.testing.assert_allclose(gp.variance[20:, 0], step_variance(x[:20, 0]) * np.arange(1, 6))
-    np.testing.assert_array_equal(gp.values[20:, 1:], x[20:, 1:])
-    assert gp.mask[20:, 0].all() and not gp.mask[:, 1:].any()
+    ref = predict_gaps(x[:, 0], method="burg")
+    np.testing.assert_allclose(gp.values[20:, 0], ref.values[20:])
+    np.testing.assert_allclose(gp.variance[20:, 0], ref.variance[20:])
+    assert gp.mask[20:, 0].all() and not gp.mask[:, 1:].any() and len(gp.models[0]) == 1
+    x = x[5:]  # 15 complete frames: below the univariate floor too
+    with pytest.warns(ShortHistoryWarning, match="min_history=30.*hold and widen"):
+        gp = predict_gaps_var(x)
+    np.testing.assert_allclose(gp.values[15:, 0], x[14, 0])
+    np.testing.assert_allclose(gp.variance[15:, 0], step_variance(x[:15, 0]) * np.arange(1, 6))
+    np.testing.assert_array_equal(gp.values[15:, 1:], x[15:, 1:])
     with warnings.catch_warnings():
         warnings.simplefilter("error", ShortHistoryWarning)
-        predict_gaps_var(x, min_history=20, order=1)
+        predict_gaps_var(x, min_history=15, order=1)
 
 
 def test_helpers_and_bad_input():
