@@ -74,7 +74,7 @@ def single(n: int, obs_var: float = 0.0) -> None:
     res, fc = run_arkit()
     sres, smean, svar = run_sm()
     checks = (f"loglike {rel(res.loglike, sres.llf):.1e}, one-step {rel(res.predicted_obs - AR10.mean, sres.forecasts[0]):.1e}, "
-              f"forecast mean {rel(fc.mean - AR10.mean, smean):.1e}, var {rel(fc.var, svar):.1e}")
+              f"forecast mean {rel(fc.mean - AR10.mean, smean):.1e}, var {rel(fc.variance, svar):.1e}")
     t_ark = median_time(run_arkit, repeat=7)
     t_sm = median_time(run_sm, repeat=5, budget=60)
     what = "R = 0" if not obs_var else f"R = {obs_var:g}"
@@ -119,7 +119,7 @@ def batch(n: int, c: int = 60) -> None:
     checks = (f"loglike {max(rel(res.loglike.iloc[j], s[0]) for j, s in enumerate(sm)):.1e}, "
               f"one-step {rel(res.predicted_obs.to_numpy() - mu, np.column_stack([s[1] for s in sm])):.1e}, "
               f"forecast mean {rel(fc.mean.to_numpy() - mu, np.column_stack([s[2] for s in sm])):.1e}, "
-              f"var {rel(fc.var.to_numpy(), np.column_stack([s[3] for s in sm])):.1e}")
+              f"var {rel(fc.variance.to_numpy(), np.column_stack([s[3] for s in sm])):.1e}")
     t_ark = median_time(run_arkit, repeat=7)
     t_sm = median_time(run_sm, repeat=3, budget=90)
     print(f"batch {c} x N={n:.0e} (AR orders {orders[0]}..{orders[-1]}): arkit {fmt(t_ark)}  "
