@@ -27,7 +27,7 @@ __version__ = "0.1.0"
 
 #: public name -> the module it is imported from on first access
 _LAZY = {
-    "ARFit": ".ar", "ARModel": ".ar", "fit_ar": ".ar", "select_order": ".ar",
+    "ARFit": ".ar", "ARModel": ".ar", "fit_ar": ".ar", "select_order": ".ar", "OrderSelection": ".ar",
     "Skeleton": ".io", "read_angles": ".io", "read_bvh": ".io", "read_expmap": ".io", "resample": ".io",
     "unwrap_angles": ".io", "write_angles": ".io",
     "StateSpace": ".statespace",

@@ -19,6 +19,7 @@ from .levinson import acovf, levinson_durbin
 from .lsq import lsq_fit, lsq_path
 from .model import ARModel
 from .results import ARFit
+from .selection import OrderSelection
 
 __all__ = ["ARFit", "fit_ar", "select_order", "default_max_order", "METHODS"]
 
@@ -226,7 +227,7 @@ def _select_one(x: np.ndarray, methods: tuple[str, ...], max_order: int | None, 
 
 
 def select_order(y, max_order: int | None = None, methods=("levinson", "lsq", "burg"),
-                 criterion: str = "aic") -> pd.DataFrame:
+                 criterion: str = "aic") -> OrderSelection:
     """Compare estimators by an information criterion over orders 0..max_order.
 
     Parameters
@@ -241,16 +242,18 @@ def select_order(y, max_order: int | None = None, methods=("levinson", "lsq", "b
 
     Returns
     -------
-    DataFrame
-        Index: order. Columns: one per method, or ``(channel, method)`` for a
-        DataFrame. ``.attrs["selected"]`` maps each column key to its chosen order.
+    OrderSelection
+        A DataFrame: index order; columns one per method, or ``(channel, method)``
+        for a DataFrame input. ``.selected`` maps each column key to its chosen
+        order (also in ``.attrs["selected"]``, kept for one release), ``.at_max``
+        flags orders chosen at the search maximum, ``.table`` is the plain DataFrame.
 
     Examples
     --------
     >>> y = ARModel([0.5, 0.3], 1.0).simulate(3000, seed=2)
     >>> table = select_order(y, max_order=6)
-    >>> table.attrs["selected"]["burg"]
-    2
+    >>> table.selected["burg"], table.attrs["selected"]["burg"]
+    (2, 2)
     """
     if isinstance(methods, str):
         methods = (methods,)
@@ -265,11 +268,12 @@ def select_order(y, max_order: int | None = None, methods=("levinson", "lsq", "b
     if isinstance(y, pd.DataFrame):
         from .batch import select_order_frame
 
-        return select_order_frame(y, methods, criterion, lambda n: _method_orders(n, methods, max_order))
+        return OrderSelection.of(select_order_frame(y, methods, criterion,
+                                                    lambda n: _method_orders(n, methods, max_order)))
     x, _ = as_series_1d(y, "y")
     values, M = _select_one(x, methods, max_order, criterion, "y")
     table = pd.DataFrame(values, index=pd.RangeIndex(M + 1, name="order"))
     table.columns.name = "method"
     table.attrs["selected"] = {m: select(v) for m, v in values.items()}
     table.attrs["criterion"] = criterion
-    return table
+    return OrderSelection.of(table)

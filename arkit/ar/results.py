@@ -87,8 +87,181 @@ class ARFit:
             return pd.Series(r, index=self._index[self.order:], name=self._name)
         return r
 
-    def summary(self) -> str:
-        """A readable text table of the fit.
+    # -- statsmodels / R names ---------------------------------------------------------------
+    def _info(self, name: str) -> float:
+        return float(self.criteria[name].iloc[self.order])
+
+    @property
+    def aic(self) -> float:
+        """``n log v_p + 2p`` at the fitted order (R's ``ar()`` convention; see :mod:`arkit.ar.criteria`)."""
+        return self._info("aic")
+
+    @property
+    def bic(self) -> float:
+        """``n log v_p + p log n``."""
+        return self._info("bic")
+
+    @property
+    def aicc(self) -> float:
+        """The AIC with Hurvich and Tsai's small-sample correction."""
+        return self._info("aicc")
+
+    @property
+    def fpe(self) -> float:
+        """Akaike's final prediction error ``v_p (n + p) / (n - p)``."""
+        return self._info("fpe")
+
+    @property
+    def hqic(self) -> float:
+        """Hannan-Quinn: ``n log v_p + 2p log log n`` (same constants dropped as the AIC)."""
+        n = float(self.nobs)
+        return float(n * np.log(self._path_sigma2[self.order]) + 2.0 * self.order * np.log(np.log(n)))
+
+    @property
+    def param_names(self) -> list[str]:
+        """``["ar.L1", ..., "ar.Lp"]``, as statsmodels names AR lags."""
+        return [f"ar.L{i}" for i in range(1, self.order + 1)]
+
+    def _out(self, values: np.ndarray, name=None):
+        """A Series on the parameter names when the data were pandas, else the array."""
+        return pd.Series(values, index=self.param_names, name=name) if self._index is not None else values
+
+    @property
+    def params(self):
+        """The coefficients ``a_1..a_p``: a Series named ``ar.L1..`` for pandas input, else ``coef``."""
+        return self._out(self.coef.copy(), self._name)
+
+    @cached_property
+    def _cov(self) -> np.ndarray:
+        from .inference import coefficient_cov
+
+        return coefficient_cov(self)
+
+    def cov_params(self):
+        """The asymptotic covariance of the coefficients (see :attr:`bse`)."""
+        cov = self._cov.copy()
+        return pd.DataFrame(cov, index=self.param_names, columns=self.param_names) if self._index is not None \
+            else cov
+
+    @property
+    def bse(self):
+        """Asymptotic standard errors of the coefficients.
+
+        * levinson and burg: R's ``asy.var.coef``, ``var.pred / n * T_p^{-1}`` with
+          ``T_p`` the Toeplitz matrix of the biased sample autocovariances
+          ``r_0..r_{p-1}`` and ``var.pred`` R's reported innovation variance
+          (Yule-Walker: ``v_p n / (n - p - 1)``; Burg: ``v_p``);
+        * lsq: the OLS standard errors of statsmodels ``AutoReg(trend="n")``,
+          ``sigma2 (X'X)^{-1}`` with ``sigma2 = RSS / (n - p)``.
+        """
+        return self._out(np.sqrt(np.diag(self._cov)), "bse")
+
+    @property
+    def tvalues(self):
+        """``params / bse`` (z statistics)."""
+        return self._out(self.coef / np.sqrt(np.diag(self._cov)), "tvalues")
+
+    @property
+    def pvalues(self):
+        """Two-sided normal p-values of :attr:`tvalues`."""
+        from math import erfc, sqrt
+
+        z = np.abs(self.coef / np.sqrt(np.diag(self._cov)))
+        return self._out(np.array([erfc(v / sqrt(2.0)) for v in z]), "pvalues")
+
+    def conf_int(self, alpha: float = 0.05):
+        """Normal ``1 - alpha`` intervals of the coefficients: ``params -/+ z bse``.
+
+        A DataFrame with columns ``lower``, ``upper`` on the parameter names for
+        pandas input, else an array of shape (p, 2), lower bound first.
+        """
+        from .._validate import two_sided_z
+
+        z = two_sided_z(alpha)
+        se = np.sqrt(np.diag(self._cov))
+        out = np.column_stack([self.coef - z * se, self.coef + z * se])
+        return pd.DataFrame(out, index=self.param_names, columns=["lower", "upper"]) if self._index is not None \
+            else out
+
+    @property
+    def fittedvalues(self):
+        """One-step in-sample predictions ``mean + sum a_i (y_{t-i} - mean)``, ``t >= p``."""
+        y = self._scaled[self.order:] * self._scale + self.mean
+        r = self.resid
+        if isinstance(r, pd.Series):
+            return pd.Series(y - r.to_numpy(), index=r.index, name=self._name)
+        return y - r
+
+    @property
+    def data(self):
+        """The fitted series, in its units (a Series for pandas input)."""
+        y = self._scaled * self._scale + self.mean
+        return pd.Series(y, index=self._index, name=self._name) if self._index is not None else y
+
+    def to_statespace(self):
+        """The companion form of :attr:`model` (eqs. 5-9)."""
+        return self.model.to_statespace()
+
+    def forecast(self, steps: int = 1):
+        """Forecast ``steps`` ahead through the Kalman filter (eqs. 10-17), from the end of the data.
+
+        Returns the :class:`arkit.Forecast` of ``KalmanFilter(fit).filter(data).forecast(steps)``:
+        its index continues the data's.
+
+        Examples
+        --------
+        >>> from arkit import fit_ar
+        >>> fit = fit_ar(ARModel([0.6], 1.0, mean=2.0).simulate(400, seed=3), order=1)
+        >>> fc = fit.forecast(3)
+        >>> fc.mean.shape, bool(fc.var[0] < fc.var[2])
+        ((3,), True)
+        """
+        from .inference import kalman_forecast
+
+        return kalman_forecast(self, steps)
+
+    def predict(self, start=None, end=None):
+        """In-sample one-step predictions from ``start``, then forecasts up to ``end``.
+
+        ``start`` and ``end`` are positions (or labels of a pandas index; ``end``
+        may lie beyond the data, as in statsmodels' ``AutoReg.predict``). Defaults:
+        ``start = p`` (the first row with a full history), ``end = n - 1``. The
+        predictions come from one Kalman filter run (its one-step predictions),
+        the part beyond the data from its forecast; returns a :class:`arkit.Forecast`.
+        """
+        from .inference import kalman_predict
+
+        return kalman_predict(self, start, end)
+
+    def ljung_box(self, lags: int = 10, model_df: int = 0) -> pd.DataFrame:
+        """Ljung-Box tests of the residuals at lags ``1..lags`` (columns ``lb_stat``, ``lb_pvalue``)."""
+        from .diagnostics import ljung_box
+
+        return ljung_box(np.asarray(self.resid, dtype=float), lags, model_df)
+
+    def plot_diagnostics(self, lags: int = 20, fig=None):
+        """Residuals, their ACF, a normal Q-Q plot and Ljung-Box p-values, in one figure (matplotlib)."""
+        from .diagnostics import plot_diagnostics
+
+        return plot_diagnostics(self, lags, fig)
+
+    # -- display -------------------------------------------------------------------------
+    def __repr__(self) -> str:
+        head = ", ".join(f"{v:.4g}" for v in self.coef[:6]) + (", ..." if self.order > 6 else "")
+        how = f"chosen by {self.criterion.upper()} over 0..{len(self._path_sigma2) - 1}" if self.criterion \
+            else "given"
+        at_max = " (the search maximum)" if self.criterion and self.order == len(self._path_sigma2) - 1 \
+            and self.order > 0 else ""
+        return (f"ARFit(method={self.method!r}, order={self.order}, nobs={self.nobs})\n"
+                f"  order {how}{at_max}\n"
+                f"  coef  [{head}]\n"
+                f"  sigma2={self.sigma2:.6g}  mean={self.mean:.6g}  aic={self.aic:.6g}  stable={self.is_stable}")
+
+    def _repr_html_(self) -> str:
+        return self.summary().as_html()
+
+    def summary(self, alpha: float = 0.05):
+        """A :class:`~arkit.ar._summary.Summary`: facts, coefficients with standard errors, criteria.
 
         Examples
         --------
@@ -98,14 +271,25 @@ class ARFit:
         >>> print(fit.summary().splitlines()[0])
         AR(1) fit by burg
         """
-        lines = [f"AR({self.order}) fit by {self.method}",
-                 f"  nobs = {self.nobs}, mean = {self.mean:.6g}, sigma2 = {self.sigma2:.6g}, "
-                 f"stable = {self.is_stable}"]
+        from ._summary import Summary
+
+        info = {"method": self.method, "order": self.order, "nobs": self.nobs, "mean": self.mean,
+                "sigma2": self.sigma2, "aic": self.aic, "bic": self.bic, "aicc": self.aicc, "hqic": self.hqic,
+                "stable": self.is_stable}
         if self.criterion:
-            lines.append(f"  order chosen by {self.criterion.upper()} over 0..{len(self.criteria) - 1}")
-        lines.append(f"  {'lag':>4}  {'coef':>12}  {'reflection':>12}")
-        for i, a in enumerate(self.coef, 1):
-            lines.append(f"  {i:>4}  {a:>12.6f}  {self.reflection[i - 1]:>12.6f}")
-        lines.append("")
-        lines.append(self.criteria.to_string(float_format=lambda v: f"{v:.6g}"))
-        return "\n".join(lines)
+            M = len(self._path_sigma2) - 1
+            info["order chosen by"] = (f"{self.criterion.upper()} over 0..{M}"
+                                       + (" -- at the search maximum: try a larger max_order" if self.order == M
+                                          and M > 0 else ""))
+        tables = {}
+        if self.order:
+            ci = np.asarray(self.conf_int(alpha))
+            lo, hi = f"[{alpha / 2:g}", f"{1 - alpha / 2:g}]"
+            se = np.sqrt(np.diag(self._cov))
+            tables["coefficients"] = pd.DataFrame(
+                {"coef": self.coef, "std err": se, "z": self.coef / se, "P>|z|": np.asarray(self.pvalues),
+                 lo: ci[:, 0], hi: ci[:, 1], "reflection": self.reflection}, index=self.param_names)
+        tables["criteria by order"] = self.criteria
+        notes = ("Criteria drop the likelihood's constants (n log v_k + penalty), as R's ar(); compare them "
+                 "across orders of one estimator, not across estimators.",)
+        return Summary.build(f"AR({self.order}) fit by {self.method}", info, tables, notes)
