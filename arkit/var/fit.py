@@ -74,7 +74,7 @@ def default_var_max_order(n: int, k: int, method: str) -> int:
     return min(default_max_order(n), max_var_order(n, k, method))
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class VARFit:
     """The result of :func:`fit_var`.
 
@@ -161,8 +161,61 @@ class VARFit:
         names = list(self.channels)
         return pd.DataFrame(self.sigma, index=names, columns=names)
 
-    def summary(self) -> str:
-        """A readable text report of the fit.
+    # -- statsmodels / R names ---------------------------------------------------------------
+    @property
+    def sigma2(self):
+        """The innovation covariance ``sigma`` (the name ``ARFit`` uses for its variance)."""
+        return self.sigma
+
+    def _info(self, name: str) -> float:
+        return float(self.criteria[name].iloc[self.order])
+
+    @property
+    def aic(self) -> float:
+        """R's ``n log det sigma_p + 2 k^2 p`` at the fitted order."""
+        return self._info("aic")
+
+    @property
+    def bic(self) -> float:
+        return self._info("bic")
+
+    @property
+    def hqic(self) -> float:
+        return self._info("hq")
+
+    @property
+    def fpe(self) -> float:
+        return self._info("fpe")
+
+    @property
+    def aicc(self) -> float:
+        return self._info("aicc")
+
+    @property
+    def params(self) -> pd.DataFrame:
+        """The coefficients as statsmodels' ``VARResults.params`` (no intercept): rows
+        ``L{lag}.{regressor}``, one column per equation."""
+        names = [str(c) for c in self.channels]
+        rows = [f"L{i}.{c}" for i in range(1, self.order + 1) for c in names]
+        data = self.coef.transpose(0, 2, 1).reshape(self.order * self.k, self.k)
+        return pd.DataFrame(data, index=rows, columns=list(self.channels))
+
+    def __repr__(self) -> str:
+        how = f"chosen by {self.criterion.upper()} over 0..{len(self.criteria) - 1}" if self.criterion else "given"
+        at_max = " (the search maximum)" if self.criterion and self.order == len(self.criteria) - 1 \
+            and self.order > 0 else ""
+        names = ", ".join(map(str, self.channels[:6])) + (", ..." if self.k > 6 else "")
+        return (f"VARFit(method={self.method!r}, order={self.order}, k={self.k}, nobs={self.nobs})\n"
+                f"  order {how}{at_max}\n"
+                f"  channels [{names}]\n"
+                f"  aic={self.aic:.6g}  stable={self.is_stable}  "
+                f"max |root|={np.abs(self.model.roots).max(initial=0.0):.4f}")
+
+    def _repr_html_(self) -> str:
+        return self.summary().as_html()
+
+    def summary(self):
+        """A :class:`~arkit.ar._summary.Summary` (text, HTML) of the fit.
 
         Examples
         --------
@@ -171,19 +224,23 @@ class VARFit:
         >>> print(fit_var(Y, method="lsq", max_order=4).summary().splitlines()[0])
         VAR(1) in 2 channels, fit by lsq
         """
-        fmt = lambda v: f"{v:.6g}"  # noqa: E731
-        lines = [f"VAR({self.order}) in {self.k} channels, fit by {self.method}"
-                 + (f" (ridge shrinkage {self.shrinkage:g})" if self.shrinkage else ""),
-                 f"  nobs = {self.nobs}, stable = {self.is_stable}, "
-                 f"max |root| = {np.abs(self.model.roots).max(initial=0.0):.4f}"]
+        from ..ar._summary import Summary
+
+        title = (f"VAR({self.order}) in {self.k} channels, fit by {self.method}"
+                 + (f" (ridge shrinkage {self.shrinkage:g})" if self.shrinkage else ""))
+        info = {"method": self.method, "order": self.order, "channels": self.k, "nobs": self.nobs,
+                "aic": self.aic, "bic": self.bic, "hqic": self.hqic, "stable": self.is_stable,
+                "max |root|": float(np.abs(self.model.roots).max(initial=0.0))}
         if self.criterion:
-            lines.append(f"  order chosen by {self.criterion.upper()} over 0..{len(self.criteria) - 1}")
-        lines += ["", "mean:", pd.Series(self.mean, index=list(self.channels)).to_string(float_format=fmt)]
+            M = len(self.criteria) - 1
+            info["order chosen by"] = (f"{self.criterion.upper()} over 0..{M}"
+                                       + (" -- at the search maximum" if self.order == M and M > 0 else ""))
+        tables = {"mean": pd.DataFrame({"mean": self.mean}, index=list(self.channels))}
         if self.order:
-            lines += ["", "coefficients A_i (row = equation):", self.coef_frame.to_string(float_format=fmt)]
-        lines += ["", "innovation covariance sigma:", self.sigma_frame.to_string(float_format=fmt),
-                  "", self.criteria.to_string(float_format=fmt)]
-        return "\n".join(lines)
+            tables["coefficients A_i (row = equation)"] = self.coef_frame
+        tables["innovation covariance sigma2"] = self.sigma_frame
+        tables["criteria by order"] = self.criteria
+        return Summary.build(title, info, tables)
 
 
 def _check_orders(n: int, k: int, method: str, order: int | None, max_order: int | None) -> int:

@@ -231,3 +231,18 @@ def test_non_numeric_and_bad_shapes():
         fit_var(np.ones((10, 2)) * (1 + 1j))
     with pytest.raises(ValueError):
         fit_var(np.ones((4, 3, 2)))
+
+
+def test_statsmodels_names_and_reprs(walk4):
+    from statsmodels.tsa.api import VAR
+
+    fit = fit_var(walk4, order=2, method="lsq")
+    ref = VAR(walk4 - walk4.mean()).fit(2, trend="n")
+    np.testing.assert_allclose(fit.params.to_numpy(), ref.params.to_numpy(), rtol=1e-8)
+    assert list(fit.params.index) == list(ref.params.index) and list(fit.params.columns) == list(walk4.columns)
+    np.testing.assert_array_equal(fit.sigma2, fit.sigma)
+    assert fit.aic == fit.criteria["aic"].iloc[2] and fit.hqic == fit.criteria["hq"].iloc[2]
+    assert len(repr(fit).splitlines()) <= 12 and "order=2" in repr(fit)
+    page = fit._repr_html_()
+    assert "<table" in page and f"{fit.aic:.6g}" in page and f"{fit.coef[0, 0, 0]:.6g}" in page
+    assert "VAR(2) in 4 channels" in fit.summary() and fit.summary().as_text() == str(fit.summary())
