@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import logging
 import warnings
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import pandas as pd
@@ -128,6 +128,7 @@ class VARFit:
     channels: tuple
     model: VARModel
     resid: np.ndarray | pd.DataFrame
+    _data: object = field(default=None, repr=False)  # the fitted frame or array, for forecast()
 
     @property
     def k(self) -> int:
@@ -200,6 +201,16 @@ class VARFit:
         data = self.coef.transpose(0, 2, 1).reshape(self.order * self.k, self.k)
         return pd.DataFrame(data, index=rows, columns=list(self.channels))
 
+    def forecast(self, steps: int = 1):
+        """Forecast ``steps`` ahead through the Kalman filter (eqs. 10-17), from the end of the data.
+
+        Returns the :class:`arkit.Forecast` of ``KalmanFilter(fit.model).filter(data).forecast(steps)``
+        (the filter is a layer above the estimators: it is reached through the public top level).
+        """
+        import arkit
+
+        return arkit.KalmanFilter(self.model).filter(self._data).forecast(steps)
+
     def __repr__(self) -> str:
         how = f"chosen by {self.criterion.upper()} over 0..{len(self.criteria) - 1}" if self.criterion else "given"
         at_max = " (the search maximum)" if self.criterion and self.order == len(self.criteria) - 1 \
@@ -241,6 +252,12 @@ class VARFit:
         tables["innovation covariance sigma2"] = self.sigma_frame
         tables["criteria by order"] = self.criteria
         return Summary.build(title, info, tables)
+
+
+def _readonly(X: np.ndarray) -> np.ndarray:
+    X = np.array(X, dtype=float)
+    X.flags.writeable = False
+    return X
 
 
 def _check_orders(n: int, k: int, method: str, order: int | None, max_order: int | None) -> int:
@@ -412,7 +429,8 @@ def fit_var(frame, order: int | None = None, *, method: str = "burg", max_order:
     return VARFit(order=p, coef=model.coef, sigma=model.sigma, sigma_df=sigma_df, mean=model.mean,
                   method=method, reflection=path.reflection[:p] * ratio, criteria=table,
                   criterion=None if order is not None else criterion, nobs=path.nobs,
-                  shrinkage=shrinkage, channels=tuple(names), model=model, resid=resid)
+                  shrinkage=shrinkage, channels=tuple(names), model=model, resid=resid,
+                  _data=df_in if df_in is not None else _readonly(X))
 
 
 def _warn_about(method: str, Xc: np.ndarray, p: int, n: int, model: VARModel) -> None:

@@ -246,3 +246,20 @@ def test_statsmodels_names_and_reprs(walk4):
     page = fit._repr_html_()
     assert "<table" in page and f"{fit.aic:.6g}" in page and f"{fit.coef[0, 0, 0]:.6g}" in page
     assert "VAR(2) in 4 channels" in fit.summary() and fit.summary().as_text() == str(fit.summary())
+
+
+def test_forecast_matches_statsmodels(walk4):
+    from statsmodels.tsa.api import VAR
+
+    fit = fit_var(walk4, order=2, method="lsq")
+    fc = fit.forecast(5)
+    x = walk4 - walk4.mean()
+    ref = VAR(x).fit(2, trend="n")
+    expected = ref.forecast(x.to_numpy()[-2:], 5) + walk4.mean().to_numpy()
+    np.testing.assert_allclose(np.asarray(fc.mean), expected, rtol=1e-9)
+    assert list(fc.mean.columns) == list(walk4.columns)
+    _, lower, upper = ref.forecast_interval(x.to_numpy()[-2:], 5, alpha=0.05)
+    # statsmodels' interval uses sigma_u (the df-corrected covariance); arkit's model uses the ML sigma
+    sd_ref = (upper - lower) / (2 * 1.959963984540054) * np.sqrt(np.diag(fit.sigma) / np.diag(fit.sigma_df))
+    np.testing.assert_allclose(np.sqrt(np.asarray(fc.variance if hasattr(fc, "variance") else fc.var)), sd_ref,
+                               rtol=1e-8)
