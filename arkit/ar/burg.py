@@ -60,7 +60,7 @@ def burg_path(x: np.ndarray, max_order: int, var_method: int = 1) -> OrderPath:
     x2 = np.atleast_2d(x)
     c, n = x2.shape
     M = max_order
-    k_all = _fast_reflections(x2[0], M) if c == 1 and var_method == 1 else None
+    k_all = _fast_reflections(x2[0], M) if c == 1 and var_method == 1 and n >= FAST_BURG_MIN_N else None
     if k_all is not None:
         power = None
     else:
@@ -92,6 +92,12 @@ def burg_path(x: np.ndarray, max_order: int, var_method: int = 1) -> OrderPath:
 #: 0.2 times the estimate, so 1e-13 keeps ``v_m`` (and the criteria) within
 #: about 2e-14 of the lattice's.
 FAST_BURG_TOLERANCE = 1e-13
+
+#: The autocovariance form costs about 45 us per order in small numpy calls and
+#: one pass of lag products; the lattice about 18 us + 3 ns * n per order
+#: (measured on the development machine, M = 10 and 40): the form pays from
+#: about n = 10 000 on, so shorter series run the lattice.
+FAST_BURG_MIN_N = 10_000
 
 
 def _fast_reflections(x: np.ndarray, M: int) -> np.ndarray | None:

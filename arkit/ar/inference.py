@@ -88,7 +88,7 @@ def kalman_predict(fit, start=None, end=None):
     if end >= n:
         fc = res.forecast(end - n + 1)
         mean = np.r_[mean, np.asarray(fc.mean, dtype=float)]
-        var = np.r_[var, np.asarray(fc.var, dtype=float)]
+        var = np.r_[var, np.asarray(fc.variance, dtype=float)]
         idx = idx.append(fc.index)
     cov = var[:, None, None].copy()
     if index is not None:

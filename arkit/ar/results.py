@@ -213,7 +213,7 @@ class ARFit:
         >>> from arkit import fit_ar
         >>> fit = fit_ar(ARModel([0.6], 1.0, mean=2.0).simulate(400, seed=3), order=1)
         >>> fc = fit.forecast(3)
-        >>> fc.mean.shape, bool(fc.var[0] < fc.var[2])
+        >>> fc.mean.shape, bool(fc.variance[0] < fc.variance[2])
         ((3,), True)
         """
         from .inference import kalman_forecast

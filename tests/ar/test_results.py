@@ -90,7 +90,7 @@ def test_forecast_matches_sarimax(series, method):
     x = series.to_numpy() - fit.mean
     ref = SARIMAX(x, order=(fit.order, 0, 0), trend="n").filter(np.r_[fit.coef, fit.sigma2]).get_forecast(12)
     np.testing.assert_allclose(fc.mean.to_numpy(), ref.predicted_mean + fit.mean, rtol=1e-9)
-    np.testing.assert_allclose(fc.var.to_numpy(), ref.var_pred_mean, rtol=1e-8)
+    np.testing.assert_allclose(fc.variance.to_numpy(), ref.var_pred_mean, rtol=1e-8)
     assert list(fc.index) == list(range(800, 812))
     # predict past the end continues with the same forecast
     pred = fit.predict(795, 805)

@@ -261,5 +261,5 @@ def test_forecast_matches_statsmodels(walk4):
     _, lower, upper = ref.forecast_interval(x.to_numpy()[-2:], 5, alpha=0.05)
     # statsmodels' interval uses sigma_u (the df-corrected covariance); arkit's model uses the ML sigma
     sd_ref = (upper - lower) / (2 * 1.959963984540054) * np.sqrt(np.diag(fit.sigma) / np.diag(fit.sigma_df))
-    np.testing.assert_allclose(np.sqrt(np.asarray(fc.variance if hasattr(fc, "variance") else fc.var)), sd_ref,
+    np.testing.assert_allclose(np.sqrt(np.asarray(fc.variance)), sd_ref,
                                rtol=1e-8)
