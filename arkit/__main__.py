@@ -1,8 +1,13 @@
-"""``python -m arkit``: the ``arkit`` command (arkit.cli installs its Ctrl-C handling on import)."""
+"""``python -m arkit``: the ``arkit`` command."""
 
 import sys
 
-from .cli import main
-
 if __name__ == "__main__":
-    sys.exit(main())
+    try:  # main() handles Ctrl-C itself; this covers the instants before its first statement
+        from .cli import main
+
+        code = main()
+    except KeyboardInterrupt:
+        sys.stderr.write("arkit: interrupted\n")
+        code = 130
+    sys.exit(code)
