@@ -2,7 +2,8 @@
 
 Run from the repository root:  PYTHONPATH=. python benchmarks/bench_tracker_suite.py [--frames N] [--only NAME]
 
-Each motion is read, unwrapped, resampled to 30 fps and put on a treadmill
+Each motion is read, unwrapped (a leading T-pose frame, which some CMU conversions
+hold, is dropped), resampled to 30 fps and put on a treadmill
 (:func:`arkit.tracking.synthetic.treadmill`: the root's horizontal position held at
 its mean and its heading at the first frame's; the joint angles are as captured),
 then rendered at 320x240 with arkit's own renderer from the right side, and from
@@ -65,6 +66,10 @@ def load(name: str, frames: int):
         angles[cols] = raw[cols].to_numpy()
         angles.attrs.update(frame_rate=raw.attrs["frame_rate"])
     angles = arkit.unwrap_angles(angles)
+    rot = [c for c in angles.columns if c[1].endswith("rotation")]
+    step = np.abs(np.diff(angles[rot].to_numpy()[:3], axis=0)).max(axis=1)
+    if step[0] > 5.0 and step[0] > 10 * step[1]:  # a converter's T-pose frame leads some CMU files: drop it
+        angles = angles.iloc[1:]
     rate = angles.attrs.get("frame_rate") or arkit.io.angles.frame_rate_of(angles)
     if abs(rate - 30.0) > 1e-6:
         angles = arkit.resample(angles, 30.0, from_fps=rate)

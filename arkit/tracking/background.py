@@ -34,7 +34,7 @@ class BackgroundModel:
     [nan, 50.0]
     """
 
-    def __init__(self, shape: tuple[int, int], rate: float = 0.1, margin: int = 2) -> None:
+    def __init__(self, shape: tuple[int, int], rate: float = 0.1, margin: int = 4) -> None:
         self.image = np.full(shape, np.nan, dtype=np.float32)
         self.rate = float(rate)
         self.margin = int(margin)

@@ -51,38 +51,43 @@ def segment_displacement(body: Body, q_from: np.ndarray, q_to: np.ndarray, camer
 
 
 def start_levels(displacement: np.ndarray, radius_px: np.ndarray, *, basin: float, levels: int,
-                 min_levels: int = 1, min_radius: float = 0.5) -> tuple[int, np.ndarray]:
-    """The pyramid depth of a frame and the coarsest level of each segment.
+                 min_levels: int = 1, min_radius: float = 0.5) -> tuple[int, np.ndarray, np.ndarray]:
+    """The pyramid depth of a frame, and per segment the levels it is solved on.
 
     Parameters
     ----------
     displacement : (S,) array
         Predicted image displacement of each segment (pixels of level 0).
     radius_px : (S,) array
-        Each segment's radius in pixels of level 0 (a segment is not solved on a
-        level where it is thinner than ``min_radius`` pixels).
+        Each segment's radius in pixels of level 0 (its motion takes it to no level
+        where it is thinner than ``min_radius`` pixels).
     basin : float
         The displacement (level-0 pixels) a solve on level 0 still captures.
     levels : int
         The most levels there are.
     min_levels : int
-        The fewest levels a frame uses.
+        The fewest levels a frame uses (every segment is solved on them, as far as
+        its size allows).
 
     Returns
     -------
     n_levels : int
     start : (S,) int array
-        Coarsest level per segment, ``0 <= start < n_levels``.
+        Coarsest level per segment: ``max(need, min_levels - 1)``.
+    need : (S,) int array
+        The coarsest level its motion needs, ``ceil(log2(displacement / basin))``.
 
     Examples
     --------
-    >>> n, start = start_levels(np.array([1.0, 5.0, 20.0]), np.array([8.0, 8.0, 8.0]), basin=3.0, levels=4)
-    >>> n, start.tolist()
-    (4, [0, 1, 3])
+    >>> n, start, need = start_levels(np.array([1.0, 5.0, 20.0]), np.array([8.0, 8.0, 8.0]), basin=3.0,
+    ...                               levels=4, min_levels=2)
+    >>> n, start.tolist(), need.tolist()
+    (4, [1, 1, 3], [0, 1, 3])
     """
     d = np.maximum(np.asarray(displacement, float), 1e-9)
     need = np.ceil(np.log2(np.maximum(d / basin, 1.0))).astype(int)
     thin = np.floor(np.log2(np.maximum(np.asarray(radius_px, float) / min_radius, 1.0))).astype(int)
-    start = np.clip(np.minimum(need, thin), 0, levels - 1)
-    n_levels = int(np.clip(start.max(initial=0) + 1, min(min_levels, levels), levels))
-    return n_levels, np.minimum(start, n_levels - 1)
+    need = np.clip(np.minimum(need, thin), 0, levels - 1)
+    floor = min(min_levels, levels) - 1
+    n_levels = int(max(need.max(initial=0), floor) + 1)
+    return n_levels, np.maximum(need, floor), need

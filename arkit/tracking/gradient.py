@@ -144,8 +144,11 @@ class ViewTerms:
         are used only if that radius spans at least ``min_radius`` pixels, so that
         small limbs are solved only at the levels that resolve them.
     start_level : (N_points,) int array, optional
-        The coarsest level at which each point gives rows even where its radius
-        is below ``min_radius`` there: a fast limb starts coarser (capture range).
+        The coarsest level at which each point gives rows: a slow limb is solved on
+        the fine levels only, a fast one starts coarser (capture range).
+    capture_level : (N_points,) int array, optional
+        Up to this level a point gives rows even where its radius is below
+        ``min_radius`` pixels: the levels its motion needs.
     edge_distance : (N_points,) array, optional
         Distance (level-0 pixels) from each point to the nearest edge where one
         segment covers another. On a level ``L > 0`` a point closer than
@@ -158,6 +161,7 @@ class ViewTerms:
     template_weights: list = field(default_factory=list)
     radius: np.ndarray | None = None
     start_level: np.ndarray | None = None
+    capture_level: np.ndarray | None = None
     edge_distance: np.ndarray | None = None
 
 
@@ -183,7 +187,8 @@ class SolveResult:
 def gauss_newton(body: Body, q0: np.ndarray, channel_ids, views: list[ViewTerms], *, iterations=(2, 2, 3),
                  loss: str = "huber", damping: float = 1e-3, max_step: float = 15.0,
                  min_scale: float = 1.0, min_radius: float = 2.0, max_scale: float | None = None,
-                 tol: float = 0.01, bounds: tuple[np.ndarray, np.ndarray] | None = None) -> SolveResult:
+                 tol: float = 0.01, bounds: tuple[np.ndarray, np.ndarray] | None = None,
+                 dof_levels: np.ndarray | None = None) -> SolveResult:
     """Solve eq. (1) for the active DOFs, robustly, coarse to fine, with re-warping.
 
     Parameters
@@ -213,7 +218,10 @@ def gauss_newton(body: Body, q0: np.ndarray, channel_ids, views: list[ViewTerms]
     tol : float
         A level's iterations stop once no DOF changes by more than this.
     bounds : (low, high) arrays, optional
-        Limits of the active DOFs, enforced after every step.
+        Limits of the active DOFs, enforced after every step (projected Gauss-Newton).
+    dof_levels : (K,) int array, optional
+        The coarsest level on which each active DOF is solved; on coarser levels it
+        is held (a slow trunk is not moved by the rows of a fast limb alone).
     """
     ids = np.asarray(channel_ids, dtype=int)
     if ids.size == 0:
@@ -231,7 +239,12 @@ def gauss_newton(body: Body, q0: np.ndarray, channel_ids, views: list[ViewTerms]
             if H is None:
                 break
             d = np.diag(H)
-            step = np.linalg.solve(H + np.diag(damping * d + 1e-9 * max(float(d.max()), 1e-12)), -g)
+            act = np.ones(K, dtype=bool) if dof_levels is None else np.asarray(dof_levels) >= level
+            if not act.any():
+                break
+            step = np.zeros(K)
+            Ha = H[np.ix_(act, act)] + np.diag(damping * d[act] + 1e-9 * max(float(d.max()), 1e-12))
+            step[act] = np.linalg.solve(Ha, -g[act])
             step = np.clip(step, -max_step, max_step)
             q[ids] += step
             if bounds is not None:
@@ -260,9 +273,11 @@ def _project_rows(body: Body, q: np.ndarray, ids: np.ndarray, view: ViewTerms, l
     ok = inside & front
     if min_radius > 0 and view.radius is not None:
         wide = cam.f * view.radius >= min_radius * np.where(front, z, np.inf)
-        if view.start_level is not None:
-            wide |= level <= view.start_level
+        if view.capture_level is not None:
+            wide |= level <= view.capture_level
         ok &= wide
+    if view.start_level is not None:
+        ok &= level <= view.start_level
     if level > 0 and view.edge_distance is not None:
         ok &= view.edge_distance >= 1.5 * 2.0 ** level
     if not need_rows:

@@ -84,6 +84,8 @@ class FrameLoop:
         self.support = np.full((T, n_seg), np.nan)
         self.occluded = np.zeros(len(self.groups), dtype=bool)
         self.state = np.full(len(self.groups), TRACKED)
+        self.failed = np.zeros(len(self.groups), dtype=int)  # regain trials failed in a row
+        self._coarse = np.zeros(n_seg, dtype=bool)  # segments solved from the coarsest level (regain)
         self.group_of = np.zeros(K, dtype=int)
         for g, (_, ks) in enumerate(self.groups):
             self.group_of[ks] = g
@@ -102,6 +104,7 @@ class FrameLoop:
         self._start_level = self._edges = None
         self._last_views = []
         self._moves: dict[bytes, np.ndarray] = {}
+        self._on_bg = np.zeros(n_seg)
         self.forecast = Forecaster(tracker.predictor, tracker.dofs, rate, opt.min_history, limits)
         self.banks = [KeyframeBank(n_pts, body.point_segment_index, n_seg, capacity=opt.keyframes,
                                    min_points=opt.min_points) for _ in tracker.cameras]
@@ -188,7 +191,8 @@ class FrameLoop:
         q, result, sup, cnt = self._solve(guess, tracked, visible, hidden, pyramids, memory)
         if opt.shading and result is not None and t % 2 == 1:
             self._update_light(q, visible, hidden)
-        on_bg = self._on_background(q, result, hidden) if result is not None else np.zeros(self.n_seg)
+        on_bg = self._on_background(q, result) if result is not None else np.zeros(self.n_seg)
+        self._on_bg = on_bg
         # groups that are lost now: too little support, or the image there is the background
         lost = []
         for g in np.flatnonzero(~self.occluded):
@@ -210,33 +214,39 @@ class FrameLoop:
             for j, k in enumerate(sorted(tracked)):
                 self.variance[t, k] = diag[j]
         # occluded groups: try to regain them (within a budget), else hold them at the prediction
-        budget = opt.regain_budget
+        budget, searches = opt.regain_budget, 1
         order = np.flatnonzero(self.occluded)
         order = np.roll(order, -(t % max(len(order), 1)))  # lost groups take turns
         for g in order:
-            segs, ks = self.groups[g]
-            regained = False
-            seen = observable[g]
-            if not seen:
+            if not self.occluded[g]:  # regained with a group below it
+                continue
+            if not observable[g]:
                 self._set_state(g, UNOBSERVABLE)
             elif self.state[g] == UNOBSERVABLE:
                 self._set_state(g, PREDICTED)
-            if g not in lost and seen and budget > 0:
+            chain = [h for h in self.group_above[g] if self.occluded[h] and observable[h]] + [g]
+            regained = False
+            if g not in lost and observable[g] and budget > 0:
                 budget -= 1
-                regained = self._regain(t, q, g, visible, pyramids, memory, sup, cnt)
-                if not regained and self.state[g] == LOST:
-                    regained = self._search(t, q, g, visible, pyramids, memory, sup, cnt)
+                regained = self._regain(t, q, chain, visible, pyramids, memory, sup, cnt)
+                self.failed[g] = 0 if regained else self.failed[g] + 1
+                if not regained and searches > 0 and (self.state[g] == LOST or self.failed[g] >= opt.search_after) \
+                        and self.failed[g] % 3 == 1:
+                    searches -= 1
+                    regained = self._search(t, q, chain, visible, pyramids, memory, sup, cnt)
             if regained:
-                self._set_state(g, TRACKED)
                 q = self._regained_q
                 diag = covariance_diag(self._regained_result)
-                for j, k in enumerate(sorted(ks)):
+                for j, k in enumerate(sorted(np.concatenate([self.groups[h][1] for h in chain]))):
                     self.variance[t, k] = diag[j]
-            else:
-                for k in ks:
-                    value, var = self._forecast_value(k, t)
-                    q[ids[k]] = value
-                    self.variance[t, k] = var
+                for h in chain:
+                    self._set_state(h, TRACKED)
+                    self.failed[h] = 0
+        for g in np.flatnonzero(self.occluded):
+            for k in self.groups[g][1]:
+                value, var = self._forecast_value(k, t)
+                q[ids[k]] = value
+                self.variance[t, k] = var
         for g, (_, ks) in enumerate(self.groups):
             self.status[t, ks] = self.state[g]
             if not self.occluded[g]:
@@ -281,15 +291,17 @@ class FrameLoop:
         opt, body = self.opt, self.body
         n_levels = 1
         self._edge_pose = guess
-        self._start_level, self._edges = [], []
+        self._start_level, self._need_level, self._edges = [], [], []
         for v, cam in enumerate(self.tr.cameras):
             idx = np.flatnonzero(visible[v])
             disp = segment_displacement(body, q_last, guess, cam, idx)
             depth = np.median(cam.to_camera(body.surface(guess)[0][idx])[:, 2]) if idx.size else 1.0
             radius_px = cam.f * self.seg_radius / max(depth, 1e-9)
-            n, start = start_levels(disp, radius_px, basin=opt.basin, levels=opt.levels, min_levels=opt.min_levels)
+            n, start, need = start_levels(disp, radius_px, basin=opt.basin, levels=opt.levels,
+                                          min_levels=opt.min_levels)
             n_levels = max(n_levels, n)
             self._start_level.append(start[body.point_segment_index])
+            self._need_level.append(need[body.point_segment_index])
             self._edges.append(cover_edges(labels[v]))
         self._n_levels = n_levels
 
@@ -344,30 +356,38 @@ class FrameLoop:
         for v, bg in enumerate(self.background):
             bg.update(self.videos[v][t], labels[v])
 
-    def _on_background(self, q, result, hidden) -> np.ndarray:
-        """Per segment, the share of its points that the background explains better than the limb."""
-        share = np.zeros(self.n_seg)
-        if not self.opt.static_cameras:
-            return share
+    def _on_background(self, q, result) -> np.ndarray:
+        """Per segment, how well the learnt background explains the image at its points, where it
+        explains it better than the limb's remembered appearance (else 0).
+
+        Both are normalised correlations over the segment's points (insensitive to
+        the gain and offset of shading): a limb in its place covers the background,
+        whose texture is then unrelated to the image (correlation near 0); a model
+        that slid off the person shows the background itself (near 1).
+        """
+        out = np.zeros(self.n_seg)
+        if not self.opt.static_cameras or result is None:
+            return out
         body = self.body
         p = body.surface(q)[0]
-        hit = np.zeros(self.n_seg)
-        n = np.zeros(self.n_seg)
+        I_all, B_all, A_all, seg_all = [], [], [], []
         for v, (view, res) in enumerate(zip(self._last_views, result.residuals)):
             if view.points.size == 0:
                 continue
-            B = self.background[v].at(self.tr.cameras[v].project(p[view.points]))
-            I = result.intensity[v]
-            r_app = np.fmin(np.abs(res[0]), np.abs(res[1]))
-            d_bg = np.abs(I - B)
-            known = np.isfinite(B) & np.isfinite(I)
-            better = known & (d_bg < self._tau) & ~(r_app < d_bg)
-            seg = body.point_segment_index[view.points]
-            hit += np.bincount(seg[better], minlength=self.n_seg)
-            n += np.bincount(seg[known], minlength=self.n_seg)
-        with np.errstate(invalid="ignore", divide="ignore"):
-            share = np.where(n >= self.opt.min_points, hit / np.maximum(n, 1), 0.0)
-        return share
+            I_all.append(result.intensity[v])
+            B_all.append(self.background[v].at(self.tr.cameras[v].project(p[view.points])))
+            A_all.append(result.intensity[v] - res[1])
+            seg_all.append(body.point_segment_index[view.points])
+        if not I_all:
+            return out
+        I, B, A, seg = (np.concatenate(x) for x in (I_all, B_all, A_all, seg_all))
+        for s in np.unique(seg):
+            m = seg == s
+            bg = _ncc(I[m], B[m], self.opt.min_points)
+            app = _ncc(I[m], A[m], self.opt.min_points)
+            if bg > (app if np.isfinite(app) else -1.0):
+                out[s] = bg
+        return out
 
     def _looks_like_background(self, segs, on_bg) -> bool:
         return bool(any(on_bg[s] > 0.5 * self.opt.background_share for s in segs))
@@ -412,7 +432,8 @@ class FrameLoop:
         tr, opt, body = self.tr, self.opt, self.body
         hidden = self._hidden_segments()
         self.prev_normals = body.surface(q)[1]
-        doubtful = ~(np.nan_to_num(self.support[t], nan=1.0) >= opt.regain_support)
+        doubtful = ~(np.nan_to_num(self.support[t], nan=1.0) >= opt.regain_support) \
+            | (self._on_bg > 0.5 * opt.background_share)
         for v, pyr in enumerate(pyramids):
             idx = np.flatnonzero(visible[v] & ~hidden[body.point_segment_index])
             self.previous[v][:] = np.nan
@@ -447,9 +468,26 @@ class FrameLoop:
             views.append(ViewTerms(pyr, idx, [self._templates[v][idx], memory[v][idx]],
                                    [self.opt.previous_weight, self.opt.memory_weight],
                                    radius=body.shape_radius[body.point_shape[idx]],
-                                   start_level=None if self._start_level is None else self._start_level[v][idx],
+                                   start_level=self._point_levels(v, idx),
+                                   capture_level=None if self._start_level is None else self._need_level[v][idx],
                                    edge_distance=None if self._edges is None else self._edge_distance(v, idx)))
         return views
+
+    def _dof_levels(self, dofs) -> np.ndarray | None:
+        """Per DOF, the coarsest start level of the segments that decide it (over the cameras)."""
+        if self._start_level is None:
+            return None
+        seg_level = np.zeros(self.n_seg, dtype=int)
+        for start in self._start_level:
+            np.maximum.at(seg_level, self.body.point_segment_index, start)
+        seg_level[self._coarse] = self.opt.levels - 1
+        return np.array([seg_level[self.tr.dof_segments[k]].max() for k in dofs])
+
+    def _point_levels(self, v: int, idx: np.ndarray) -> np.ndarray | None:
+        if self._start_level is None:
+            return None
+        levels = self._start_level[v][idx]
+        return np.where(self._coarse[self.body.point_segment_index[idx]], self.opt.levels - 1, levels)
 
     def _edge_distance(self, v: int, idx: np.ndarray) -> np.ndarray:
         uv = self.tr.cameras[v].project(self.body.surface(self._edge_pose)[0][idx])
@@ -476,7 +514,7 @@ class FrameLoop:
             order = np.asarray(sorted(dofs))
             bounds = (self.limits[0][order], self.limits[1][order])
         result = gauss_newton(self.body, q0, act_ids, views, iterations=iterations, loss=opt.loss,
-                              min_radius=opt.min_radius, bounds=bounds,
+                              min_radius=opt.min_radius, bounds=bounds, dof_levels=self._dof_levels(sorted(dofs)),
                               max_scale=None if self._noise is None else 2.0 * self._noise)
         if segments is None and update_noise:  # the main solve updates the noise level that inliers are judged by
             if self._noise is None:
@@ -512,45 +550,63 @@ class FrameLoop:
             sup = np.where(cnt > 0, inl / np.maximum(cnt, 1), np.nan)
         return sup, cnt
 
-    def _regain(self, t, q, g, visible, pyramids, memory, sup, cnt) -> bool:
-        """Try to track an occluded group again, from its prediction and a few other starts."""
-        tr, opt, ids = self.tr, self.opt, self.ids
-        segs, ks = self.groups[g]
+    def _chain(self, chain) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        segs = np.concatenate([self.groups[h][0] for h in chain])
+        ks = np.concatenate([self.groups[h][1] for h in chain])
         only = np.zeros(self.n_seg, dtype=bool)
         only[segs] = True
+        return segs, ks, only
+
+    def _trial(self, q, q_values, ks, segs, only, visible, pyramids, memory):
+        """A solve of the DOFs ``ks`` alone from ``q_values``, every level, judged on ``segs``."""
+        opt = self.opt
+        q0 = q.copy()
+        q0[self.ids[ks]] = q_values
+        self._coarse = only
+        try:
+            q1, result, s1, c1 = self._solve(q0, list(ks), visible, None, pyramids, memory, segments=only,
+                                             iterations=tuple(max(1, i - 1) for i in opt.iterations))
+        finally:
+            self._coarse = np.zeros(self.n_seg, dtype=bool)
+        if result is None:
+            return 0.0, None
+        score = min(float(np.nan_to_num(s1[s])) if c1[s] >= opt.min_points else 0.0 for s in segs)
+        on_bg = self._on_background(q1, result)
+        if any(on_bg[s] > opt.background_share for s in segs):  # it fits, but the background
+            score = 0.0
+        else:
+            self._on_bg[segs] = on_bg[segs]
+        return score, (q1, result, s1, c1)
+
+    def _regain(self, t, q, chain, visible, pyramids, memory, sup, cnt) -> bool:
+        """Try to track occluded groups again (a group with the occluded groups above it), from
+        their prediction, the last tracked values and the prediction plus and minus ``regain_step``."""
+        tr, opt = self.tr, self.opt
+        segs, ks, only = self._chain(chain)
         forecast = np.array([self._forecast_value(k, t)[0] for k in ks])
-        start = self.forecast.start(ks[0])
-        held = self.angles[start - 1, ks] if start > 0 else forecast
+        held = np.array([self.angles[max(self.forecast.start(k) or t, 1) - 1, k] for k in ks])
         step = opt.regain_step
         starts = [forecast, held] + ([forecast + d for d in (-step, step)] if step > 0 else [])
         best = None
         for s0 in starts:
-            q0 = q.copy()
-            q0[ids[ks]] = s0
-            q1, result, s1, c1 = self._solve(q0, list(ks), visible, None, pyramids, memory, segments=only,
-                                             iterations=tuple(max(1, i - 1) for i in self._iterations()))
-            if result is None:
-                continue
-            score = min(float(np.nan_to_num(s1[s])) if c1[s] >= opt.min_points else 0.0 for s in segs)
-            if best is None or score > best[0]:
-                best = (score, q1, result, s1, c1)
+            score, solved = self._trial(q, s0, ks, segs, only, visible, pyramids, memory)
+            if solved is not None and (best is None or score > best[0]):
+                best = (score, solved)
         log.debug("frame %d regain %s: best support %s", t, [tr.dofs[k] for k in ks],
                   None if best is None else round(best[0], 2))
         if best is None or best[0] < opt.regain_support:
             return False
-        _, self._regained_q, self._regained_result, s1, c1 = best
+        self._regained_q, self._regained_result, s1, c1 = best[1]
         sup[segs], cnt[segs] = s1[segs], c1[segs]
         return True
 
-    def _search(self, t, q, g, visible, pyramids, memory, sup, cnt) -> bool:
-        """Look for a lost group over its joint range (:mod:`.reacquire`): a coarse grid scored
-        against the limb's remembered appearance, the best few refined by the solve."""
+    def _search(self, t, q, chain, visible, pyramids, memory, sup, cnt) -> bool:
+        """Look for lost groups over their joint range (:mod:`.reacquire`): a coarse grid scored
+        against the limb's remembered appearance, the best few refined by :meth:`_trial`."""
         opt, ids, body = self.opt, self.ids, self.body
-        segs, ks = self.groups[g]
+        segs, ks, only = self._chain(chain)
         if len(ks) > 2:
             return False
-        only = np.zeros(self.n_seg, dtype=bool)
-        only[segs] = True
         on_seg = only[body.point_segment_index]
         center = np.array([self._forecast_value(k, t)[0] for k in ks])
         inf = np.full(len(ks), np.inf)
@@ -576,19 +632,12 @@ class FrameLoop:
                 n += int(ok.sum())
             return hits / n if n >= opt.min_points else -1.0
 
-        def refine(values):
-            q0 = q.copy()
-            q0[ids[ks]] = values
-            q1, result, s1, c1 = self._solve(q0, list(ks), visible, None, pyramids, memory, segments=only,
-                                             iterations=self._iterations())
-            if result is None:
-                return 0.0, None
-            value = min(float(np.nan_to_num(s1[s])) if c1[s] >= opt.min_points else 0.0 for s in segs)
-            return value, (q1, result, s1, c1)
-
-        found = grid_search(grid(center, low, high, opt.search_step, 90.0), score, refine,
-                            accept=opt.regain_support, apart=2 * opt.search_step)
-        log.debug("frame %d search %s: %s", t, [self.tr.dofs[k] for k in ks], None if found is None else round(found[0], 2))
+        step = opt.search_step * len(ks)
+        found = grid_search(grid(center, low, high, step, 90.0), score,
+                            lambda values: self._trial(q, values, ks, segs, only, visible, pyramids, memory),
+                            accept=opt.regain_support, apart=2 * step)
+        log.debug("frame %d search %s: %s", t, [self.tr.dofs[k] for k in ks],
+                  None if found is None else round(found[0], 2))
         if found is None:
             return False
         self._regained_q, self._regained_result, s1, c1 = found[1]
@@ -606,3 +655,13 @@ class FrameLoop:
         variance = pd.DataFrame(self.variance, index=index, columns=columns)
         support = pd.DataFrame(self.support, index=index, columns=pd.Index(self.body.segments, name="segment"))
         return TrackResult(angles, status, variance, support)
+
+
+def _ncc(a: np.ndarray, b: np.ndarray, min_points: int) -> float:
+    """Normalised correlation of two value sets over their common finite entries (NaN if too few)."""
+    ok = np.isfinite(a) & np.isfinite(b)
+    if ok.sum() < min_points:
+        return np.nan
+    x, y = a[ok] - a[ok].mean(), b[ok] - b[ok].mean()
+    den = np.sqrt((x @ x) * (y @ y))
+    return float(x @ y / den) if den > 1e-9 else np.nan

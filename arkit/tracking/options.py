@@ -58,13 +58,18 @@ class TrackerOptions:
         The cameras do not move: learn their background and reject fits that the
         background explains (:mod:`arkit.tracking.background`).
     background_share : float
-        A segment is off the person when more than this share of its points is
-        explained better by the background than by the limb.
+        A segment is off the person when the image at its points correlates with
+        the learnt background by more than this (normalised correlation), and
+        better than with the limb's remembered appearance.
     regain_budget : int
         At most this many occluded or lost groups are tried each frame (in turn).
     search_step : float
         Grid step (degrees) of the re-acquisition search over a lost group's joint
         range (:mod:`arkit.tracking.reacquire`).
+    search_after : int
+        An occluded group is searched for too (not only a lost one) once this many
+        regain trials in a row have failed: an occluder may have passed while the
+        prediction drifted.
     loss : {"huber", "tukey", "l2"}
         Robust loss of the iteratively reweighted least squares.
     lose_support, regain_support : float
@@ -140,9 +145,10 @@ class TrackerOptions:
     hypotheses: bool = True
     min_visible: float = 0.0
     static_cameras: bool = True
-    background_share: float = 0.5
+    background_share: float = 0.7
     regain_budget: int = 2
     search_step: float = 15.0
+    search_after: int = 5
 
     def __post_init__(self) -> None:
         put = object.__setattr__
@@ -162,7 +168,8 @@ class TrackerOptions:
         for name in ("lose_support", "regain_support"):
             put(self, name, _fraction(getattr(self, name), name))
         for name, minimum in (("min_points", 1), ("keyframe_every", 1), ("keyframes", 2), ("min_history", 1),
-                              ("min_levels", 1), ("regain_budget", 0)):
+                              ("min_levels", 1), ("regain_budget", 0),
+                              ("search_after", 1)):
             put(self, name, check_order(getattr(self, name), name, minimum=minimum))
         for name in ("inlier", "memory_slack", "basin", "search_step"):
             put(self, name, check_positive(getattr(self, name), name, strict=True))
