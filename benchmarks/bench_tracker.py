@@ -2,14 +2,19 @@
 
 Run from the repository root:  PYTHONPATH=. python benchmarks/bench_tracker.py
 
-The frames are 150 frames (5 s at 30 fps) of the bundled CMU walk (02_01, looped),
-rendered at 320x240 from the side. The tracker follows 10 DOFs (near shoulder and
-elbow, both hips, knees and ankles, and the root's height and forward position);
-the rest of the pose is given. Farneback runs with the usual parameters
-(pyr_scale 0.5, 3 levels, window 15, 3 iterations, poly_n 5, poly_sigma 1.2) on the
-same consecutive frame pairs. Runs alternate and the medians are printed with their
-ratio; the tracker's joint-angle RMSE is printed too, as a check that it tracked.
-Target (issue 5): at least 30 fps, and no slower than Farneback.
+Three bundled motions, rendered at 320x240 from the side (30 fps): the CMU walk
+(02_01, looped, 150 frames) and two fast ones, CMU 131_01 (3dsMax rig; the knee
+changes by up to 31 degrees a frame) and the CMU exponential-map run
+(``running_1``, up to 19 degrees a frame). The tracker follows 10 DOFs: the flexion
+of both shoulders, elbows, hips and knees (:func:`arkit.tracking.synthetic.sagittal_dofs`)
+and the root's height and forward position; the rest of the pose is given. With
+one camera (right side) and with two (right and left). Farneback runs with the
+usual parameters (pyr_scale 0.5, 3 levels, window 15, 3 iterations, poly_n 5,
+poly_sigma 1.2) on the same consecutive frame pairs of the right camera. Runs
+alternate and the medians are printed with their ratio; the RMSE of the visible
+rotations (near arm, both legs) is printed too, as a check that it tracked.
+Targets (issue 11): one camera at least 30 fps and no slower than Farneback on the
+fast sequences; two cameras at least 15 fps.
 """
 
 from __future__ import annotations
@@ -21,15 +26,13 @@ import numpy as np
 
 import arkit
 from arkit.datasets import data_dir
+from arkit.io.expmap import CMU_EXPMAP_JOINTS
 from arkit.tracking import Body, Camera, GradientTracker, render_motion
+from arkit.tracking.limits import body_axes
+from arkit.tracking.synthetic import sagittal_dofs, treadmill
 
 FRAMES = 150
 REPEATS = 3
-DOFS = [("RightArm", "Yrotation"), ("RightForeArm", "Yrotation"),
-        ("RightUpLeg", "Xrotation"), ("RightLeg", "Xrotation"),
-        ("LeftUpLeg", "Xrotation"), ("LeftLeg", "Xrotation"),
-        ("RightFoot", "Xrotation"), ("LeftFoot", "Xrotation"),
-        ("Hips", "Yposition"), ("Hips", "Zposition")]
 
 
 def farneback(frames: np.ndarray) -> None:
@@ -37,30 +40,61 @@ def farneback(frames: np.ndarray) -> None:
         cv2.calcOpticalFlowFarneback(a, b, None, 0.5, 3, 15, 3, 5, 1.2, 0)
 
 
-def main() -> None:
-    angles = arkit.read_bvh(data_dir() / "cmu" / "02_01_walk_loop_30fps.bvh").iloc[:FRAMES]
+def motion(name: str):
+    if name == "running_1":
+        raw = arkit.read_expmap(data_dir() / "cmu_expmap" / "running_1.txt", drop_tpose=True, euler="ZYX")
+        template = arkit.read_bvh(data_dir() / "cmu" / "02_01.bvh")
+        angles = template.iloc[:1].reindex(range(len(raw))).ffill()
+        angles.index = raw.index
+        cols = [c for c in template.columns if c[0] in CMU_EXPMAP_JOINTS and c in raw.columns]
+        angles[cols] = raw[cols].to_numpy()
+        angles.attrs.update(frame_rate=120.0, skeleton=template.attrs["skeleton"])
+    else:
+        angles = arkit.read_bvh(data_dir() / "cmu" / name)
+    angles = arkit.unwrap_angles(angles)
+    if abs(angles.attrs["frame_rate"] - 30.0) > 1e-6:
+        angles = arkit.resample(angles, 30.0, from_fps=angles.attrs["frame_rate"])
     body = Body.from_bvh(angles.attrs["skeleton"])
-    camera = Camera.side_view(body, (320, 240), pose=angles)
-    video = render_motion(body, angles, camera)
-    tracker = GradientTracker(body, camera, dofs=DOFS)
-    track_fps, flow_fps = [], []
-    result = None
-    for _ in range(REPEATS):
-        t = time.perf_counter()
-        result = tracker.track(video, video.angles.iloc[0], known=video.angles)
-        track_fps.append((FRAMES - 1) / (time.perf_counter() - t))
-        t = time.perf_counter()
-        farneback(video.frames)
-        flow_fps.append((FRAMES - 1) / (time.perf_counter() - t))
-    err = result.angles[DOFS].to_numpy() - video.angles[DOFS].to_numpy()
-    rot = [i for i, d in enumerate(DOFS) if d[1].endswith("rotation")]
-    rmse = float(np.sqrt(np.mean(err[:, rot] ** 2)))
-    a, b = float(np.median(track_fps)), float(np.median(flow_fps))
-    print(f"frames: {FRAMES} at 320x240, {len(DOFS)} tracked DOFs; OpenCV {cv2.__version__}, "
-          f"{cv2.getNumThreads()} OpenCV threads; median of {REPEATS} alternating runs")
-    print(f"arkit GradientTracker     {a:7.1f} fps  ({1e3 / a:6.2f} ms/frame; joint-angle RMSE {rmse:.2f} deg)")
-    print(f"cv2 Farneback dense flow  {b:7.1f} fps  ({1e3 / b:6.2f} ms/frame)")
-    print(f"ratio tracker / Farneback {a / b:7.2f}x  (target: >= 30 fps and >= 1x)")
+    return body, treadmill(body, angles.iloc[:FRAMES])
+
+
+def main() -> None:
+    print(f"320x240, 10 tracked DOFs; OpenCV {cv2.__version__}, {cv2.getNumThreads()} OpenCV threads; "
+          f"median of {REPEATS} alternating runs")
+    print(f"{'sequence':28s} {'frames':>6s} {'max/fr':>6s} {'1 cam fps':>9s} {'Farneback':>9s} {'ratio':>6s} "
+          f"{'RMSE':>5s} | {'2 cams fps':>10s} {'RMSE':>5s}")
+    for name in ("02_01_walk_loop_30fps.bvh", "131_01.bvh", "running_1"):
+        body, angles = motion(name)
+        pose0 = angles.iloc[0]
+        lateral, up, _ = body_axes(body, pose0)
+        d = sagittal_dofs(body, pose0)
+        root = body.names[0]
+        dofs = d["near"] + d["far"] + [(root, "Yposition"), (root, "Zposition")]
+        visible = d["near"] + d["far"][2:]
+        cams = [Camera.side_view(body, (320, 240), pose=angles, side=s, up=up, lateral=lateral)
+                for s in ("right", "left")]
+        videos = [render_motion(body, angles, cam) for cam in cams]
+        one, two = GradientTracker(body, cams[0], dofs=dofs), GradientTracker(body, cams, dofs=dofs)
+        n = len(angles)
+        fps1, fps2, flow = [], [], []
+        for _ in range(REPEATS):
+            t = time.perf_counter()
+            r1 = one.track(videos[0], pose0, known=angles)
+            fps1.append((n - 1) / (time.perf_counter() - t))
+            t = time.perf_counter()
+            farneback(videos[0].frames)
+            flow.append((n - 1) / (time.perf_counter() - t))
+            t = time.perf_counter()
+            r2 = two.track(videos, pose0, known=angles)
+            fps2.append((n - 1) / (time.perf_counter() - t))
+        e1 = r1.angles[visible].to_numpy() - angles[visible].to_numpy()
+        rot = d["near"] + d["far"]
+        e2 = r2.angles[rot].to_numpy() - angles[rot].to_numpy()
+        step = np.abs(np.diff(angles[visible].to_numpy(), axis=0)).max()
+        a, b, c = (float(np.median(x)) for x in (fps1, flow, fps2))
+        print(f"{name.removesuffix('.bvh'):28s} {n:6d} {step:6.1f} {a:9.1f} {b:9.1f} {a / b:5.2f}x "
+              f"{np.sqrt(np.mean(e1 ** 2)):5.2f} | {c:10.1f} {np.sqrt(np.mean(e2 ** 2)):5.2f}", flush=True)
+    print("targets: one camera >= 30 fps and ratio >= 1x on the fast sequences; two cameras >= 15 fps")
 
 
 if __name__ == "__main__":

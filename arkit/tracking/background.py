@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["BackgroundModel"]
+__all__ = ["BackgroundModel", "BackgroundSteps"]
 
 
 class BackgroundModel:
@@ -62,3 +62,64 @@ class BackgroundModel:
         out = np.full(len(uv), np.nan)
         out[ok] = self.image[v[ok].astype(int), u[ok].astype(int)]
         return out
+
+class BackgroundSteps:
+    """The frame loop's background test: learn each static camera's background, and tell a fit that shows it.
+
+    A part of :class:`arkit.tracking.loop.FrameLoop` (it works on the loop's state).
+    """
+
+    # -- the background test -----------------------------------------------------------------
+    def _learn_background(self, t: int, labels: list[np.ndarray]) -> None:
+        """Learn the background where the model (at the frame's starting pose, its outline widened)
+        shows no body."""
+        if not self.opt.static_cameras:
+            return
+        for v, bg in enumerate(self.background):
+            bg.update(self.videos[v][t], labels[v])
+
+    def _on_background(self, q, result) -> np.ndarray:
+        """Per segment, how well the learnt background explains the image at its points, where it
+        explains it better than the limb's remembered appearance (else 0).
+
+        Both are normalised correlations over the segment's points (insensitive to
+        the gain and offset of shading): a limb in its place covers the background,
+        whose texture is then unrelated to the image (correlation near 0); a model
+        that slid off the person shows the background itself (near 1).
+        """
+        out = np.zeros(self.n_seg)
+        if not self.opt.static_cameras or result is None:
+            return out
+        body = self.body
+        p = body.surface(q)[0]
+        I_all, B_all, A_all, seg_all = [], [], [], []
+        for v, (view, res) in enumerate(zip(self._last_views, result.residuals)):
+            if view.points.size == 0:
+                continue
+            I_all.append(result.intensity[v])
+            B_all.append(self.background[v].at(self.tr.cameras[v].project(p[view.points])))
+            A_all.append(result.intensity[v] - res[1])
+            seg_all.append(body.point_segment_index[view.points])
+        if not I_all:
+            return out
+        I, B, A, seg = (np.concatenate(x) for x in (I_all, B_all, A_all, seg_all))
+        for s in np.unique(seg):
+            m = seg == s
+            bg = _ncc(I[m], B[m], self.opt.min_points)
+            app = _ncc(I[m], A[m], self.opt.min_points)
+            if bg > (app if np.isfinite(app) else -1.0):
+                out[s] = bg
+        return out
+
+    def _looks_like_background(self, segs, on_bg) -> bool:
+        return bool(any(on_bg[s] > 0.5 * self.opt.background_share for s in segs))
+
+
+def _ncc(a: np.ndarray, b: np.ndarray, min_points: int) -> float:
+    """Normalised correlation of two value sets over their common finite entries (NaN if too few)."""
+    ok = np.isfinite(a) & np.isfinite(b)
+    if ok.sum() < min_points:
+        return np.nan
+    x, y = a[ok] - a[ok].mean(), b[ok] - b[ok].mean()
+    den = np.sqrt((x @ x) * (y @ y))
+    return float(x @ y / den) if den > 1e-9 else np.nan

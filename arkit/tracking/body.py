@@ -336,6 +336,14 @@ class Body:
             depth[j] = depth[self.parents[j]] + 1
         self._levels = [np.flatnonzero(depth == d) for d in range(1, depth.max() + 1)] if J > 1 else []
         self._level_pairs = [(idx, self.parents[idx]) for idx in self._levels]
+        # pointer doubling for the forward kinematics: after round r, every joint's transform is
+        # composed with its ancestors up to 2^r levels up; ceil(log2(depth)) rounds reach the root
+        up = np.where(self.parents < 0, J, self.parents)  # J: the identity, above the root
+        rounds = []
+        while (up < J).any():
+            rounds.append(up.copy())
+            up = np.where(up < J, np.append(up, J)[up], J)
+        self._doubling = rounds
         desc = np.eye(J, dtype=bool)
         for j in range(J - 1, 0, -1):
             desc[self.parents[j]] |= desc[j]
@@ -363,6 +371,8 @@ class Body:
             return r, r
 
         for j in range(len(self.names)):
+            if j == 0 and len(self.children[0]) == 1:
+                continue  # a reference root (at the floor, say) above the pelvis: no body part
             targets = [self.offsets[c] for c in self.children[j] if np.linalg.norm(self.offsets[c]) > _EPS]
             if self._ends[j] is not None and np.linalg.norm(self._ends[j]) > _EPS:
                 targets.append(self._ends[j])
@@ -536,14 +546,17 @@ class Body:
         # a position channel replaces that component of the OFFSET (arkit.io.skeleton's convention)
         trans = self.offsets.copy()
         trans[self._pos_joint, self._pos_axis] = q[self._pos_ids]
-        Rg = np.empty((len(self.names), 3, 3))
-        pg = np.empty((len(self.names), 3))
-        Rg[0] = local[0]
-        pg[0] = trans[0]
-        for idx, par in self._level_pairs:
-            Rp = Rg[par]
-            Rg[idx] = Rp @ local[idx]
-            pg[idx] = pg[par] + (Rp @ trans[idx][:, :, None])[:, :, 0]
+        # global frames by pointer doubling (see _setup_kinematics): a few batched products
+        J = len(self.names)
+        Rg = np.empty((J + 1, 3, 3))
+        pg = np.empty((J + 1, 3))
+        Rg[:J], pg[:J] = local[:J], trans
+        Rg[J], pg[J] = np.eye(3), 0.0
+        for up in self._doubling:
+            Ru = Rg[up]
+            pg[:J] = pg[up] + np.einsum("jab,jb->ja", Ru, pg[:J])
+            Rg[:J] = Ru @ Rg[:J]
+        Rg, pg = Rg[:J], pg[:J]
         # world axis of each channel: parent rotation times the rotations listed before it
         Rp = np.empty_like(Rg)
         Rp[0] = np.eye(3)

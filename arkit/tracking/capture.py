@@ -17,8 +17,9 @@ import numpy as np
 
 from .body import Body
 from .camera import Camera
+from .visibility import cover_edges
 
-__all__ = ["segment_displacement", "start_levels"]
+__all__ = ["segment_displacement", "start_levels", "CaptureSteps"]
 
 
 def segment_displacement(body: Body, q_from: np.ndarray, q_to: np.ndarray, camera: Camera,
@@ -91,3 +92,97 @@ def start_levels(displacement: np.ndarray, radius_px: np.ndarray, *, basin: floa
     floor = min(min_levels, levels) - 1
     n_levels = int(max(need.max(initial=0), floor) + 1)
     return n_levels, np.maximum(need, floor), need
+
+class CaptureSteps:
+    """The frame loop's capture range and starting poses: levels per point and DOF, the best start per group.
+
+    A part of :class:`arkit.tracking.loop.FrameLoop` (it works on the loop's state).
+    """
+
+    def _capture(self, q_last, guess, visible, labels) -> None:
+        """Per camera and point, the coarsest level (from the segment's predicted displacement),
+        and the distance to the edges where one segment covers another (:mod:`.capture`)."""
+        opt, body = self.opt, self.body
+        n_levels = 1
+        self._edge_pose = guess
+        self._start_level, self._need_level, self._edges = [], [], []
+        for v, cam in enumerate(self.tr.cameras):
+            idx = np.flatnonzero(visible[v])
+            disp = segment_displacement(body, q_last, guess, cam, idx)
+            depth = np.median(cam.to_camera(body.surface(guess)[0][idx])[:, 2]) if idx.size else 1.0
+            radius_px = cam.f * self.seg_radius / max(depth, 1e-9)
+            n, start, need = start_levels(disp, radius_px, basin=opt.basin, levels=opt.levels,
+                                          min_levels=opt.min_levels)
+            n_levels = max(n_levels, n)
+            self._start_level.append(start[body.point_segment_index])
+            self._need_level.append(need[body.point_segment_index])
+            self._edges.append(cover_edges(labels[v]))
+        self._n_levels = n_levels
+
+    def _iterations(self) -> tuple[int, ...]:
+        return self.opt.iterations[-self._n_levels:]
+
+    def _best_start(self, guess, starts, tracked, visible, hidden, pyramids, memory) -> np.ndarray:
+        """Per group, the start whose brief coarse solve fits its segments best."""
+        ids = self.ids
+        its = self._iterations()
+        brief = (1,) + (0,) * (len(its) - 1)
+        noise = self._noise
+        costs, solved = [], []
+        for _, value in starts:
+            q0 = guess.copy()
+            q0[ids] = np.where(self.occluded[self.group_of], q0[ids], value)
+            q1, result, _, _ = self._solve(q0, tracked, visible, hidden, pyramids, memory, iterations=brief,
+                                           update_noise=False)
+            self._noise = noise
+            costs.append(self._segment_cost(result))
+            solved.append(q1)
+        out = guess.copy()
+        for g in np.flatnonzero(~self.occluded):
+            segs, ks = self.groups[g]
+            best = int(np.argmin([np.nansum(c[segs]) if np.isfinite(c[segs]).any() else np.inf for c in costs]))
+            out[ids[ks]] = starts[best][1][ks]
+        return out
+
+    def _segment_cost(self, result) -> np.ndarray:
+        """Mean truncated squared residual per segment (NaN where it has no known residual)."""
+        tau2 = self._tau ** 2
+        total = np.zeros(self.n_seg)
+        n = np.zeros(self.n_seg)
+        if result is None:
+            return np.full(self.n_seg, np.nan)
+        for view, res in zip(self._last_views, result.residuals):
+            if view.points.size == 0:
+                continue
+            seg = self.body.point_segment_index[view.points]
+            for r in res:
+                ok = np.isfinite(r)
+                total += np.bincount(seg[ok], np.minimum(r[ok] ** 2, tau2), minlength=self.n_seg)
+                n += np.bincount(seg[ok], minlength=self.n_seg)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            return np.where(n > 0, total / np.maximum(n, 1), np.nan)
+
+    # -- the background test -----------------------------------------------------------------
+    def _dof_levels(self, dofs) -> np.ndarray | None:
+        """Per DOF, the coarsest start level of the segments that decide it (over the cameras)."""
+        if self._start_level is None:
+            return None
+        seg_level = np.zeros(self.n_seg, dtype=int)
+        for start in self._start_level:
+            np.maximum.at(seg_level, self.body.point_segment_index, start)
+        seg_level[self._coarse] = self.opt.levels - 1
+        return np.array([seg_level[self.tr.dof_segments[k]].max() for k in dofs])
+
+    def _point_levels(self, v: int, idx: np.ndarray) -> np.ndarray | None:
+        if self._start_level is None:
+            return None
+        levels = self._start_level[v][idx]
+        return np.where(self._coarse[self.body.point_segment_index[idx]], self.opt.levels - 1, levels)
+
+    def _edge_distance(self, v: int, idx: np.ndarray) -> np.ndarray:
+        uv = self.tr.cameras[v].project(self.body.surface(self._edge_pose)[0][idx])
+        edges = self._edges[v]
+        h, w = edges.shape
+        u = np.clip(np.rint(np.nan_to_num(uv[:, 0])), 0, w - 1).astype(int)
+        r = np.clip(np.rint(np.nan_to_num(uv[:, 1])), 0, h - 1).astype(int)
+        return edges[r, u]

@@ -21,13 +21,13 @@ from .appearance import KeyframeBank
 from .gradient import Pyramid, ViewTerms, build_pyramid, covariance_diag, gauss_newton, sample
 from .handoff import Forecaster
 from .light import LightModel
-from .background import BackgroundModel
-from .capture import segment_displacement, start_levels
-from .reacquire import grid, grid_search
+from .background import BackgroundModel, BackgroundSteps
+from .capture import CaptureSteps
+from .regain import RegainSteps
 from .render import segment_map
 from .result import STATES, TrackResult
 from .starts import ARStart, start_hypotheses
-from .visibility import cover_edges, segment_orientations, visible_points
+from .visibility import segment_orientations, visible_points
 
 __all__ = ["FrameLoop"]
 
@@ -37,7 +37,7 @@ log = logging.getLogger(__name__)
 TRACKED, PREDICTED, LOST, UNOBSERVABLE = range(4)
 
 
-class FrameLoop:
+class FrameLoop(CaptureSteps, BackgroundSteps, RegainSteps):
     """The state of one :meth:`GradientTracker.track` call; runs the frames on construction.
 
     Parameters
@@ -156,7 +156,7 @@ class FrameLoop:
                 self._set_state(g, UNOBSERVABLE)
                 self.status[0, ks] = UNOBSERVABLE
         self._remember(0, q, pyramids, visible)
-        self._learn_background(0, q)
+        self._learn_background(0, self._labels(q))
         self.angles[0] = q[self.ids]
 
     # -- one frame -------------------------------------------------------------------------
@@ -259,7 +259,7 @@ class FrameLoop:
                       {tr.dofs[k]: STATES[self.status[t, k]] for k in range(len(ids)) if self.status[t, k]})
         self.angles[t] = q[ids]
         self._remember(t, q, pyramids, visible)
-        self._learn_background(t, q)
+        self._learn_background(t, labels)
         return q
 
     def _observable_groups(self, visible) -> np.ndarray:
@@ -284,113 +284,6 @@ class FrameLoop:
     def _labels(self, q: np.ndarray) -> list[np.ndarray]:
         return [segment_map(self.body, q, cam, (video.shape[2], video.shape[1]))
                 for cam, video in zip(self.tr.cameras, self.videos)]
-
-    def _capture(self, q_last, guess, visible, labels) -> None:
-        """Per camera and point, the coarsest level (from the segment's predicted displacement),
-        and the distance to the edges where one segment covers another (:mod:`.capture`)."""
-        opt, body = self.opt, self.body
-        n_levels = 1
-        self._edge_pose = guess
-        self._start_level, self._need_level, self._edges = [], [], []
-        for v, cam in enumerate(self.tr.cameras):
-            idx = np.flatnonzero(visible[v])
-            disp = segment_displacement(body, q_last, guess, cam, idx)
-            depth = np.median(cam.to_camera(body.surface(guess)[0][idx])[:, 2]) if idx.size else 1.0
-            radius_px = cam.f * self.seg_radius / max(depth, 1e-9)
-            n, start, need = start_levels(disp, radius_px, basin=opt.basin, levels=opt.levels,
-                                          min_levels=opt.min_levels)
-            n_levels = max(n_levels, n)
-            self._start_level.append(start[body.point_segment_index])
-            self._need_level.append(need[body.point_segment_index])
-            self._edges.append(cover_edges(labels[v]))
-        self._n_levels = n_levels
-
-    def _iterations(self) -> tuple[int, ...]:
-        return self.opt.iterations[-self._n_levels:]
-
-    def _best_start(self, guess, starts, tracked, visible, hidden, pyramids, memory) -> np.ndarray:
-        """Per group, the start whose brief coarse solve fits its segments best."""
-        ids = self.ids
-        its = self._iterations()
-        brief = (1,) + (0,) * (len(its) - 1)
-        noise = self._noise
-        costs, solved = [], []
-        for _, value in starts:
-            q0 = guess.copy()
-            q0[ids] = np.where(self.occluded[self.group_of], q0[ids], value)
-            q1, result, _, _ = self._solve(q0, tracked, visible, hidden, pyramids, memory, iterations=brief,
-                                           update_noise=False)
-            self._noise = noise
-            costs.append(self._segment_cost(result))
-            solved.append(q1)
-        out = guess.copy()
-        for g in np.flatnonzero(~self.occluded):
-            segs, ks = self.groups[g]
-            best = int(np.argmin([np.nansum(c[segs]) if np.isfinite(c[segs]).any() else np.inf for c in costs]))
-            out[ids[ks]] = starts[best][1][ks]
-        return out
-
-    def _segment_cost(self, result) -> np.ndarray:
-        """Mean truncated squared residual per segment (NaN where it has no known residual)."""
-        tau2 = self._tau ** 2
-        total = np.zeros(self.n_seg)
-        n = np.zeros(self.n_seg)
-        if result is None:
-            return np.full(self.n_seg, np.nan)
-        for view, res in zip(self._last_views, result.residuals):
-            if view.points.size == 0:
-                continue
-            seg = self.body.point_segment_index[view.points]
-            for r in res:
-                ok = np.isfinite(r)
-                total += np.bincount(seg[ok], np.minimum(r[ok] ** 2, tau2), minlength=self.n_seg)
-                n += np.bincount(seg[ok], minlength=self.n_seg)
-        with np.errstate(invalid="ignore", divide="ignore"):
-            return np.where(n > 0, total / np.maximum(n, 1), np.nan)
-
-    # -- the background test -----------------------------------------------------------------
-    def _learn_background(self, t: int, q: np.ndarray) -> None:
-        if not self.opt.static_cameras:
-            return
-        labels = self._labels(q)
-        for v, bg in enumerate(self.background):
-            bg.update(self.videos[v][t], labels[v])
-
-    def _on_background(self, q, result) -> np.ndarray:
-        """Per segment, how well the learnt background explains the image at its points, where it
-        explains it better than the limb's remembered appearance (else 0).
-
-        Both are normalised correlations over the segment's points (insensitive to
-        the gain and offset of shading): a limb in its place covers the background,
-        whose texture is then unrelated to the image (correlation near 0); a model
-        that slid off the person shows the background itself (near 1).
-        """
-        out = np.zeros(self.n_seg)
-        if not self.opt.static_cameras or result is None:
-            return out
-        body = self.body
-        p = body.surface(q)[0]
-        I_all, B_all, A_all, seg_all = [], [], [], []
-        for v, (view, res) in enumerate(zip(self._last_views, result.residuals)):
-            if view.points.size == 0:
-                continue
-            I_all.append(result.intensity[v])
-            B_all.append(self.background[v].at(self.tr.cameras[v].project(p[view.points])))
-            A_all.append(result.intensity[v] - res[1])
-            seg_all.append(body.point_segment_index[view.points])
-        if not I_all:
-            return out
-        I, B, A, seg = (np.concatenate(x) for x in (I_all, B_all, A_all, seg_all))
-        for s in np.unique(seg):
-            m = seg == s
-            bg = _ncc(I[m], B[m], self.opt.min_points)
-            app = _ncc(I[m], A[m], self.opt.min_points)
-            if bg > (app if np.isfinite(app) else -1.0):
-                out[s] = bg
-        return out
-
-    def _looks_like_background(self, segs, on_bg) -> bool:
-        return bool(any(on_bg[s] > 0.5 * self.opt.background_share for s in segs))
 
     def _templates_at(self, guess: np.ndarray) -> tuple[list[np.ndarray], list[np.ndarray]]:
         """Per camera, the keyframe templates and the previous frame's, both shaded for ``guess``."""
@@ -473,34 +366,10 @@ class FrameLoop:
                                    edge_distance=None if self._edges is None else self._edge_distance(v, idx)))
         return views
 
-    def _dof_levels(self, dofs) -> np.ndarray | None:
-        """Per DOF, the coarsest start level of the segments that decide it (over the cameras)."""
-        if self._start_level is None:
-            return None
-        seg_level = np.zeros(self.n_seg, dtype=int)
-        for start in self._start_level:
-            np.maximum.at(seg_level, self.body.point_segment_index, start)
-        seg_level[self._coarse] = self.opt.levels - 1
-        return np.array([seg_level[self.tr.dof_segments[k]].max() for k in dofs])
-
-    def _point_levels(self, v: int, idx: np.ndarray) -> np.ndarray | None:
-        if self._start_level is None:
-            return None
-        levels = self._start_level[v][idx]
-        return np.where(self._coarse[self.body.point_segment_index[idx]], self.opt.levels - 1, levels)
-
-    def _edge_distance(self, v: int, idx: np.ndarray) -> np.ndarray:
-        uv = self.tr.cameras[v].project(self.body.surface(self._edge_pose)[0][idx])
-        edges = self._edges[v]
-        h, w = edges.shape
-        u = np.clip(np.rint(np.nan_to_num(uv[:, 0])), 0, w - 1).astype(int)
-        r = np.clip(np.rint(np.nan_to_num(uv[:, 1])), 0, h - 1).astype(int)
-        return edges[r, u]
-
     def _solve(self, q0, dofs, visible, hidden, pyramids, memory, final_only=False, segments=None,
                iterations=None, update_noise=True):
         """Gauss-Newton over ``dofs`` (indices into the tracked DOFs); support per segment."""
-        tr, opt = self.tr, self.opt
+        opt = self.opt
         if not dofs:
             return q0.copy(), None, np.full(self.n_seg, np.nan), np.zeros(self.n_seg)
         act_ids = self.ids[np.asarray(sorted(dofs))]
@@ -550,100 +419,6 @@ class FrameLoop:
             sup = np.where(cnt > 0, inl / np.maximum(cnt, 1), np.nan)
         return sup, cnt
 
-    def _chain(self, chain) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        segs = np.concatenate([self.groups[h][0] for h in chain])
-        ks = np.concatenate([self.groups[h][1] for h in chain])
-        only = np.zeros(self.n_seg, dtype=bool)
-        only[segs] = True
-        return segs, ks, only
-
-    def _trial(self, q, q_values, ks, segs, only, visible, pyramids, memory):
-        """A solve of the DOFs ``ks`` alone from ``q_values``, every level, judged on ``segs``."""
-        opt = self.opt
-        q0 = q.copy()
-        q0[self.ids[ks]] = q_values
-        self._coarse = only
-        try:
-            q1, result, s1, c1 = self._solve(q0, list(ks), visible, None, pyramids, memory, segments=only,
-                                             iterations=tuple(max(1, i - 1) for i in opt.iterations))
-        finally:
-            self._coarse = np.zeros(self.n_seg, dtype=bool)
-        if result is None:
-            return 0.0, None
-        score = min(float(np.nan_to_num(s1[s])) if c1[s] >= opt.min_points else 0.0 for s in segs)
-        on_bg = self._on_background(q1, result)
-        if any(on_bg[s] > opt.background_share for s in segs):  # it fits, but the background
-            score = 0.0
-        else:
-            self._on_bg[segs] = on_bg[segs]
-        return score, (q1, result, s1, c1)
-
-    def _regain(self, t, q, chain, visible, pyramids, memory, sup, cnt) -> bool:
-        """Try to track occluded groups again (a group with the occluded groups above it), from
-        their prediction, the last tracked values and the prediction plus and minus ``regain_step``."""
-        tr, opt = self.tr, self.opt
-        segs, ks, only = self._chain(chain)
-        forecast = np.array([self._forecast_value(k, t)[0] for k in ks])
-        held = np.array([self.angles[max(self.forecast.start(k) or t, 1) - 1, k] for k in ks])
-        step = opt.regain_step
-        starts = [forecast, held] + ([forecast + d for d in (-step, step)] if step > 0 else [])
-        best = None
-        for s0 in starts:
-            score, solved = self._trial(q, s0, ks, segs, only, visible, pyramids, memory)
-            if solved is not None and (best is None or score > best[0]):
-                best = (score, solved)
-        log.debug("frame %d regain %s: best support %s", t, [tr.dofs[k] for k in ks],
-                  None if best is None else round(best[0], 2))
-        if best is None or best[0] < opt.regain_support:
-            return False
-        self._regained_q, self._regained_result, s1, c1 = best[1]
-        sup[segs], cnt[segs] = s1[segs], c1[segs]
-        return True
-
-    def _search(self, t, q, chain, visible, pyramids, memory, sup, cnt) -> bool:
-        """Look for lost groups over their joint range (:mod:`.reacquire`): a coarse grid scored
-        against the limb's remembered appearance, the best few refined by :meth:`_trial`."""
-        opt, ids, body = self.opt, self.ids, self.body
-        segs, ks, only = self._chain(chain)
-        if len(ks) > 2:
-            return False
-        on_seg = only[body.point_segment_index]
-        center = np.array([self._forecast_value(k, t)[0] for k in ks])
-        inf = np.full(len(ks), np.inf)
-        low, high = (self.limits[0][ks], self.limits[1][ks]) if self.limits is not None else (-inf, inf)
-        tau = opt.memory_slack * self._tau
-
-        def score(values):
-            q0 = q.copy()
-            q0[ids[ks]] = values
-            p = body.surface(q0)[0]
-            hits = n = 0
-            for v, cam in enumerate(self.tr.cameras):
-                vis = visible_points(body, q0, cam, self.videos[v].shape[1:3], candidates=on_seg,
-                                     min_facing=opt.min_facing)
-                idx = np.flatnonzero(vis)
-                if idx.size < opt.min_points:
-                    continue
-                A = self.banks[v].lookup(segment_orientations(body, q0, cam), idx)
-                vals, inside = sample(pyramids[v].images[0], cam.project(p[idx]))
-                I = np.where(inside, vals[:, 0], np.nan)
-                ok = np.isfinite(A) & np.isfinite(I)
-                hits += int((np.abs(I[ok] - A[ok]) < tau).sum())
-                n += int(ok.sum())
-            return hits / n if n >= opt.min_points else -1.0
-
-        step = opt.search_step * len(ks)
-        found = grid_search(grid(center, low, high, step, 90.0), score,
-                            lambda values: self._trial(q, values, ks, segs, only, visible, pyramids, memory),
-                            accept=opt.regain_support, apart=2 * step)
-        log.debug("frame %d search %s: %s", t, [self.tr.dofs[k] for k in ks],
-                  None if found is None else round(found[0], 2))
-        if found is None:
-            return False
-        self._regained_q, self._regained_result, s1, c1 = found[1]
-        sup[segs], cnt[segs] = s1[segs], c1[segs]
-        return True
-
     def result(self):
         """The :class:`~arkit.tracking.TrackResult` of the run."""
         tr, T = self.tr, self.T
@@ -655,13 +430,3 @@ class FrameLoop:
         variance = pd.DataFrame(self.variance, index=index, columns=columns)
         support = pd.DataFrame(self.support, index=index, columns=pd.Index(self.body.segments, name="segment"))
         return TrackResult(angles, status, variance, support)
-
-
-def _ncc(a: np.ndarray, b: np.ndarray, min_points: int) -> float:
-    """Normalised correlation of two value sets over their common finite entries (NaN if too few)."""
-    ok = np.isfinite(a) & np.isfinite(b)
-    if ok.sum() < min_points:
-        return np.nan
-    x, y = a[ok] - a[ok].mean(), b[ok] - b[ok].mean()
-    den = np.sqrt((x @ x) * (y @ y))
-    return float(x @ y / den) if den > 1e-9 else np.nan

@@ -2,8 +2,9 @@
 
 A single side camera sees the limbs' flexion, the rotations about the body's
 lateral axis; it cannot follow a subject who walks out of the picture or turns
-to face it. :func:`treadmill` therefore holds the root's horizontal position at
-its mean and its heading at the first frame's, keeping every joint angle below
+to face it. :func:`treadmill` therefore holds the horizontal position channels
+(the root's, and any other joint's) at their means and the root's heading at the
+first frame's, keeping every joint angle below
 the root as captured. :func:`sagittal_dofs` names the flexion channels of the
 shoulders, elbows, hips and knees (:func:`arkit.tracking.limits.flexion_channel`),
 near side first.
@@ -53,9 +54,10 @@ def treadmill(body: Body, angles: pd.DataFrame, *, heading: bool = True) -> pd.D
     root = body.names[0]
     _, up, _ = body_axes(body, angles.iloc[0])
     axis = int(np.argmax(np.abs(up)))
-    for a, c in enumerate(("Xposition", "Yposition", "Zposition")):
-        if a != axis and (root, c) in out.columns:
-            out[(root, c)] = float(out[(root, c)].mean())
+    for joint in body.names:  # the root's, and those of any other joint with position channels
+        for a, c in enumerate(("Xposition", "Yposition", "Zposition")):
+            if a != axis and (joint, c) in out.columns:
+                out[(joint, c)] = float(out[(joint, c)].mean())
     if not heading:
         return out
     chans, order = _euler_order(body, 0)
