@@ -231,7 +231,7 @@ class FrameLoop(CaptureSteps, BackgroundSteps, RegainSteps):
                 regained = self._regain(t, q, chain, visible, pyramids, memory, sup, cnt)
                 self.failed[g] = 0 if regained else self.failed[g] + 1
                 if not regained and searches > 0 and (self.state[g] == LOST or self.failed[g] >= opt.search_after) \
-                        and self.failed[g] % 3 == 1:
+                        and (self.failed[g] - 1) % opt.search_after == 0:
                     searches -= 1
                     regained = self._search(t, q, chain, visible, pyramids, memory, sup, cnt)
             if regained:

@@ -68,8 +68,8 @@ class TrackerOptions:
         range (:mod:`arkit.tracking.reacquire`).
     search_after : int
         An occluded group is searched for too (not only a lost one) once this many
-        regain trials in a row have failed: an occluder may have passed while the
-        prediction drifted.
+        regain trials in a row have failed (an occluder may have passed while the
+        prediction drifted), and then after every ``search_after`` further failures.
     loss : {"huber", "tukey", "l2"}
         Robust loss of the iteratively reweighted least squares.
     lose_support, regain_support : float
@@ -148,7 +148,7 @@ class TrackerOptions:
     background_share: float = 0.7
     regain_budget: int = 2
     search_step: float = 15.0
-    search_after: int = 5
+    search_after: int = 1
 
     def __post_init__(self) -> None:
         put = object.__setattr__
