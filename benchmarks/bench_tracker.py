@@ -1,6 +1,6 @@
 """Frames per second of the gradient tracker against OpenCV's Farneback dense flow, same frames, same run.
 
-Run from the repository root:  PYTHONPATH=. python benchmarks/bench_tracker.py
+Run from the repository root:  PYTHONPATH=. python benchmarks/bench_tracker.py [--frames N] [--repeats R] [--only NAME]
 
 Three bundled motions, rendered at 320x240 from the side (30 fps): the CMU walk
 (02_01, looped, 150 frames) and two fast ones, CMU 131_01 (3dsMax rig; the knee
@@ -19,6 +19,7 @@ fast sequences; two cameras at least 15 fps.
 
 from __future__ import annotations
 
+import argparse
 import time
 
 import cv2
@@ -40,7 +41,7 @@ def farneback(frames: np.ndarray) -> None:
         cv2.calcOpticalFlowFarneback(a, b, None, 0.5, 3, 15, 3, 5, 1.2, 0)
 
 
-def motion(name: str):
+def motion(name: str, frames: int = FRAMES):
     if name == "running_1":
         raw = arkit.read_expmap(data_dir() / "cmu_expmap" / "running_1.txt", drop_tpose=True, euler="ZYX")
         template = arkit.read_bvh(data_dir() / "cmu" / "02_01.bvh")
@@ -55,16 +56,23 @@ def motion(name: str):
     if abs(angles.attrs["frame_rate"] - 30.0) > 1e-6:
         angles = arkit.resample(angles, 30.0, from_fps=angles.attrs["frame_rate"])
     body = Body.from_bvh(angles.attrs["skeleton"])
-    return body, treadmill(body, angles.iloc[:FRAMES])
+    return body, treadmill(body, angles.iloc[:frames])
 
 
 def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--frames", type=int, default=FRAMES)
+    parser.add_argument("--repeats", type=int, default=REPEATS)
+    parser.add_argument("--only", nargs="*", default=None)
+    args = parser.parse_args()
+    names = [n for n in ("02_01_walk_loop_30fps.bvh", "131_01.bvh", "running_1")
+             if not args.only or any(o in n for o in args.only)]
     print(f"320x240, 10 tracked DOFs; OpenCV {cv2.__version__}, {cv2.getNumThreads()} OpenCV threads; "
-          f"median of {REPEATS} alternating runs")
+          f"median of {args.repeats} alternating runs")
     print(f"{'sequence':28s} {'frames':>6s} {'max/fr':>6s} {'1 cam fps':>9s} {'Farneback':>9s} {'ratio':>6s} "
           f"{'RMSE':>5s} | {'2 cams fps':>10s} {'RMSE':>5s}")
-    for name in ("02_01_walk_loop_30fps.bvh", "131_01.bvh", "running_1"):
-        body, angles = motion(name)
+    for name in names:
+        body, angles = motion(name, args.frames)
         pose0 = angles.iloc[0]
         lateral, up, _ = body_axes(body, pose0)
         d = sagittal_dofs(body, pose0)
@@ -77,7 +85,7 @@ def main() -> None:
         one, two = GradientTracker(body, cams[0], dofs=dofs), GradientTracker(body, cams, dofs=dofs)
         n = len(angles)
         fps1, fps2, flow = [], [], []
-        for _ in range(REPEATS):
+        for _ in range(args.repeats):
             t = time.perf_counter()
             r1 = one.track(videos[0], pose0, known=angles)
             fps1.append((n - 1) / (time.perf_counter() - t))
