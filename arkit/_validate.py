@@ -167,6 +167,9 @@ def check_finite(arr: np.ndarray, name: str) -> None:
 
 def check_magnitude(arr: np.ndarray, name: str) -> None:
     """Refuse data whose squares overflow float64, giving the largest magnitude found."""
+    if arr.size and arr.dtype.kind == "f" and _finite_sum(arr) \
+            and max(-float(np.min(arr)), float(np.max(arr))) <= MAX_MAGNITUDE:
+        return  # all finite and small enough: two passes, no copies
     finite = arr[np.isfinite(arr)]
     if finite.size:
         big = float(np.max(np.abs(finite)))

@@ -22,10 +22,16 @@ the direct-versus-FFT autocovariance crossover that ``arkit.ar.levinson.use_fft`
 from __future__ import annotations
 
 import json
+import os
 import sys
 import time
 import warnings
 from pathlib import Path
+
+# One BLAS thread for arkit and statsmodels alike: on the shared, oversubscribed 2-core machine
+# threaded BLAS-1 calls spin against the load and their times vary 10-100x between runs.
+# Set OPENBLAS_NUM_THREADS yourself to measure otherwise.
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import numpy as np
 import pandas as pd
@@ -124,7 +130,8 @@ def acceptance(n: int = 100_000, max_order: int = MAX_ORDER) -> bool:
     x = y - y.mean()
     base = json.loads((Path(__file__).resolve().parents[1] / "tests" / "fixtures"
                        / "ar_baseline_6e40194.json").read_text())
-    print(f"\nacceptance (issue 12), N={n:.0e}, max_order={max_order}, alternating medians:")
+    print(f"\nacceptance (issue 12), N={n:.0e}, max_order={max_order}, alternating medians, "
+          f"OPENBLAS_NUM_THREADS={os.environ.get('OPENBLAS_NUM_THREADS')}:")
     ok = True
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")

@@ -142,7 +142,7 @@ def fit_ar(y, order: int | None = None, *, method: str = "burg", max_order: int 
     else:
         coef, sigma2 = path.coef[p, :p].copy(), float(path.sigma2[p])
     sigma2 = sigma2 * scale**2
-    model = ARModel(coef, sigma2, mu)
+    model = ARModel._fitted(coef, sigma2, mu)
     _warn_about(method, acov, p, n, model)
     log.debug("fit_ar: method=%s order=%d sigma2=%g", method, p, sigma2)
     return ARFit(order=p, coef=model.coef, sigma2=sigma2, mean=mu, method=method,

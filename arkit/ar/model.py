@@ -101,6 +101,10 @@ class ARModel:
         object.__setattr__(self, "coef", coef)
         object.__setattr__(self, "sigma2", sigma2)
         object.__setattr__(self, "mean", mean)
+        self._set_roots()
+
+    def _set_roots(self) -> None:
+        coef = self.coef
         if coef.size <= DENSE_ROOTS_ORDER:
             roots = np.roots(np.r_[1.0, -coef]) if coef.size and np.any(coef != 0) else np.zeros(coef.size, complex)
             object.__setattr__(self, "_roots", roots)
@@ -108,6 +112,20 @@ class ARModel:
         else:
             object.__setattr__(self, "_roots", None)
             object.__setattr__(self, "_stable", schur_cohn_stable(coef))
+
+    @classmethod
+    def _fitted(cls, coef: np.ndarray, sigma2: float, mean: float) -> "ARModel":
+        """The model of a fit, whose coefficients are finite floats and variance positive by
+        construction: the same object as ``ARModel(coef, sigma2, mean)``, without re-validating."""
+        if not (np.isfinite(sigma2) and sigma2 > 0) or np.size(coef) > MAX_ORDER:
+            return cls(coef, sigma2, mean)  # let the validator name the problem
+        obj = object.__new__(cls)
+        coef = np.array(coef, dtype=float)
+        coef.flags.writeable = False
+        for name, value in (("coef", coef), ("sigma2", float(sigma2)), ("mean", float(mean))):
+            object.__setattr__(obj, name, value)
+        obj._set_roots()
+        return obj
 
     def __eq__(self, other: object) -> bool:
         if not isinstance(other, ARModel):
