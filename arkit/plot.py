@@ -347,13 +347,13 @@ def _one_channel(value, channel, name: str):
                 raise ArkitValueError(f"{name} has {value.shape[1]} channels; pass channel= (one of "
                                       f"{[str(c) for c in value.columns[:6]]}{' ...' if value.shape[1] > 6 else ''})")
             return value.iloc[:, 0]
-        if channel not in value.columns:
-            import difflib
+        from .io.channels import resolve_channel
 
-            close = difflib.get_close_matches(str(channel), [str(c) for c in value.columns], n=3)
-            hint = f"; did you mean {', '.join(close)}?" if close else ""
-            raise ArkitValueError(f"channel {channel!r} is not a column of {name}{hint}")
-        return value[channel]
+        found = resolve_channel(value.columns, channel)  # any spelling; UnknownNameError suggests names
+        if len(found) != 1:
+            raise ArkitValueError(f"channel {channel!r} names {len(found)} columns of {name} "
+                                  f"({[str(c) for c in found]}); pass one of them")
+        return value[found[0]]
     raise ArkitTypeError(f"{name} must be a Series or DataFrame, got {type(value).__name__}")
 
 

@@ -137,7 +137,7 @@ def test_gap_forecast_takes_a_gap_prediction_and_zooms_on_the_gap():
     assert np.isnan(observed[200:250]).all() and np.isfinite(observed[:200]).all()
     with pytest.raises(ValueError, match="channel="):
         plot.plot_gap_forecast(gp)
-    with pytest.raises(ValueError, match="did you mean a"):
+    with pytest.raises(ValueError, match=r"unknown channel .aa.; did you mean \[.a."):
         plot.plot_gap_forecast(gp, channel="aa")
 
 

@@ -16,7 +16,7 @@ import numpy as np
 import pandas as pd
 
 from .._validate import _numeric_array, as_frame_2d, check_option, check_order, check_probability, make_rng, two_sided_z
-from ..errors import ArkitTypeError, ArkitValueError, InsufficientDataError, ShapeError
+from ..errors import ArkitTypeError, ArkitValueError, InsufficientDataError, ShapeError, UnknownNameError
 from .window import Predictor, Window
 
 __all__ = ["Window", "OcclusionResult", "occlusion_benchmark", "pooled_summary"]
@@ -55,14 +55,24 @@ def _groups_in(named: dict[str, list], frame: pd.DataFrame, seq: str) -> dict[st
     group keeps the channels a sequence has. A group none of whose channels a sequence has (an OpenSim gait model has no arms) is
     skipped for that sequence; a sequence with none of the groups is an error.
     """
+    from ..io.channels import resolve_channel
+
+    def found(c) -> list:  # any channel spelling, or a joint for its rotation channels
+        try:
+            return resolve_channel(frame.columns, c)
+        except (UnknownNameError, ArkitTypeError):
+            return []
+
     out = {}
     for name, cols in named.items():
-        have = [c for c in cols if c in frame.columns]
+        matches = [(c, found(c)) for c in cols]
+        have = list(dict.fromkeys(label for _, labels in matches for label in labels))
         if not have:
             log.info("group %s: sequence %s has none of its channels; skipped", name, seq)
             continue
-        if len(have) < len(cols):
-            log.info("group %s: sequence %s lacks %s", name, seq, [c for c in cols if c not in have])
+        lacking = [c for c, labels in matches if not labels]
+        if lacking:
+            log.info("group %s: sequence %s lacks %s", name, seq, lacking)
         out[name] = have
     if not out:
         name, cols = next(iter(named.items()))

@@ -65,3 +65,26 @@ def test_ambiguous_and_position_only_joints_are_errors():
 def test_plain_labels_still_work():
     assert resolve_channel(["arm", "leg"], "leg") == ["leg"]
     assert resolve_channel([0, 1, 2], 1) == [1]
+
+
+def test_occlusion_groups_and_plot_channels_take_every_spelling():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import numpy as np
+
+    from arkit import plot, predict_gaps
+    from arkit.evaluate import baselines, occlusion_benchmark
+    from arkit.evaluate.predictors import inertial
+
+    walk = read_bvh(datasets.path("cmu_02_01")).iloc[::4]
+    zv = {"zero velocity": inertial(baselines.zero_velocity)}
+    runs = [occlusion_benchmark([walk], {"arm": group}, gaps=(6,), seed_frames=20, step=20, predictors=zv, n_boot=5)
+            for group in (["RightArm"], ["RightArm_Zrotation", "RightArm/Yrotation", ("RightArm", "Xrotation")])]
+    timing = ["seconds"]  # wall time per window, the one column that differs run to run
+    pd.testing.assert_frame_equal(runs[0].errors.drop(columns=timing), runs[1].errors.drop(columns=timing))
+    hidden = walk.copy()
+    hidden.iloc[40:50, 5] = np.nan
+    gp = predict_gaps(hidden[[("Hips", "Zrotation"), ("Hips", "Yrotation")]], max_order=4)
+    for name in (("Hips", "Zrotation"), "Hips/Zrotation", "Hips_Zrotation"):
+        assert plot.plot_gap_forecast(gp, channel=name).lines
