@@ -71,7 +71,7 @@ def _hypothesis_stats(text: str) -> dict[str, int]:
             current = head.group(1)
             stats.setdefault(current, 0)
             continue
-        count = re.search(r"(\d+) passing examples", line)
+        count = re.search(r"(\d+) passing(?: examples|,)", line)
         if count and current:
             stats[current] += int(count.group(1))
     return stats

@@ -169,8 +169,8 @@ def _channel_values(table: pd.DataFrame, lines: np.ndarray, source: str) -> pd.D
     """Every channel cell a finite number or empty (missing); the error names line and column."""
     cells = table.apply(lambda c: c.str.strip())
     numeric = cells.apply(pd.to_numeric, errors="coerce").astype(float)
-    blank = cells.apply(lambda c: c.str.lower().isin(MISSING))
-    bad = (numeric.isna() & ~blank).to_numpy() | np.isinf(numeric.to_numpy(dtype=float))
+    blank = cells.apply(lambda c: c.str.lower().isin(MISSING)).to_numpy(dtype=bool)
+    bad = (numeric.isna().to_numpy() & ~blank) | np.isinf(numeric.to_numpy(dtype=float))
     if bad.any():
         row, col = np.argwhere(bad)[0]
         raise DataFormatError(f"{source}: {'infinite' if np.isinf(numeric.iat[row, col]) else 'non-numeric'} "
