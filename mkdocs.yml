@@ -15,10 +15,12 @@ nav:
       - 3. Occlusion prediction on walking data: tutorials/03_occlusion_walking.md
       - 4. The gradient tracker: tutorials/04_gradient_tracker.md
   - The method: method.md
+  - Architecture: architecture.md
   - Conventions: conventions.md
   - Vector AR: var.md
   - Reading motion: io.md
   - Evaluation through occlusion: evaluation.md
+  - Joint prediction and CMU-Mocap: prediction.md
   - The gradient tracker: tracker.md
   - Many sequences: batch.md
   - The command line: cli.md

@@ -22,10 +22,13 @@ __all__ = [
     "UnstableModelError",
     "BVHFormatError",
     "DataFormatError",
+    "OutputExistsError",
+    "BatchFailedError",
     "ArkitWarning",
     "IllConditionedWarning",
     "UnstableModelWarning",
     "GapWarning",
+    "ShortHistoryWarning",
 ]
 
 
@@ -89,6 +92,14 @@ class BVHFormatError(DataFormatError):
     """A BVH file is malformed; the message names the line."""
 
 
+class OutputExistsError(ArkitValueError):
+    """The output path exists and ``force`` (``overwrite``) was not given."""
+
+
+class BatchFailedError(ArkitValueError):
+    """Every item of a batch failed, so there is nothing to pool; the message lists each failure."""
+
+
 class ArkitWarning(UserWarning):
     """Base class of arkit's warnings."""
 
@@ -103,3 +114,7 @@ class UnstableModelWarning(ArkitWarning):
 
 class GapWarning(ArkitWarning):
     """A gap could not be predicted (for example, nothing was observed before it); it stays NaN."""
+
+
+class ShortHistoryWarning(ArkitWarning):
+    """Too little history before a gap to fit the model asked for: a simpler one was used (the message says which)."""

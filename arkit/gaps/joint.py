@@ -19,13 +19,14 @@ import logging
 import warnings
 
 import numpy as np
-import pandas as pd
 
-from .._validate import as_frame_2d, check_option, check_order
+from .._validate import as_frame_2d, check_flag, check_option, check_order
+from .._wrap import Labels
 from ..ar.fit import METHODS
 from ..errors import ArkitError, GapWarning, InsufficientDataError
 from ..kalman import KalmanFilter
 from ..var import fit_var, max_var_order
+from .guard import MIN_HISTORY, check_min_history, step_variance, warn_short
 from .result import GapPrediction
 
 __all__ = ["predict_gaps_var"]
@@ -47,9 +48,42 @@ def _longest_complete_run(complete: np.ndarray, stop: int) -> tuple[int, int]:
     return int(a[i]), int(b[i])
 
 
+def _hold_episode(arr, finite, a, b, s, e):
+    """Hold-and-widen for the hidden entries of the episode ``s:e`` (see :mod:`.guard`): each
+    channel's last observed value, variance ``h sigma2_j`` after ``h`` hidden frames."""
+    vals, var = np.full((e - s, arr.shape[1]), np.nan), np.full((e - s, arr.shape[1]), np.nan)
+    for j in range(arr.shape[1]):
+        sigma2 = step_variance(arr[a:b, j])
+        last, since = np.nan, 0
+        seen = np.flatnonzero(finite[:s, j])
+        if seen.size:
+            last, since = arr[seen[-1], j], s - 1 - seen[-1]
+        for t in range(s, e):
+            if finite[t, j]:
+                last, since = arr[t, j], 0
+                continue
+            since += 1
+            vals[t - s, j], var[t - s, j] = last, since * sigma2
+    return vals, var
+
+
 def predict_gaps_var(frame, *, method: str = "burg", order: int | None = None, max_order: int | None = None,
-                     criterion: str = "aic", shrinkage: float = 0.0) -> GapPrediction:
+                     criterion: str = "aic", shrinkage: float = 0.0, min_history: int | None = None,
+                     causal: bool = True, max_donors: int = 1, flips: str = "auto") -> GapPrediction:
     """Predict the hidden entries of several channels with one vector AR model and the Kalman filter.
+
+    ``causal=False`` fills the gaps offline instead, as when cleaning a recording: each hidden
+    channel gets an integrated VAR of its velocities with up to ``max_donors`` visible channels
+    (the number chosen by pseudo-gaps hidden in its own observed frames, the order by AICc, at
+    most ``max_order``, default 8), and the Rauch-Tung-Striebel smoother uses the frames before
+    and after each gap and the donors in it (:mod:`arkit.gaps.offline`). With ``flips="auto"``
+    Euler-angle flips are detected and handled: whole turns are unwrapped and the fill wrapped
+    back; a three-angle joint whose angles still jump by ``>= 90`` degrees (a branch change) is
+    filled as rotation vectors and converted back (:mod:`arkit.gaps.flips`). What was done is in
+    ``values.attrs["flips"]``, with a :class:`~arkit.errors.GapWarning`. ``models[channel]``
+    then holds each channel's donors, velocity order and pseudo-gap scores. ``method``,
+    ``order``, ``criterion``, ``shrinkage`` and ``min_history`` apply to the causal model only
+    (offline, the velocity order is capped by the frames there are).
 
     Parameters
     ----------
@@ -59,12 +93,22 @@ def predict_gaps_var(frame, *, method: str = "burg", order: int | None = None, m
     method, order, max_order, criterion, shrinkage :
         As in :func:`arkit.fit_var` (``max_order`` is also clipped to what each
         fitting run supports).
+    min_history : int, optional
+        Fewest complete frames to fit the VAR on (default ``max(20, 10 k)`` for ``k``
+        channels: ten per coefficient of one equation of a VAR(1), and at least
+        :data:`arkit.gaps.guard.MIN_HISTORY`). A shorter run before an episode: each hidden
+        entry is held at its channel's last value with a random-walk variance, with a
+        :class:`~arkit.errors.ShortHistoryWarning`.
 
     Returns
     -------
     GapPrediction
         ``values``, ``variance`` (0 where observed) and ``mask`` on the input's
-        index and columns; ``models[(start, stop)]`` is the VAR model of each episode.
+        index and columns; ``models[channel]`` lists ``(start, stop, model)`` for every
+        episode (frames ``start:stop`` in which any channel was hidden) that predicted the
+        channel, ``model`` being the episode's VARModel (see :class:`GapPrediction`). The
+        fit's warnings (an unstable or ill-conditioned model) reach the caller with the
+        episode they concern.
 
     Examples
     --------
@@ -86,32 +130,48 @@ def predict_gaps_var(frame, *, method: str = "burg", order: int | None = None, m
     >>> bool(err < 0.1)
     True
     """
+    if not check_flag(causal, "causal"):
+        from .offline import fill_offline
+
+        return fill_offline(frame, max_order=8 if max_order is None else max_order, max_donors=max_donors,
+                            flips=flips)
     method = check_option(method, "method", METHODS)
     order = check_order(order, "order", allow_none=True)
     max_order = check_order(max_order, "max_order", allow_none=True)
     arr, df = as_frame_2d(frame, "frame", allow_nan=True)
     n, k = arr.shape
+    min_history = check_min_history(min_history, max(MIN_HISTORY, 10 * k))
     finite = np.isfinite(arr)
     empty = ~finite.any(axis=0)
     if empty.any():
         names = list(df.columns) if df is not None else list(range(k))
         raise InsufficientDataError(f"channel {names[int(np.argmax(empty))]!r} has no observed values")
+    labels = Labels.of(df if df is not None else arr, arr)
     complete = finite.all(axis=1)
     values, var, mask = arr.copy(), np.zeros_like(arr), np.zeros(arr.shape, dtype=bool)
-    models = {}
+    models = {name: [] for name in labels.channels}
     for s, e in _episodes(complete):
         a, b = _longest_complete_run(complete, s)
+        if 2 <= b - a < min_history:
+            warn_short(f"frames {s}:{e}", b - a, min_history)
+            hv, hvar = _hold_episode(arr, finite, a, b, s, e)
+            hidden = ~finite[s:e] & np.isfinite(hv)
+            values[s:e][hidden], var[s:e][hidden] = hv[hidden], hvar[hidden]
+            mask[s:e] = hidden
+            continue
         try:
             if b - a < 3:
                 raise InsufficientDataError(f"only {b - a} complete frames before it")
             cap = None if max_order is None or order is not None else min(max_order, max_var_order(b - a, k, method))
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore")
+            with warnings.catch_warnings(record=True) as caught:
+                warnings.simplefilter("always")
                 fit = fit_var(arr[a:b], order=order, method=method, criterion=criterion, shrinkage=shrinkage,
                               max_order=cap)
         except ArkitError as exc:
             warnings.warn(f"frames {s}:{e} were not predicted: {exc}", GapWarning, stacklevel=2)
             continue
+        for w in caught:  # the fit's warnings reach the caller, naming the episode they concern
+            warnings.warn(f"frames {s}:{e} (VAR fitted on frames {a}:{b}): {w.message}", w.category, stacklevel=2)
         ss = fit.model.to_statespace()
         start = max(a, s - max(fit.order, 1))
         # p exact, complete frames before the episode pin the state down whatever the prior,
@@ -126,9 +186,7 @@ def predict_gaps_var(frame, *, method: str = "burg", order: int | None = None, m
         values[s:e][hidden] = pred[hidden]
         var[s:e][hidden] = np.maximum(pvar[hidden], 0.0)
         mask[s:e] = hidden
-        models[(int(s), int(e))] = fit.model
+        for j in np.flatnonzero(hidden.any(axis=0)):
+            models[labels.channels[j]].append((int(s), int(e), fit.model))
         log.debug("episode %d:%d predicted with VAR(%d) fitted on %d:%d", s, e, fit.order, a, b)
-    if df is not None:
-        wrap = lambda x: pd.DataFrame(x, index=df.index, columns=df.columns)  # noqa: E731
-        return GapPrediction(wrap(values), wrap(var), wrap(mask), models)
-    return GapPrediction(values, var, mask, models)
+    return GapPrediction(labels.out(values), labels.out(var), labels.out(mask), models)

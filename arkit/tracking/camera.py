@@ -339,9 +339,9 @@ class Camera:
         Q[:, 3, :3] = -centres
         Q[:, 3, 3] = -1.0
         P = self.P
-        C = np.einsum("ij,sjk,lk->sil", P, Q, P)
+        C = P @ Q @ P.T  # (n, 3, 3): P Q* P^T for every ellipsoid
         scale = -C[:, 2, 2]
-        depth = self.to_camera(centres)[:, 2]
+        depth = centres @ self.R[2] + self.t[2]
         valid = (scale > 1e-12) & (depth > 0)
         scale = np.where(valid, scale, 1.0)
         C = C / scale[:, None, None]
@@ -406,8 +406,10 @@ class Camera:
             sx = sy = check_positive(factor, "factor", strict=True)
             size = None
             if self.size is not None:
-                rounding = math.ceil if pyramid else round
-                size = (max(1, int(rounding(self.size[0] * sx - 1e-9))), max(1, int(rounding(self.size[1] * sy - 1e-9))))
+                def rounding(v: float) -> int:  # pyrDown's size rounds up; cv2.resize's is the caller's
+                    return max(1, math.ceil(v - 1e-9) if pyramid else int(round(v)))
+
+                size = (rounding(self.size[0] * sx), rounding(self.size[1] * sy))
         if pyramid:
             cx, cy = self.cx * sx, self.cy * sy
         else:

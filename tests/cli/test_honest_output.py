@@ -189,3 +189,53 @@ def test_batch_writes_parquet_when_asked(tmp_path, capsys):
     assert code == 0, err
     assert "(Parquet)" in text and pd.read_parquet(out)["sequence"].tolist()[0] == "walk"
     assert not (tmp_path / "res.csv").exists()
+
+
+def test_fit_flags_orders_at_the_search_maximum_and_shows_each_curve_against_its_own_minimum(capsys):
+    from arkit import select_order
+
+    walk = datasets.load("cmu_02_01_right_side")
+    table = select_order(walk["RightUpLeg_Xrotation"])
+    top = len(table) - 1
+    at_max = sorted(m for m, p in table.attrs["selected"].items() if p == top)
+    assert at_max  # the README's example: least squares and Burg pick 25 of 25
+    code, text, err = run(["fit", datasets.path("cmu_02_01_right_side"), "--channels", "RightUpLeg_Xrotation"],
+                          capsys)
+    assert code == 0, err
+    assert "AIC - min AIC, per method" in text
+    for m in at_max:
+        assert f"{m:<9} order {top:>3}*" in text
+    assert f"chosen at the search maximum (max order {top})" in text and "raise --max-order" in text
+    assert "warning: IllConditionedWarning x1" in text  # the library's Yule-Walker warning, not silenced
+
+
+@pytest.mark.parametrize("args, words", [
+    (["track", "v.mp4", "--init", "i.json", "--out", "o", "--overlay", "none", "--every", "5"],
+     "--every applies to --overlay png only"),
+    (["batch", ".", "--out", "r.csv", "--scheduler", "tcp://nowhere:1", "--jobs", "2"],
+     "--jobs sets local processes"),
+])
+def test_options_that_would_be_ignored_are_usage_errors(args, words, tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    code, _, err = run(args, capsys)
+    assert code == 2 and words in err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_predict_reports_a_short_history_and_the_library_warnings(tmp_path, capsys, monkeypatch):
+    import arkit.gaps
+
+    real = arkit.gaps.predict_gaps
+
+    def warning(*a, **k):
+        warnings.warn("simulated: shaky", IllConditionedWarning)
+        return real(*a, **k)
+    monkeypatch.setattr(arkit.gaps, "predict_gaps", warning)
+    code, text, err = run(["predict", WALK, "--gap", "0.05:1.0", "--channels", "RightArm/Xrotation", "--out",
+                           tmp_path / "x.csv"], capsys)
+    assert code == 0, err
+    assert "note: short history: the AR model" in text and "fitted on the 6 frame(s)" in text
+    assert "warning: IllConditionedWarning x1, e.g.: simulated: shaky" in text
+    code, text, _ = run(["predict", WALK, "--gap", "2.5:2.8", "--channels", "RightArm/Xrotation", "--max-order",
+                         "5", "--out", tmp_path / "y.csv"], capsys)
+    assert code == 0 and "short history" not in text  # 300 frames for order <= 5

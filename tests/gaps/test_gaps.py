@@ -9,7 +9,7 @@ from statsmodels.tsa.statespace.sarimax import SARIMAX
 
 import arkit
 from arkit import ARModel, GapPrediction, predict_gaps
-from arkit.errors import ArkitTypeError, GapWarning, InsufficientDataError, UnknownOptionError
+from arkit.errors import ArkitTypeError, GapWarning, InsufficientDataError, ShortHistoryWarning, UnknownOptionError
 
 RTOL = 1e-9
 
@@ -78,7 +78,8 @@ def test_output_semantics(walk):
     np.testing.assert_array_equal(gp.values.to_numpy()[~h], frame.to_numpy()[~h])
     assert np.isfinite(gp.values.to_numpy()).all()
     assert len(gp.models[frame.columns[1]]) == 2 and gp.models[frame.columns[2]] == []
-    lo, hi = gp.conf_int()
+    ci = gp.conf_int()
+    lo, hi = ci.xs("lower", axis=1, level=1), ci.xs("upper", axis=1, level=1)
     assert (lo <= gp.values).all().all() and (hi >= gp.values).all().all()
     # numpy in, numpy out
     arr = predict_gaps(frame.iloc[:, 0].to_numpy(), max_order=10)
@@ -111,11 +112,16 @@ def test_leading_gap_causal_warns_and_smoother_fills_it(hip):
 
 
 def test_run_too_short_for_the_order_warns(hip):
+    # below min_history (issue 15): held at the last angle and widened, with a warning, not left NaN
     y = hip.copy()
     y.iloc[5:10] = np.nan
     y.iloc[[3]] = np.nan
-    with pytest.warns(GapWarning, match="cannot be fitted"):
+    with pytest.warns(ShortHistoryWarning, match="hold and widen"):
         gp = predict_gaps(y, order=8)
+    assert gp.mask.iloc[3] and gp.mask.iloc[5:10].all()
+    assert gp.values.iloc[3] == y.iloc[2] and gp.values.iloc[5] == y.iloc[4]
+    with pytest.warns(GapWarning, match="cannot be fitted"):
+        gp = predict_gaps(y, order=8, min_history=2)
     assert not gp.mask.iloc[3] and not gp.mask.iloc[5:10].any()
 
 
