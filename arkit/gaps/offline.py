@@ -24,11 +24,17 @@ fill departs from the straight line.
 
 from __future__ import annotations
 
-import numpy as np
+import warnings
 
+import numpy as np
+import pandas as pd
+
+from .._validate import as_frame_2d, check_option, check_order, check_positive
+from ..errors import GapWarning, InsufficientDataError
 from ..kalman._recursions import backward, forward
-from ..errors import InsufficientDataError
 from ..statespace import companion
+from . import flips as fl
+from .result import GapPrediction
 
 __all__ = ["runs", "fit_velocity_var", "levels_coef", "smooth_integrated", "rank_donors", "pseudo_gaps",
            "fill_channel"]
@@ -290,15 +296,6 @@ def fill_channel(Y: np.ndarray, target: int, donors: list[int], *, max_order: in
 def fill_offline(frame, *, max_order: int = 8, max_donors: int = 1, flips: str = "auto",
                  threshold: float = 90.0):
     """The work of ``predict_gaps_var(frame, causal=False)``: see its docstring."""
-    import warnings
-
-    import pandas as pd
-
-    from .._validate import as_frame_2d, check_option, check_order, check_positive
-    from ..errors import GapWarning
-    from . import flips as fl
-    from .result import GapPrediction
-
     max_order = check_order(max_order, "max_order")
     max_donors = check_order(max_donors, "max_donors")
     flips = check_option(flips, "flips", ("auto", "off"))
