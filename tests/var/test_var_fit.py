@@ -231,3 +231,35 @@ def test_non_numeric_and_bad_shapes():
         fit_var(np.ones((10, 2)) * (1 + 1j))
     with pytest.raises(ValueError):
         fit_var(np.ones((4, 3, 2)))
+
+
+def test_statsmodels_names_and_reprs(walk4):
+    from statsmodels.tsa.api import VAR
+
+    fit = fit_var(walk4, order=2, method="lsq")
+    ref = VAR(walk4 - walk4.mean()).fit(2, trend="n")
+    np.testing.assert_allclose(fit.params.to_numpy(), ref.params.to_numpy(), rtol=1e-8)
+    assert list(fit.params.index) == list(ref.params.index) and list(fit.params.columns) == list(walk4.columns)
+    np.testing.assert_array_equal(fit.sigma2, fit.sigma)
+    assert fit.aic == fit.criteria["aic"].iloc[2] and fit.hqic == fit.criteria["hq"].iloc[2]
+    assert len(repr(fit).splitlines()) <= 12 and "order=2" in repr(fit)
+    page = fit._repr_html_()
+    assert "<table" in page and f"{fit.aic:.6g}" in page and f"{fit.coef[0, 0, 0]:.6g}" in page
+    assert "VAR(2) in 4 channels" in fit.summary() and fit.summary().as_text() == str(fit.summary())
+
+
+def test_forecast_matches_statsmodels(walk4):
+    from statsmodels.tsa.api import VAR
+
+    fit = fit_var(walk4, order=2, method="lsq")
+    fc = fit.forecast(5)
+    x = walk4 - walk4.mean()
+    ref = VAR(x).fit(2, trend="n")
+    expected = ref.forecast(x.to_numpy()[-2:], 5) + walk4.mean().to_numpy()
+    np.testing.assert_allclose(np.asarray(fc.mean), expected, rtol=1e-9)
+    assert list(fc.mean.columns) == list(walk4.columns)
+    _, lower, upper = ref.forecast_interval(x.to_numpy()[-2:], 5, alpha=0.05)
+    # statsmodels' interval uses sigma_u (the df-corrected covariance); arkit's model uses the ML sigma
+    sd_ref = (upper - lower) / (2 * 1.959963984540054) * np.sqrt(np.diag(fit.sigma) / np.diag(fit.sigma_df))
+    np.testing.assert_allclose(np.sqrt(np.asarray(fc.variance)), sd_ref,
+                               rtol=1e-8)
