@@ -57,7 +57,7 @@ ZV = {"zero velocity": lambda w: (baselines.zero_velocity(w.history[w.hidden].to
 
 
 def _with(y, i, v):
-    y = np.array(y, dtype=float)
+    y = np.asarray(y, dtype=float).copy()  # np.array(series) can be a view (pandas 2.2 with numpy 2)
     y.flat[i] = v
     return y
 
