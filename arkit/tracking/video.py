@@ -45,7 +45,8 @@ def track_video(path, body: Body, camera: Camera, initial, *, dofs=None, known: 
         The frames to track (``start .. stop - 1``).
     overlay_dir : str or Path, optional
         If given, every ``overlay_every``-th frame is written there as a PNG with
-        the model drawn over it (green: tracked segments, red: predicted).
+        the model drawn over it (green: tracked segments, red: the others -- predicted, lost or
+        unobservable).
     progress : callable, optional
         ``progress(done, total)`` after each tracked frame (see :meth:`GradientTracker.track`).
     **options
@@ -112,7 +113,7 @@ def full_poses(body: Body, initial, known: pd.DataFrame | None, result: TrackRes
 def _predicted_segments(body: Body, result: TrackResult | None, i: int) -> list[str]:
     if result is None:
         return []
-    hidden = {d[0] for d in result.status.columns if result.status[d].iloc[i] == "predicted"}
+    hidden = {d[0] for d in result.status.columns if result.status[d].iloc[i] != "tracked"}
     return [s for s in body.segments if s in hidden]
 
 
@@ -138,8 +139,8 @@ def write_overlays(frames: np.ndarray, body: Body, poses: pd.DataFrame, camera: 
                    prefix: str = "frame") -> list[Path]:
     """Write every ``every``-th frame with the model's outline drawn over it, as PNG files.
 
-    Segments whose DOFs are predicted in that frame (per ``result.status``) are
-    drawn in red, the others in green. Returns the paths written.
+    Segments with a DOF that is not ``tracked`` in that frame (``predicted``, ``lost`` or
+    ``unobservable`` per ``result.status``) are drawn in red, the others in green. Returns the paths written.
     """
     import cv2  # noqa: PLC0415
 
