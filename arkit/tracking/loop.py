@@ -21,13 +21,13 @@ from .appearance import KeyframeBank
 from .gradient import Pyramid, ViewTerms, build_pyramid, covariance_diag, gauss_newton, sample
 from .handoff import Forecaster
 from .light import LightModel
-from .background import BackgroundModel
-from .capture import segment_displacement, start_levels
-from .reacquire import grid, grid_search
+from .background import BackgroundModel, BackgroundSteps
+from .capture import CaptureSteps
+from .regain import RegainSteps
 from .render import segment_map
 from .result import STATES, TrackResult
 from .starts import ARStart, start_hypotheses
-from .visibility import cover_edges, segment_orientations, visible_points
+from .visibility import segment_orientations, visible_points
 
 __all__ = ["FrameLoop"]
 
@@ -37,7 +37,7 @@ log = logging.getLogger(__name__)
 TRACKED, PREDICTED, LOST, UNOBSERVABLE = range(4)
 
 
-class FrameLoop:
+class FrameLoop(CaptureSteps, BackgroundSteps, RegainSteps):
     """The state of one :meth:`GradientTracker.track` call; runs the frames on construction.
 
     Parameters
@@ -84,6 +84,8 @@ class FrameLoop:
         self.support = np.full((T, n_seg), np.nan)
         self.occluded = np.zeros(len(self.groups), dtype=bool)
         self.state = np.full(len(self.groups), TRACKED)
+        self.failed = np.zeros(len(self.groups), dtype=int)  # regain trials failed in a row
+        self._coarse = np.zeros(n_seg, dtype=bool)  # segments solved from the coarsest level (regain)
         self.group_of = np.zeros(K, dtype=int)
         for g, (_, ks) in enumerate(self.groups):
             self.group_of[ks] = g
@@ -102,6 +104,7 @@ class FrameLoop:
         self._start_level = self._edges = None
         self._last_views = []
         self._moves: dict[bytes, np.ndarray] = {}
+        self._on_bg = np.zeros(n_seg)
         self.forecast = Forecaster(tracker.predictor, tracker.dofs, rate, opt.min_history, limits)
         self.banks = [KeyframeBank(n_pts, body.point_segment_index, n_seg, capacity=opt.keyframes,
                                    min_points=opt.min_points) for _ in tracker.cameras]
@@ -153,7 +156,7 @@ class FrameLoop:
                 self._set_state(g, UNOBSERVABLE)
                 self.status[0, ks] = UNOBSERVABLE
         self._remember(0, q, pyramids, visible)
-        self._learn_background(0, q)
+        self._learn_background(0, self._labels(q))
         self.angles[0] = q[self.ids]
 
     # -- one frame -------------------------------------------------------------------------
@@ -188,7 +191,8 @@ class FrameLoop:
         q, result, sup, cnt = self._solve(guess, tracked, visible, hidden, pyramids, memory)
         if opt.shading and result is not None and t % 2 == 1:
             self._update_light(q, visible, hidden)
-        on_bg = self._on_background(q, result, hidden) if result is not None else np.zeros(self.n_seg)
+        on_bg = self._on_background(q, result) if result is not None else np.zeros(self.n_seg)
+        self._on_bg = on_bg
         # groups that are lost now: too little support, or the image there is the background
         lost = []
         for g in np.flatnonzero(~self.occluded):
@@ -210,33 +214,39 @@ class FrameLoop:
             for j, k in enumerate(sorted(tracked)):
                 self.variance[t, k] = diag[j]
         # occluded groups: try to regain them (within a budget), else hold them at the prediction
-        budget = opt.regain_budget
+        budget, searches = opt.regain_budget, 1
         order = np.flatnonzero(self.occluded)
         order = np.roll(order, -(t % max(len(order), 1)))  # lost groups take turns
         for g in order:
-            segs, ks = self.groups[g]
-            regained = False
-            seen = observable[g]
-            if not seen:
+            if not self.occluded[g]:  # regained with a group below it
+                continue
+            if not observable[g]:
                 self._set_state(g, UNOBSERVABLE)
             elif self.state[g] == UNOBSERVABLE:
                 self._set_state(g, PREDICTED)
-            if g not in lost and seen and budget > 0:
+            chain = [h for h in self.group_above[g] if self.occluded[h] and observable[h]] + [g]
+            regained = False
+            if g not in lost and observable[g] and budget > 0:
                 budget -= 1
-                regained = self._regain(t, q, g, visible, pyramids, memory, sup, cnt)
-                if not regained and self.state[g] == LOST:
-                    regained = self._search(t, q, g, visible, pyramids, memory, sup, cnt)
+                regained = self._regain(t, q, chain, visible, pyramids, memory, sup, cnt)
+                self.failed[g] = 0 if regained else self.failed[g] + 1
+                if not regained and searches > 0 and (self.state[g] == LOST or self.failed[g] >= opt.search_after) \
+                        and (self.failed[g] - 1) % opt.search_after == 0:
+                    searches -= 1
+                    regained = self._search(t, q, chain, visible, pyramids, memory, sup, cnt)
             if regained:
-                self._set_state(g, TRACKED)
                 q = self._regained_q
                 diag = covariance_diag(self._regained_result)
-                for j, k in enumerate(sorted(ks)):
+                for j, k in enumerate(sorted(np.concatenate([self.groups[h][1] for h in chain]))):
                     self.variance[t, k] = diag[j]
-            else:
-                for k in ks:
-                    value, var = self._forecast_value(k, t)
-                    q[ids[k]] = value
-                    self.variance[t, k] = var
+                for h in chain:
+                    self._set_state(h, TRACKED)
+                    self.failed[h] = 0
+        for g in np.flatnonzero(self.occluded):
+            for k in self.groups[g][1]:
+                value, var = self._forecast_value(k, t)
+                q[ids[k]] = value
+                self.variance[t, k] = var
         for g, (_, ks) in enumerate(self.groups):
             self.status[t, ks] = self.state[g]
             if not self.occluded[g]:
@@ -249,7 +259,7 @@ class FrameLoop:
                       {tr.dofs[k]: STATES[self.status[t, k]] for k in range(len(ids)) if self.status[t, k]})
         self.angles[t] = q[ids]
         self._remember(t, q, pyramids, visible)
-        self._learn_background(t, q)
+        self._learn_background(t, labels)
         return q
 
     def _observable_groups(self, visible) -> np.ndarray:
@@ -274,103 +284,6 @@ class FrameLoop:
     def _labels(self, q: np.ndarray) -> list[np.ndarray]:
         return [segment_map(self.body, q, cam, (video.shape[2], video.shape[1]))
                 for cam, video in zip(self.tr.cameras, self.videos)]
-
-    def _capture(self, q_last, guess, visible, labels) -> None:
-        """Per camera and point, the coarsest level (from the segment's predicted displacement),
-        and the distance to the edges where one segment covers another (:mod:`.capture`)."""
-        opt, body = self.opt, self.body
-        n_levels = 1
-        self._edge_pose = guess
-        self._start_level, self._edges = [], []
-        for v, cam in enumerate(self.tr.cameras):
-            idx = np.flatnonzero(visible[v])
-            disp = segment_displacement(body, q_last, guess, cam, idx)
-            depth = np.median(cam.to_camera(body.surface(guess)[0][idx])[:, 2]) if idx.size else 1.0
-            radius_px = cam.f * self.seg_radius / max(depth, 1e-9)
-            n, start = start_levels(disp, radius_px, basin=opt.basin, levels=opt.levels, min_levels=opt.min_levels)
-            n_levels = max(n_levels, n)
-            self._start_level.append(start[body.point_segment_index])
-            self._edges.append(cover_edges(labels[v]))
-        self._n_levels = n_levels
-
-    def _iterations(self) -> tuple[int, ...]:
-        return self.opt.iterations[-self._n_levels:]
-
-    def _best_start(self, guess, starts, tracked, visible, hidden, pyramids, memory) -> np.ndarray:
-        """Per group, the start whose brief coarse solve fits its segments best."""
-        ids = self.ids
-        its = self._iterations()
-        brief = (1,) + (0,) * (len(its) - 1)
-        noise = self._noise
-        costs, solved = [], []
-        for _, value in starts:
-            q0 = guess.copy()
-            q0[ids] = np.where(self.occluded[self.group_of], q0[ids], value)
-            q1, result, _, _ = self._solve(q0, tracked, visible, hidden, pyramids, memory, iterations=brief,
-                                           update_noise=False)
-            self._noise = noise
-            costs.append(self._segment_cost(result))
-            solved.append(q1)
-        out = guess.copy()
-        for g in np.flatnonzero(~self.occluded):
-            segs, ks = self.groups[g]
-            best = int(np.argmin([np.nansum(c[segs]) if np.isfinite(c[segs]).any() else np.inf for c in costs]))
-            out[ids[ks]] = starts[best][1][ks]
-        return out
-
-    def _segment_cost(self, result) -> np.ndarray:
-        """Mean truncated squared residual per segment (NaN where it has no known residual)."""
-        tau2 = self._tau ** 2
-        total = np.zeros(self.n_seg)
-        n = np.zeros(self.n_seg)
-        if result is None:
-            return np.full(self.n_seg, np.nan)
-        for view, res in zip(self._last_views, result.residuals):
-            if view.points.size == 0:
-                continue
-            seg = self.body.point_segment_index[view.points]
-            for r in res:
-                ok = np.isfinite(r)
-                total += np.bincount(seg[ok], np.minimum(r[ok] ** 2, tau2), minlength=self.n_seg)
-                n += np.bincount(seg[ok], minlength=self.n_seg)
-        with np.errstate(invalid="ignore", divide="ignore"):
-            return np.where(n > 0, total / np.maximum(n, 1), np.nan)
-
-    # -- the background test -----------------------------------------------------------------
-    def _learn_background(self, t: int, q: np.ndarray) -> None:
-        if not self.opt.static_cameras:
-            return
-        labels = self._labels(q)
-        for v, bg in enumerate(self.background):
-            bg.update(self.videos[v][t], labels[v])
-
-    def _on_background(self, q, result, hidden) -> np.ndarray:
-        """Per segment, the share of its points that the background explains better than the limb."""
-        share = np.zeros(self.n_seg)
-        if not self.opt.static_cameras:
-            return share
-        body = self.body
-        p = body.surface(q)[0]
-        hit = np.zeros(self.n_seg)
-        n = np.zeros(self.n_seg)
-        for v, (view, res) in enumerate(zip(self._last_views, result.residuals)):
-            if view.points.size == 0:
-                continue
-            B = self.background[v].at(self.tr.cameras[v].project(p[view.points]))
-            I = result.intensity[v]
-            r_app = np.fmin(np.abs(res[0]), np.abs(res[1]))
-            d_bg = np.abs(I - B)
-            known = np.isfinite(B) & np.isfinite(I)
-            better = known & (d_bg < self._tau) & ~(r_app < d_bg)
-            seg = body.point_segment_index[view.points]
-            hit += np.bincount(seg[better], minlength=self.n_seg)
-            n += np.bincount(seg[known], minlength=self.n_seg)
-        with np.errstate(invalid="ignore", divide="ignore"):
-            share = np.where(n >= self.opt.min_points, hit / np.maximum(n, 1), 0.0)
-        return share
-
-    def _looks_like_background(self, segs, on_bg) -> bool:
-        return bool(any(on_bg[s] > 0.5 * self.opt.background_share for s in segs))
 
     def _templates_at(self, guess: np.ndarray) -> tuple[list[np.ndarray], list[np.ndarray]]:
         """Per camera, the keyframe templates and the previous frame's, both shaded for ``guess``."""
@@ -412,7 +325,8 @@ class FrameLoop:
         tr, opt, body = self.tr, self.opt, self.body
         hidden = self._hidden_segments()
         self.prev_normals = body.surface(q)[1]
-        doubtful = ~(np.nan_to_num(self.support[t], nan=1.0) >= opt.regain_support)
+        doubtful = ~(np.nan_to_num(self.support[t], nan=1.0) >= opt.regain_support) \
+            | (self._on_bg > 0.5 * opt.background_share)
         for v, pyr in enumerate(pyramids):
             idx = np.flatnonzero(visible[v] & ~hidden[body.point_segment_index])
             self.previous[v][:] = np.nan
@@ -447,22 +361,15 @@ class FrameLoop:
             views.append(ViewTerms(pyr, idx, [self._templates[v][idx], memory[v][idx]],
                                    [self.opt.previous_weight, self.opt.memory_weight],
                                    radius=body.shape_radius[body.point_shape[idx]],
-                                   start_level=None if self._start_level is None else self._start_level[v][idx],
+                                   start_level=self._point_levels(v, idx),
+                                   capture_level=None if self._start_level is None else self._need_level[v][idx],
                                    edge_distance=None if self._edges is None else self._edge_distance(v, idx)))
         return views
-
-    def _edge_distance(self, v: int, idx: np.ndarray) -> np.ndarray:
-        uv = self.tr.cameras[v].project(self.body.surface(self._edge_pose)[0][idx])
-        edges = self._edges[v]
-        h, w = edges.shape
-        u = np.clip(np.rint(np.nan_to_num(uv[:, 0])), 0, w - 1).astype(int)
-        r = np.clip(np.rint(np.nan_to_num(uv[:, 1])), 0, h - 1).astype(int)
-        return edges[r, u]
 
     def _solve(self, q0, dofs, visible, hidden, pyramids, memory, final_only=False, segments=None,
                iterations=None, update_noise=True):
         """Gauss-Newton over ``dofs`` (indices into the tracked DOFs); support per segment."""
-        tr, opt = self.tr, self.opt
+        opt = self.opt
         if not dofs:
             return q0.copy(), None, np.full(self.n_seg, np.nan), np.zeros(self.n_seg)
         act_ids = self.ids[np.asarray(sorted(dofs))]
@@ -476,7 +383,7 @@ class FrameLoop:
             order = np.asarray(sorted(dofs))
             bounds = (self.limits[0][order], self.limits[1][order])
         result = gauss_newton(self.body, q0, act_ids, views, iterations=iterations, loss=opt.loss,
-                              min_radius=opt.min_radius, bounds=bounds,
+                              min_radius=opt.min_radius, bounds=bounds, dof_levels=self._dof_levels(sorted(dofs)),
                               max_scale=None if self._noise is None else 2.0 * self._noise)
         if segments is None and update_noise:  # the main solve updates the noise level that inliers are judged by
             if self._noise is None:
@@ -511,89 +418,6 @@ class FrameLoop:
         with np.errstate(invalid="ignore", divide="ignore"):
             sup = np.where(cnt > 0, inl / np.maximum(cnt, 1), np.nan)
         return sup, cnt
-
-    def _regain(self, t, q, g, visible, pyramids, memory, sup, cnt) -> bool:
-        """Try to track an occluded group again, from its prediction and a few other starts."""
-        tr, opt, ids = self.tr, self.opt, self.ids
-        segs, ks = self.groups[g]
-        only = np.zeros(self.n_seg, dtype=bool)
-        only[segs] = True
-        forecast = np.array([self._forecast_value(k, t)[0] for k in ks])
-        start = self.forecast.start(ks[0])
-        held = self.angles[start - 1, ks] if start > 0 else forecast
-        step = opt.regain_step
-        starts = [forecast, held] + ([forecast + d for d in (-step, step)] if step > 0 else [])
-        best = None
-        for s0 in starts:
-            q0 = q.copy()
-            q0[ids[ks]] = s0
-            q1, result, s1, c1 = self._solve(q0, list(ks), visible, None, pyramids, memory, segments=only,
-                                             iterations=tuple(max(1, i - 1) for i in self._iterations()))
-            if result is None:
-                continue
-            score = min(float(np.nan_to_num(s1[s])) if c1[s] >= opt.min_points else 0.0 for s in segs)
-            if best is None or score > best[0]:
-                best = (score, q1, result, s1, c1)
-        log.debug("frame %d regain %s: best support %s", t, [tr.dofs[k] for k in ks],
-                  None if best is None else round(best[0], 2))
-        if best is None or best[0] < opt.regain_support:
-            return False
-        _, self._regained_q, self._regained_result, s1, c1 = best
-        sup[segs], cnt[segs] = s1[segs], c1[segs]
-        return True
-
-    def _search(self, t, q, g, visible, pyramids, memory, sup, cnt) -> bool:
-        """Look for a lost group over its joint range (:mod:`.reacquire`): a coarse grid scored
-        against the limb's remembered appearance, the best few refined by the solve."""
-        opt, ids, body = self.opt, self.ids, self.body
-        segs, ks = self.groups[g]
-        if len(ks) > 2:
-            return False
-        only = np.zeros(self.n_seg, dtype=bool)
-        only[segs] = True
-        on_seg = only[body.point_segment_index]
-        center = np.array([self._forecast_value(k, t)[0] for k in ks])
-        inf = np.full(len(ks), np.inf)
-        low, high = (self.limits[0][ks], self.limits[1][ks]) if self.limits is not None else (-inf, inf)
-        tau = opt.memory_slack * self._tau
-
-        def score(values):
-            q0 = q.copy()
-            q0[ids[ks]] = values
-            p = body.surface(q0)[0]
-            hits = n = 0
-            for v, cam in enumerate(self.tr.cameras):
-                vis = visible_points(body, q0, cam, self.videos[v].shape[1:3], candidates=on_seg,
-                                     min_facing=opt.min_facing)
-                idx = np.flatnonzero(vis)
-                if idx.size < opt.min_points:
-                    continue
-                A = self.banks[v].lookup(segment_orientations(body, q0, cam), idx)
-                vals, inside = sample(pyramids[v].images[0], cam.project(p[idx]))
-                I = np.where(inside, vals[:, 0], np.nan)
-                ok = np.isfinite(A) & np.isfinite(I)
-                hits += int((np.abs(I[ok] - A[ok]) < tau).sum())
-                n += int(ok.sum())
-            return hits / n if n >= opt.min_points else -1.0
-
-        def refine(values):
-            q0 = q.copy()
-            q0[ids[ks]] = values
-            q1, result, s1, c1 = self._solve(q0, list(ks), visible, None, pyramids, memory, segments=only,
-                                             iterations=self._iterations())
-            if result is None:
-                return 0.0, None
-            value = min(float(np.nan_to_num(s1[s])) if c1[s] >= opt.min_points else 0.0 for s in segs)
-            return value, (q1, result, s1, c1)
-
-        found = grid_search(grid(center, low, high, opt.search_step, 90.0), score, refine,
-                            accept=opt.regain_support, apart=2 * opt.search_step)
-        log.debug("frame %d search %s: %s", t, [self.tr.dofs[k] for k in ks], None if found is None else round(found[0], 2))
-        if found is None:
-            return False
-        self._regained_q, self._regained_result, s1, c1 = found[1]
-        sup[segs], cnt[segs] = s1[segs], c1[segs]
-        return True
 
     def result(self):
         """The :class:`~arkit.tracking.TrackResult` of the run."""
