@@ -84,8 +84,8 @@ class VARFit:
         The selected (or given) order p.
     coef : ndarray, shape (p, k, k)
         ``coef[i]`` is ``A_{i+1}`` of ``y_n = sum_i A_i y_{n-i} + v_n`` (row = equation).
-    sigma : ndarray, shape (k, k)
-        The innovation covariance at order p, the one that enters the criteria
+    sigma2 : ndarray, shape (k, k)
+        The innovation covariance at order p (``sigma`` before, deprecated), the one that enters the criteria
         and the model: levinson, burg: the recursion's ``V_p``; lsq: the
         maximum-likelihood ``RSS / T`` of the final refit on its ``T = n - p`` rows.
     sigma_df : ndarray, shape (k, k)
@@ -116,7 +116,7 @@ class VARFit:
 
     order: int
     coef: np.ndarray
-    sigma: np.ndarray
+    sigma2: np.ndarray
     sigma_df: np.ndarray
     mean: np.ndarray
     method: str
@@ -160,13 +160,17 @@ class VARFit:
     def sigma_frame(self) -> pd.DataFrame:
         """``sigma`` with the channel names on both axes."""
         names = list(self.channels)
-        return pd.DataFrame(self.sigma, index=names, columns=names)
+        return pd.DataFrame(self.sigma2, index=names, columns=names)
 
     # -- statsmodels / R names ---------------------------------------------------------------
     @property
-    def sigma2(self):
-        """The innovation covariance ``sigma`` (the name ``ARFit`` uses for its variance)."""
-        return self.sigma
+    def sigma(self) -> np.ndarray:
+        """Deprecated: the old name of :attr:`sigma2` (one name for the innovation variance, as ARFit)."""
+        import warnings
+
+        warnings.warn("VARFit.sigma is deprecated and will be removed in the next release; use "
+                      "VARFit.sigma2 (the name ARFit uses)", DeprecationWarning, stacklevel=2)
+        return self.sigma2
 
     def _info(self, name: str) -> float:
         return float(self.criteria[name].iloc[self.order])
@@ -426,7 +430,7 @@ def fit_var(frame, order: int | None = None, *, method: str = "burg", max_order:
     if df_in is not None:
         resid = pd.DataFrame(resid, index=df_in.index[p:], columns=df_in.columns)
     log.debug("fit_var: method=%s k=%d order=%d logdet=%g", method, k, p, table["logdet"].iloc[p])
-    return VARFit(order=p, coef=model.coef, sigma=model.sigma, sigma_df=sigma_df, mean=model.mean,
+    return VARFit(order=p, coef=model.coef, sigma2=model.sigma, sigma_df=sigma_df, mean=model.mean,
                   method=method, reflection=path.reflection[:p] * ratio, criteria=table,
                   criterion=None if order is not None else criterion, nobs=path.nobs,
                   shrinkage=shrinkage, channels=tuple(names), model=model, resid=resid,

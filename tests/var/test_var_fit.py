@@ -240,7 +240,9 @@ def test_statsmodels_names_and_reprs(walk4):
     ref = VAR(walk4 - walk4.mean()).fit(2, trend="n")
     np.testing.assert_allclose(fit.params.to_numpy(), ref.params.to_numpy(), rtol=1e-8)
     assert list(fit.params.index) == list(ref.params.index) and list(fit.params.columns) == list(walk4.columns)
-    np.testing.assert_array_equal(fit.sigma2, fit.sigma)
+    np.testing.assert_array_equal(fit.sigma2, fit.model.sigma)
+    with pytest.warns(DeprecationWarning, match="sigma2"):
+        np.testing.assert_array_equal(fit.sigma, fit.sigma2)
     assert fit.aic == fit.criteria["aic"].iloc[2] and fit.hqic == fit.criteria["hq"].iloc[2]
     assert len(repr(fit).splitlines()) <= 12 and "order=2" in repr(fit)
     page = fit._repr_html_()
