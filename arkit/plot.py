@@ -463,12 +463,13 @@ def plot_gap_forecast(truth, prediction=None, variance=None, mask=None, ax=None,
 
 
 def _predicted_segments(body, predicted) -> set[str]:
-    """Segment names from a list of names, or from a status row ((joint, channel) -> "predicted")."""
+    """Segment names from a list of names, or from a status row: every segment with a DOF that is not
+    ``"tracked"`` (predicted, lost or unobservable)."""
     if predicted is None:
         return set()
     if isinstance(predicted, pd.Series):
         return {key[0] if isinstance(key, tuple) else str(key).split("/")[0]
-                for key, value in predicted.items() if value == "predicted"} & set(body.segments)
+                for key, value in predicted.items() if value != "tracked"} & set(body.segments)
     return set(predicted)
 
 
@@ -503,8 +504,8 @@ def plot_overlay(frame_image, body, camera, pose, ax=None, *, predicted=None, se
         The pose to draw (every channel of the body), e.g. a row of
         :func:`arkit.tracking.full_poses`.
     predicted : list of str or Series, optional
-        The segments to draw as predicted: their names, or a row of
-        ``TrackResult.status`` (segments whose joint has a ``"predicted"`` DOF).
+        The segments to draw in red: their names, or a row of ``TrackResult.status``
+        (segments whose joint has a DOF that is not ``"tracked"``).
     segments : list of str, optional
         Draw only these segments' outlines (default all).
     title : str, optional
