@@ -16,6 +16,9 @@ VISIBLE = ("LeftArm/Xrotation", "LeftArm/Yrotation", "LeftArm/Zrotation", "Right
 GAP_STARTS = (0.8, 1.5, 2.2)  # seconds
 GAP_LENGTH = 0.5              # seconds
 METHODS = ("levinson", "lsq", "burg")
+#: the joint predictor's row, and its name when the history is too short for the VAR (it falls back)
+VAR_ROW = "VAR burg (visible joints)"
+VAR_FALLBACK_ROW = "VAR burg -> own AR (history too short)"
 #: coverage of the nominal 95% intervals below this is reported as poor
 POOR_COVERAGE = 0.8
 
@@ -92,6 +95,7 @@ def _flag(chosen: pd.DataFrame, max_order: int) -> pd.DataFrame:
 
 
 def _predict(observed: pd.DataFrame, truth: pd.DataFrame, hmask: pd.DataFrame):
+    from ..errors import ShortHistoryWarning
     from ..gaps import predict_gaps, predict_gaps_var
     from ._common import baseline_fill
 
@@ -100,9 +104,13 @@ def _predict(observed: pd.DataFrame, truth: pd.DataFrame, hmask: pd.DataFrame):
     for m in METHODS:
         gp = predict_gaps(observed[hidden], method=m)
         preds[f"AR {m}"], variances[f"AR {m}"] = gp.values, gp.variance
-    gp = predict_gaps_var(observed, method="burg", max_order=3)
-    preds["VAR burg (visible joints)"] = gp.values[hidden]
-    variances["VAR burg (visible joints)"] = gp.variance[hidden]
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        gp = predict_gaps_var(observed, method="burg", max_order=3)
+    for w in caught:  # passed on to the demo's grouped report of library warnings
+        warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
+    row = VAR_FALLBACK_ROW if any(issubclass(w.category, ShortHistoryWarning) for w in caught) else VAR_ROW
+    preds[row], variances[row] = gp.values[hidden], gp.variance[hidden]
     preds["zero velocity"] = baseline_fill(truth, hmask, "zero")
     preds["constant velocity"] = baseline_fill(truth, hmask, "constant")
     return preds, variances
@@ -185,8 +193,8 @@ def _figures(stage: Path, table, truth, hmask, preds, variances, chosen) -> list
     for k, (ax, ch) in enumerate(zip(axes.flat, hidden)):
         plot.plot_gap_forecast(truth[ch], preds["AR burg"][ch], variances["AR burg"][ch], hmask[ch], ax=ax,
                                label="AR burg (Kalman)")
-        ax.plot(x, preds["VAR burg (visible joints)"][ch].where(hmask[ch]), lw=1.5, ls="--",
-                color="tab:purple", label="VAR with visible joints")
+        var_row = VAR_ROW if VAR_ROW in preds else VAR_FALLBACK_ROW
+        ax.plot(x, preds[var_row][ch].where(hmask[ch]), lw=1.5, ls="--", color="tab:purple", label=var_row)
         ax.plot(x, preds["constant velocity"][ch].where(hmask[ch]), lw=1, ls=":", color="tab:red",
                 label="constant velocity")
         ax.set_ylim(*_limits(truth[ch]))
