@@ -11,7 +11,6 @@ OVER_LIMIT = {
     "arkit/tracking/body.py": "tracker",
     "arkit/tracking/loop.py": "tracker",
     "arkit/tracking/initialise.py": "camera",
-    "arkit/plot.py": "cli",
 }
 
 

@@ -93,6 +93,8 @@ def sample(image: np.ndarray, uv: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     u = uv[:, 0].astype(np.float32)
     v = uv[:, 1].astype(np.float32)
     inside = (u >= 0) & (u <= w - 1) & (v >= 0) & (v <= h - 1)
+    if not len(uv):  # OpenCV refuses an empty map; no points, no samples
+        return np.zeros((0, image.shape[2] if image.ndim == 3 else 1), np.float32), inside
     out = cv2.remap(image, u.reshape(-1, 1), v.reshape(-1, 1), cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
     return out.reshape(len(uv), -1), inside
 

@@ -114,3 +114,10 @@ def test_gauss_newton_needs_a_dof():
     body = Body.human()
     with pytest.raises(ArkitValueError, match="at least one"):
         gauss_newton(body, body.vector(body.rest_pose()), [], [])
+
+
+def test_sample_at_no_points_gives_no_samples():
+    """A segment with no visible point samples nothing (OpenCV's remap refuses an empty map)."""
+    image = np.zeros((12, 16, 3), np.float32)
+    values, inside = sample(image, np.zeros((0, 2)))
+    assert values.shape == (0, 3) and inside.shape == (0,)
