@@ -37,10 +37,11 @@ def listing(folder: Path) -> list[str]:
 
 
 def _can_write(prefix: list[str], folder: Path) -> bool | None:
-    """Whether python under ``prefix`` can create a file in ``folder`` (None: it cannot run at all)."""
+    """Whether python under ``prefix`` can create a file in ``folder`` (None: it cannot run arkit at all,
+    e.g. the user nobody cannot read a virtual environment in a private folder)."""
     code = f"open({str(folder / 'probe')!r}, 'w')"
     try:
-        done = subprocess.run(prefix + [sys.executable, "-c", "import arkit.cli; " + code], env=env(),
+        done = subprocess.run(prefix + [sys.executable, "-c", "import arkit.cli, numpy, pandas, cv2; " + code], env=env(),
                               capture_output=True, text=True, timeout=120)
     except (OSError, subprocess.TimeoutExpired):
         return None
