@@ -9,8 +9,6 @@ LIMIT = 550  # "about 500"
 #: no other module may join them
 OVER_LIMIT = {
     "arkit/tracking/body.py": "tracker",
-    "arkit/tracking/loop.py": "tracker",
-    "arkit/tracking/initialise.py": "camera",
 }
 
 
