@@ -148,7 +148,8 @@ class VARFit:
         --------
         >>> import numpy as np, pandas as pd
         >>> Y = VARModel(0.5 * np.eye(2)[None], np.eye(2)).simulate(500, seed=0)
-        >>> fit_var(pd.DataFrame(Y, columns=["hip", "knee"]), order=1).coef_frame.index[0]
+        >>> lag, channel = fit_var(pd.DataFrame(Y, columns=["hip", "knee"]), order=1).coef_frame.index[0]
+        >>> int(lag), channel
         (1, 'hip')
         """
         p, k = self.order, self.k
