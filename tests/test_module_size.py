@@ -7,9 +7,7 @@ LIMIT = 550  # "about 500"
 
 #: modules already over the limit when the check was written, each with the helper splitting it;
 #: no other module may join them
-OVER_LIMIT = {
-    "arkit/tracking/body.py": "tracker",  # 599 lines: the kinematic tree and the Jacobian; the surface is in surface.py
-}
+OVER_LIMIT: dict[str, str] = {}
 
 
 def test_no_new_module_over_the_limit():

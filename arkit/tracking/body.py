@@ -11,6 +11,11 @@ Segments are named by the joint at their proximal end, the joint whose rotation
 moves them. Each segment is one or more ellipsoids fixed in its joint's frame,
 and carries surface sample points: their world positions are ``p = f(q)``
 (eq. (2)) and :meth:`Body.jacobian` gives ``J = df/dq`` (eq. (3)).
+
+This module reads and checks the tree, the channels and the poses; the body's other
+concerns are mixins: the forward kinematics in :mod:`arkit.tracking.kinematics`, the
+Jacobian in :mod:`arkit.tracking.jacobian`, the shapes and surface points in
+:mod:`arkit.tracking.surface`.
 """
 
 from __future__ import annotations
@@ -23,13 +28,11 @@ import pandas as pd
 
 from .._validate import _numeric_array, check_finite, check_positive
 from ..errors import ArkitTypeError, ArkitValueError, ShapeError, UnknownNameError
+from .jacobian import Jacobian
+from .kinematics import POSITIONS, ROTATIONS, Kinematics
 from .surface import Shape, Surface
 
 __all__ = ["Body", "Shape"]
-
-ROTATIONS = {"Xrotation": 0, "Yrotation": 1, "Zrotation": 2}
-POSITIONS = {"Xposition": 0, "Yposition": 1, "Zposition": 2}
-
 
 def _joint_fields(joint) -> tuple[str, object, np.ndarray, tuple[str, ...], np.ndarray | None]:
     """Read (name, parent, offset, channels, end) from a Skeleton joint, a dict or a tuple."""
@@ -54,7 +57,7 @@ def _joint_fields(joint) -> tuple[str, object, np.ndarray, tuple[str, ...], np.n
     return name, get("parent"), offset, channels, end
 
 
-class Body(Surface):
+class Body(Kinematics, Jacobian, Surface):
     """A kinematic tree of rigid segments with 1-3 rotational DOFs per joint plus the root's pose.
 
     Parameters
@@ -251,69 +254,6 @@ class Body(Surface):
             raise ArkitValueError("dofs is empty; select at least one (joint, channel)")
         return tuple(out)
 
-    def _setup_kinematics(self) -> None:
-        J = len(self.names)
-        n = len(self.channels)
-        self.channel_joint = np.array([self._index[j] for j, _ in self.channels], dtype=int)
-        self.channel_is_rotation = np.array([c in ROTATIONS for _, c in self.channels])
-        self.channel_axis = np.array([ROTATIONS.get(c, POSITIONS.get(c)) for _, c in self.channels])
-        # slots: up to three rotation channels per joint; index n is the identity
-        slots = np.full((J, 3), n, dtype=int)
-        position = np.full((J, 3), -1, dtype=int)
-        self._slot_of = np.full(n, -1, dtype=int)
-        for j, chans in enumerate(self.joint_channels):
-            k = 0
-            for c in chans:
-                i = self._channel_index[(self.names[j], c)]
-                if c in ROTATIONS:
-                    slots[j, k] = i
-                    self._slot_of[i] = k
-                    k += 1
-                else:
-                    position[j, POSITIONS[c]] = i
-        self._slots, self._position = slots, position
-        # elementary rotations as M = P0 + cos(theta) Pc + sin(theta) Ps, one per rotation channel
-        self._rot_ids = np.flatnonzero(self.channel_is_rotation)
-        self._pos_ids = np.flatnonzero(~self.channel_is_rotation)
-        self._pos_joint = self.channel_joint[self._pos_ids]
-        self._pos_axis = self.channel_axis[self._pos_ids]
-        nr = self._rot_ids.size
-        self._P0 = np.zeros((nr, 3, 3))
-        self._Pc = np.zeros((nr, 3, 3))
-        self._Ps = np.zeros((nr, 3, 3))
-        for r, i in enumerate(self._rot_ids):
-            axis = self.channel_axis[i]
-            a, b = [(1, 2), (2, 0), (0, 1)][axis]
-            self._P0[r, axis, axis] = 1.0
-            self._Pc[r, a, a] = self._Pc[r, b, b] = 1.0
-            self._Ps[r, a, b], self._Ps[r, b, a] = -1.0, 1.0
-        remap = np.full(n + 1, nr)
-        remap[self._rot_ids] = np.arange(nr)
-        self._slots = remap[slots]  # into M, whose last entry is the identity
-        self._M = np.zeros((nr + 1, 3, 3))
-        self._M[-1] = np.eye(3)
-        self._fk_cache: dict = {}
-        self._surface_cache: dict = {}
-        self._mask_key, self._mask_value = None, None
-        depth = np.zeros(J, dtype=int)
-        for j in range(1, J):
-            depth[j] = depth[self.parents[j]] + 1
-        self._levels = [np.flatnonzero(depth == d) for d in range(1, depth.max() + 1)] if J > 1 else []
-        self._level_pairs = [(idx, self.parents[idx]) for idx in self._levels]
-        # pointer doubling for the forward kinematics: after round r, every joint's transform is
-        # composed with its ancestors up to 2^r levels up; ceil(log2(depth)) rounds reach the root
-        up = np.where(self.parents < 0, J, self.parents)  # J: the identity, above the root
-        rounds = []
-        while (up < J).any():
-            rounds.append(up.copy())
-            up = np.where(up < J, np.append(up, J)[up], J)
-        self._doubling = rounds
-        desc = np.eye(J, dtype=bool)
-        for j in range(J - 1, 0, -1):
-            desc[self.parents[j]] |= desc[j]
-        self._descendants = desc  # desc[a, b]: b is a or below a
-        self.children = [np.flatnonzero(self.parents == j) for j in range(J)]
-
     def joint_index(self, joint: str) -> int:
         """Position of ``joint`` in :attr:`names`.
 
@@ -355,19 +295,6 @@ class Body(Surface):
     def segment_joints(self) -> np.ndarray:
         """The joint index of every segment (:attr:`segments` are named by their joint)."""
         return np.array([self._index[s] for s in self.segments])
-
-    def moved_points(self, channel_ids) -> np.ndarray:
-        """A bool mask over the sample points: moved by at least one of the channels ``channel_ids``.
-
-        Examples
-        --------
-        >>> body = Body.human()
-        >>> moved = body.moved_points([body.channel_index(("RightLeg", "Xrotation"))])
-        >>> sorted(set(body.point_segments[moved]))
-        ['RightFoot', 'RightLeg']
-        """
-        ids = np.asarray(channel_ids, dtype=int).reshape(-1)
-        return self._descendants[self.channel_joint[ids]][:, self.point_joint].any(axis=0)
 
     # -- poses -----------------------------------------------------------------------------
     @property
@@ -415,72 +342,6 @@ class Body(Surface):
         check_finite(q, name)
         return q
 
-    # -- kinematics (eq. 2) ----------------------------------------------------------------
-    def _forward(self, q: np.ndarray):
-        """Global rotations (J,3,3), joint positions (J,3) and world axes of every channel (n,3).
-
-        The last few results are memoised: a frame asks for the same poses several
-        times (points, normals, Jacobian, keyframe lookup).
-        """
-        key = q.tobytes()
-        hit = self._fk_cache.get(key)
-        if hit is not None:
-            return hit
-        theta = np.deg2rad(q[self._rot_ids])
-        M = self._M
-        M[:-1] = self._P0 + np.cos(theta)[:, None, None] * self._Pc + np.sin(theta)[:, None, None] * self._Ps
-        S = self._slots
-        pre1 = M[S[:, 0]]
-        pre2 = pre1 @ M[S[:, 1]]
-        local = pre2 @ M[S[:, 2]]
-        # a position channel replaces that component of the OFFSET (arkit.io.skeleton's convention)
-        trans = self.offsets.copy()
-        trans[self._pos_joint, self._pos_axis] = q[self._pos_ids]
-        # global frames by pointer doubling (see _setup_kinematics): a few batched products
-        J = len(self.names)
-        Rg = np.empty((J + 1, 3, 3))
-        pg = np.empty((J + 1, 3))
-        Rg[:J], pg[:J] = local[:J], trans
-        Rg[J], pg[J] = np.eye(3), 0.0
-        for up in self._doubling:
-            Ru = Rg[up]
-            pg[:J] = pg[up] + np.einsum("jab,jb->ja", Ru, pg[:J])
-            Rg[:J] = Ru @ Rg[:J]
-        Rg, pg = Rg[:J], pg[:J]
-        # world axis of each channel: parent rotation times the rotations listed before it
-        Rp = np.empty_like(Rg)
-        Rp[0] = np.eye(3)
-        Rp[1:] = Rg[self.parents[1:]]
-        cj = self.channel_joint
-        frames = Rp[cj]
-        rot = self._rot_ids
-        slot = self._slot_of[rot]
-        prefix = np.stack([np.broadcast_to(np.eye(3), pre1.shape), pre1, pre2], axis=1)[cj[rot], slot]
-        frames[rot] = frames[rot] @ prefix
-        axes = frames[np.arange(len(cj)), :, self.channel_axis]
-        if len(self._fk_cache) >= 6:
-            self._fk_cache.pop(next(iter(self._fk_cache)))
-        self._fk_cache[key] = (Rg, pg, axes)
-        return Rg, pg, axes
-
-    def joint_positions(self, pose) -> pd.DataFrame:
-        """World positions of the joints, a DataFrame (joint by x, y, z).
-
-        Examples
-        --------
-        >>> Body.human().joint_positions(Body.human().rest_pose()).loc["Head"].round(2).tolist()
-        [0.0, 1.57, 0.0]
-        """
-        _, pg, _ = self._forward(self.vector(pose))
-        return pd.DataFrame(pg, index=pd.Index(self.names, name="joint"), columns=["x", "y", "z"])
-
-    def transforms(self, pose) -> tuple[np.ndarray, np.ndarray]:
-        """Global rotation (J, 3, 3) and position (J, 3) of every joint frame."""
-        fast = isinstance(pose, np.ndarray) and pose.shape == (self.n_channels,) and pose.dtype == float \
-            and np.isfinite(pose).all()
-        Rg, pg, _ = self._forward(pose if fast else self.vector(pose))
-        return Rg, pg
-
     @property
     def bones(self) -> tuple[tuple[str, str], ...]:
         """The (parent, child) joint pairs of the tree, for drawing a stick figure.
@@ -491,64 +352,6 @@ class Body(Surface):
         (('Hips', 'LeftUpLeg'), ('LeftUpLeg', 'LeftLeg'))
         """
         return tuple((self.names[p], self.names[j]) for j, p in enumerate(self.parents) if p >= 0)
-
-    def jacobian(self, pose, dofs=None) -> np.ndarray:
-        """The analytic Jacobian ``J = df/dq`` (eq. (3)) of the sample points: (N, 3, K).
-
-        Column ``k`` is the world velocity of every point per unit of ``dofs[k]``
-        (per degree for rotations, per length unit for positions). A rotation
-        channel of joint j turns every point below j about the channel's world
-        axis ``a`` through the joint: ``dp/dtheta = a x (p - o_j)``.
-
-        Examples
-        --------
-        >>> body = Body.human()
-        >>> J = body.jacobian(body.rest_pose(), dofs=[("Hips", "Xposition")])
-        >>> bool(np.allclose(J[:, :, 0], [1.0, 0.0, 0.0]))
-        True
-        """
-        dofs = self.dofs if dofs is None else self._check_dofs(dofs)
-        q = self.vector(pose)
-        Rg, pg, axes = self._forward(q)
-        p = self._points(Rg, pg)
-        return self._jacobian(p, self.point_joint, pg, axes, [self._channel_index[d] for d in dofs])
-
-    def _jacobian(self, p, point_joint, pg, axes, channel_ids) -> np.ndarray:
-        ids = np.asarray(channel_ids, dtype=int)
-        cj = self.channel_joint[ids]
-        mask = self._descendants[cj][:, point_joint].T  # (N, K)
-        A = axes[ids]  # (K, 3)
-        rot = self.channel_is_rotation[ids]
-        lever = p[:, None, :] - pg[cj][None, :, :]  # (N, K, 3)
-        cols = np.where(rot[None, :, None], np.cross(A[None, :, :], lever) * (np.pi / 180.0), A[None, :, :])
-        return np.transpose(cols * mask[:, :, None], (0, 2, 1))
-
-    def point_positions(self, Rg: np.ndarray, pg: np.ndarray, subset: np.ndarray) -> np.ndarray:
-        """World positions (n, 3) of the sample points ``subset`` for joint frames ``Rg, pg``
-        (from :meth:`kinematics`): eq. (2) for a few points."""
-        return self._points(Rg, pg, subset)
-
-    def jacobian_rows(self, w: np.ndarray, p: np.ndarray, subset: np.ndarray, pg, axes, channel_ids) -> np.ndarray:
-        """``w_i . J_i`` for row vectors ``w`` (N, 3) at points ``p``: an (N, K) array, without forming J.
-
-        For a rotation channel, ``w . (a x (p - o)) = a . (p x w) - w . (a x o)``.
-        """
-        ids = np.asarray(channel_ids, dtype=int)
-        cj = self.channel_joint[ids]
-        A = axes[ids]
-        rot = self.channel_is_rotation[ids]
-        pw = _cross(p, w)
-        ao = _cross(A, pg[cj])
-        G = np.where(rot[None, :], (pw @ A.T - w @ ao.T) * (np.pi / 180.0), w @ A.T)
-        mask = self._point_dof_mask(subset, ids)
-        return G * mask
-
-    def _point_dof_mask(self, subset: np.ndarray, ids: np.ndarray) -> np.ndarray:
-        key = (subset.tobytes(), ids.tobytes())
-        if self._mask_key != key:
-            self._mask_key = key
-            self._mask_value = self._descendants[self.channel_joint[ids]][:, self.point_joint[subset]].T
-        return self._mask_value
 
     def channel_ids(self, dofs) -> np.ndarray:
         """Positions of the given (joint, channel) pairs in :attr:`channels`."""
@@ -588,12 +391,3 @@ class Body(Surface):
     def __repr__(self) -> str:
         return (f"Body({len(self.names)} joints, {len(self.segments)} segments, "
                 f"{len(self.local_points)} sample points, {len(self.dofs)} dofs)")
-
-
-def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Row-wise cross product of (n, 3) arrays (``np.cross`` without its axis handling)."""
-    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
-    out[:, 0] = a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1]
-    out[:, 1] = a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2]
-    out[:, 2] = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
-    return out
