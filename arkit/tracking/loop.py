@@ -24,6 +24,7 @@ from .light import LightModel
 from .background import BackgroundModel, BackgroundSteps
 from .capture import CaptureSteps
 from .regain import RegainSteps
+from .support import SupportSteps
 from .render import segment_map
 from .result import STATES, TrackResult
 from .starts import ARStart, start_hypotheses
@@ -37,7 +38,7 @@ log = logging.getLogger(__name__)
 TRACKED, PREDICTED, LOST, UNOBSERVABLE = range(4)
 
 
-class FrameLoop(CaptureSteps, BackgroundSteps, RegainSteps):
+class FrameLoop(CaptureSteps, BackgroundSteps, SupportSteps, RegainSteps):
     """The state of one :meth:`GradientTracker.track` call; runs the frames on construction.
 
     Parameters
@@ -191,17 +192,8 @@ class FrameLoop(CaptureSteps, BackgroundSteps, RegainSteps):
         q, result, sup, cnt = self._solve(guess, tracked, visible, hidden, pyramids, memory)
         if opt.shading and result is not None and t % 2 == 1:
             self._update_light(q, visible, hidden)
-        on_bg = self._on_background(q, result) if result is not None else np.zeros(self.n_seg)
-        self._on_bg = on_bg
         # groups that are lost now: too little support, or the image there is the background
-        lost = []
-        for g in np.flatnonzero(~self.occluded):
-            segs = self.groups[g][0]
-            bad = all(cnt[s] < opt.min_points or not sup[s] >= opt.lose_support for s in segs)
-            off = any(on_bg[s] > opt.background_share for s in segs)
-            if bad or off:
-                lost.append(g)
-                self._set_state(g, LOST if off or self._looks_like_background(segs, on_bg) else PREDICTED)
+        lost = self._judge(t, q, result, sup, cnt)
         if lost:
             hidden = self._hidden_segments()
             tracked = [k for g in np.flatnonzero(~self.occluded) for k in self.groups[g][1]]
@@ -392,32 +384,6 @@ class FrameLoop(CaptureSteps, BackgroundSteps, RegainSteps):
             self._noise = 0.9 * self._noise + 0.1 * min(result.scale, 1.5 * self._noise)
         sup, cnt = self._support(result, views)
         return result.q, result, sup, cnt
-
-    def _support(self, result, views):
-        """Per segment: the fraction of its visible points that are inliers, and their count.
-
-        A point is an inlier when its grey level matches both the previous frame
-        (consecutive frames differ little, so an occluder shows at once) and its
-        remembered appearance (so that an occluder that slipped in is not taken for
-        the limb), whichever of the two is known.
-        """
-        body, opt, n_seg = self.body, self.opt, self.n_seg
-        inl = np.zeros(n_seg)
-        cnt = np.zeros(n_seg)
-        tau = self._tau
-        for view, res in zip(views, result.residuals):
-            if view.points.size == 0:
-                continue
-            r_prev, r_mem = res
-            known = np.isfinite(r_prev) | np.isfinite(r_mem)
-            good = (known & ~(np.abs(np.nan_to_num(r_prev)) >= tau)
-                    & ~(np.abs(np.nan_to_num(r_mem)) >= opt.memory_slack * tau))
-            seg = body.point_segment_index[view.points]
-            cnt += np.bincount(seg[known], minlength=n_seg)
-            inl += np.bincount(seg[good], minlength=n_seg)
-        with np.errstate(invalid="ignore", divide="ignore"):
-            sup = np.where(cnt > 0, inl / np.maximum(cnt, 1), np.nan)
-        return sup, cnt
 
     def result(self):
         """The :class:`~arkit.tracking.TrackResult` of the run."""
