@@ -36,6 +36,10 @@ __all__ = ["Pyramid", "build_pyramid", "sample", "robust_weights", "ViewTerms", 
            "gauss_newton", "LOSSES"]
 
 LOSSES = ("huber", "tukey", "l2")
+#: Reach (pixels of a level) of one row's image footprint: the bilinear sample (1 px), the 3x3
+#: Scharr gradient (1 px) and the pyramid's blur (about 1 px of the level). A point closer than
+#: this to an edge where one segment covers another mixes the two limbs on that level.
+COVER_MARGIN = 3.0
 
 
 @dataclass(frozen=True, eq=False)
@@ -154,7 +158,7 @@ class ViewTerms:
     edge_distance : (N_points,) array, optional
         Distance (level-0 pixels) from each point to the nearest edge where one
         segment covers another. On a level ``L > 0`` a point closer than
-        ``1.5 * 2**L`` gives no rows: blurred, the near limb's edge would pull the far one.
+        ``COVER_MARGIN * 2**L`` gives no rows: blurred, the near limb's edge would pull the far one.
     """
 
     pyramid: Pyramid
@@ -281,7 +285,7 @@ def _project_rows(body: Body, q: np.ndarray, ids: np.ndarray, view: ViewTerms, l
     if view.start_level is not None:
         ok &= level <= view.start_level
     if level > 0 and view.edge_distance is not None:
-        ok &= view.edge_distance >= 1.5 * 2.0 ** level
+        ok &= view.edge_distance >= COVER_MARGIN * 2.0 ** level
     if not need_rows:
         return vals, ok, None
     # eq. (1): the row of a point is w . v with w = (f/Z) (Ex, Ey, -(x Ex + y Ey)) in camera
