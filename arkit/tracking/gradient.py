@@ -22,6 +22,7 @@ the track from drifting, in an appearance the tracker remembers per point.
 
 from __future__ import annotations
 
+import weakref
 from dataclasses import dataclass, field
 
 import cv2
@@ -32,7 +33,7 @@ from ..errors import ArkitValueError
 from .body import Body
 from .camera import Camera
 
-__all__ = ["Pyramid", "build_pyramid", "sample", "robust_weights", "ViewTerms", "SolveResult", "covariance_diag",
+__all__ = ["Pyramid", "build_pyramid", "level_cameras", "sample", "robust_weights", "ViewTerms", "SolveResult", "covariance_diag",
            "gauss_newton", "LOSSES"]
 
 LOSSES = ("huber", "tukey", "l2")
@@ -69,12 +70,11 @@ def build_pyramid(frame: np.ndarray, camera: Camera, levels: int = 3, sigma: flo
     """
     operator = check_option(operator, "operator", ("scharr", "sobel"))
     image = np.asarray(frame, dtype=np.float32)
-    images, cameras = [], []
-    cam = camera
+    images = []
+    cameras = level_cameras(camera, levels)
     for level in range(levels):
         if level > 0:
             image = cv2.pyrDown(image)  # pixel i of the result is centred on pixel 2i of its source
-            cam = cam.scaled(0.5, pyramid=True)
         smooth = cv2.GaussianBlur(image, (0, 0), sigma) if sigma > 0 else image
         if operator == "scharr":
             ex = cv2.Scharr(smooth, cv2.CV_32F, 1, 0, scale=1.0 / 32.0, borderType=cv2.BORDER_REPLICATE)
@@ -83,8 +83,31 @@ def build_pyramid(frame: np.ndarray, camera: Camera, levels: int = 3, sigma: flo
             ex = cv2.Sobel(smooth, cv2.CV_32F, 1, 0, ksize=3, scale=1.0 / 8.0, borderType=cv2.BORDER_REPLICATE)
             ey = cv2.Sobel(smooth, cv2.CV_32F, 0, 1, ksize=3, scale=1.0 / 8.0, borderType=cv2.BORDER_REPLICATE)
         images.append(cv2.merge([smooth, ex, ey]))
-        cameras.append(cam)
     return Pyramid(images, cameras)
+
+
+#: the pyramid cameras of every camera seen so far (a memo: a Camera is immutable)
+_LEVEL_CAMERAS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+def level_cameras(camera: Camera, levels: int) -> list[Camera]:
+    """The camera of every pyramid level: level ``L`` is ``camera`` scaled by ``2**-L`` as by ``cv2.pyrDown``.
+
+    Memoised per camera (cameras are immutable), so that a frame's pyramid does not
+    build and validate new cameras.
+
+    Examples
+    --------
+    >>> from arkit.tracking import Camera
+    >>> [c.cx for c in level_cameras(Camera(100.0, 64.0, 48.0), 3)]
+    [64.0, 32.0, 16.0]
+    """
+    cams = _LEVEL_CAMERAS.get(camera)
+    if cams is None:
+        cams = _LEVEL_CAMERAS[camera] = [camera]
+    while len(cams) < levels:
+        cams.append(cams[-1].scaled(0.5, pyramid=True))
+    return cams[:levels]
 
 
 def sample(image: np.ndarray, uv: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -155,6 +178,10 @@ class ViewTerms:
         Distance (level-0 pixels) from each point to the nearest edge where one
         segment covers another. On a level ``L > 0`` a point closer than
         ``1.5 * 2**L`` gives no rows: blurred, the near limb's edge would pull the far one.
+
+    A solve keeps, per view, what does not depend on the pose (the points' local
+    coordinates, the templates per level, the masks): replace a field rather than
+    write into its array once the view has been solved with.
     """
 
     pyramid: Pyramid
@@ -165,6 +192,7 @@ class ViewTerms:
     start_level: np.ndarray | None = None
     capture_level: np.ndarray | None = None
     edge_distance: np.ndarray | None = None
+    _cache: dict = field(default_factory=dict, init=False, repr=False)  # per-solve, pose-free values
 
 
 @dataclass(frozen=True, eq=False)
@@ -260,17 +288,77 @@ def gauss_newton(body: Body, q0: np.ndarray, channel_ids, views: list[ViewTerms]
     return SolveResult(q, residuals, intensity, scale, hessian, done)
 
 
+def _view_cache(view: ViewTerms, body: Body) -> dict:
+    """What a view's points need at every iteration and does not depend on the pose (built once)."""
+    cache = view._cache
+    signature = (id(view.points), id(view.templates), *map(id, view.templates), id(view.start_level),
+                 id(view.edge_distance))
+    if cache.get("signature") != signature:  # a new view, or fields replaced since the last solve
+        cache.clear()
+        cache["signature"] = signature
+        idx = view.points
+        cache["joint"] = body.point_joint[idx]
+        cache["local"] = body.local_points[idx]
+    return cache
+
+
+def _level_mask(view: ViewTerms, level: int, cache: dict) -> np.ndarray | None:
+    """The points that may give rows on ``level`` whatever the pose (start level, cover edges)."""
+    key = ("mask", level)
+    if key not in cache:
+        ok = None
+        if view.start_level is not None:
+            ok = level <= view.start_level
+        if level > 0 and view.edge_distance is not None:
+            far = view.edge_distance >= 1.5 * 2.0 ** level
+            ok = far if ok is None else ok & far
+        cache[key] = ok
+    return cache[key]
+
+
+def _targets(view: ViewTerms, level: int, cache: dict) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Per template: its grey levels on ``level`` (0 where unknown) and where they are known."""
+    key = ("targets", level)
+    if key not in cache:
+        out = []
+        for template in view.templates:
+            target = template[:, level]
+            known = np.isfinite(target)
+            out.append((np.where(known, target, 0.0), known))
+        cache[key] = out
+    return cache[key]
+
+
 def _project_rows(body: Body, q: np.ndarray, ids: np.ndarray, view: ViewTerms, level: int, need_rows: bool,
                   min_radius: float = 0.0):
+    """Sample the view's points on ``level`` at pose ``q`` and write their eq. (1) rows.
+
+    Returns the samples (N, 3) of (I, Ex, Ey), which points may give rows, and the
+    rows ``G`` (N, K) = ``w . J`` with ``w`` the derivative of the point's pixel
+    position, chained with the image gradient: ``w = (Ex, Ey) d(u, v)/dX``. All of it
+    is done in the camera's coordinates (``w . J`` does not depend on the frame).
+    For a camera with lens distortion (k1, k2, k3, p1, p2) the pixels are the
+    distorted projection and ``d(u, v)/dX`` chains the distortion's Jacobian.
+    """
+    cache = _view_cache(view, body)
     Rg, pg, axes = body.kinematics(q)
-    idx = view.points
-    p = body.point_positions(Rg, pg, idx)
     cam = view.pyramid.cameras[level]
-    Xc = cam.to_camera(p)
+    R = cam.R
+    Rc = R @ Rg  # the joint frames in camera coordinates (J small)
+    tc = pg @ R.T + cam.t
+    pj = cache["joint"]
+    Xc = tc[pj] + np.einsum("nij,nj->ni", Rc[pj], cache["local"])
     z = Xc[:, 2]
     front = z > 1e-9
-    uv = np.column_stack([cam.f * Xc[:, 0] / np.where(front, z, 1.0) + cam.cx,
-                          cam.f * Xc[:, 1] / np.where(front, z, 1.0) + cam.cy])
+    zs = np.where(front, z, 1.0)
+    x, y = Xc[:, 0] / zs, Xc[:, 1] / zs
+    if cam.dist is not None:
+        inrange = x * x + y * y <= cam._limit2  # beyond it the distortion polynomial folds back
+        front &= inrange
+        xd, yd = cam._distort(x, y)
+    else:
+        xd, yd = x, y
+    uv = np.column_stack([cam.f * xd + cam.cx, cam.fy * yd + cam.cy])
     vals, inside = sample(view.pyramid.images[level], uv)
     ok = inside & front
     if min_radius > 0 and view.radius is not None:
@@ -278,20 +366,36 @@ def _project_rows(body: Body, q: np.ndarray, ids: np.ndarray, view: ViewTerms, l
         if view.capture_level is not None:
             wide |= level <= view.capture_level
         ok &= wide
-    if view.start_level is not None:
-        ok &= level <= view.start_level
-    if level > 0 and view.edge_distance is not None:
-        ok &= view.edge_distance >= 1.5 * 2.0 ** level
+    static = _level_mask(view, level, cache)
+    if static is not None:
+        ok &= static
     if not need_rows:
         return vals, ok, None
-    # eq. (1): the row of a point is w . v with w = (f/Z) (Ex, Ey, -(x Ex + y Ey)) in camera
-    # coordinates, turned to world coordinates (w R), and v = J q_dot (eq. (3))
-    inv = cam.f / np.where(front, z, 1.0)
-    ex, ey = vals[:, 1] * inv, vals[:, 2] * inv
-    x, y = Xc[:, 0] / np.where(front, z, 1.0), Xc[:, 1] / np.where(front, z, 1.0)
-    w = np.column_stack([ex, ey, -(x * ex + y * ey)]) @ cam.R
-    G = body.jacobian_rows(w, p, idx, pg, axes, ids)
+    # eq. (1): the row of a point is w . v with v = J q_dot (eq. (3)) and, in camera coordinates,
+    # w = (a, b, -(a x + b y)) / Z, where (a, b) = (f Ex, fy Ey) times d(distorted)/d(x, y)
+    gx, gy = vals[:, 1] * cam.f, vals[:, 2] * cam.fy
+    if cam.dist is not None:
+        D = cam._distortion_jacobian(x, y)
+        a = gx * D[:, 0, 0] + gy * D[:, 1, 0]
+        b = gx * D[:, 0, 1] + gy * D[:, 1, 1]
+    else:
+        a, b = gx, gy
+    w = np.empty((len(z), 3))
+    w[:, 0] = a / zs
+    w[:, 1] = b / zs
+    w[:, 2] = -(x * w[:, 0] + y * w[:, 1])
+    G = body.jacobian_rows(w, Xc, view.points, tc, axes @ R.T, ids)
     return vals, ok, G
+
+
+def _median(a: np.ndarray) -> float:
+    """``np.median`` of a 1-D array (the same value), by one partial sort."""
+    n = a.size
+    k = n // 2
+    if n % 2:
+        return float(np.partition(a, k)[k])
+    part = np.partition(a, (k - 1, k))
+    return float((part[k - 1] + part[k]) / 2.0)
 
 
 def _normal_equations(body, q, ids, views, level, loss, min_scale, min_radius, max_scale=None):
@@ -304,20 +408,19 @@ def _normal_equations(body, q, ids, views, level, loss, min_scale, min_radius, m
             continue
         vals, ok, G = _project_rows(body, q, ids, view, level, True, min_radius)
         terms = []
-        for template, weight in zip(view.templates, view.template_weights):
-            target = template[:, level]
-            use = ok & np.isfinite(target)
+        for (target, known), weight in zip(_targets(view, level, view._cache), view.template_weights):
+            use = ok & known
             if use.any():
-                r = np.where(use, vals[:, 0] - np.where(use, target, 0.0), 0.0)
+                r = np.where(use, vals[:, 0] - target, 0.0)
                 terms.append((r, float(weight), use))
                 residuals.append(r[use])
         if terms:
             rows.append((G, terms))
     if not rows:
         return None, None, min_scale
-    r_all = np.concatenate(residuals)
+    r_all = np.abs(np.concatenate(residuals))
     level_min = min_scale * 2.0 ** (-level)
-    mad = 1.4826 * float(np.median(np.abs(r_all)))
+    mad = 1.4826 * _median(r_all)
     scale = max(mad if max_scale is None else min(mad, max_scale * 2.0 ** (-level)), level_min)
     H = 0.0
     g = 0.0

@@ -78,11 +78,15 @@ class Jacobian:
         cj = self.channel_joint[ids]
         A = axes[ids]
         rot = self.channel_is_rotation[ids]
-        pw = _cross(p, w)
-        ao = _cross(A, pg[cj])
-        G = np.where(rot[None, :], (pw @ A.T - w @ ao.T) * (np.pi / 180.0), w @ A.T)
-        mask = self._point_dof_mask(subset, ids)
-        return G * mask
+        # one product: [p x w, w] (N, 6) times the (6, K) columns [a; -(a x o)] (rotations, per degree)
+        # or [0; a] (positions)
+        B = np.empty((6, len(ids)))
+        B[:3] = np.where(rot, A.T * (np.pi / 180.0), 0.0)
+        B[3:] = np.where(rot, -_cross(A, pg[cj]).T * (np.pi / 180.0), A.T)
+        pw = np.empty((len(w), 6))
+        pw[:, :3] = _cross(p, w)
+        pw[:, 3:] = w
+        return (pw @ B) * self._point_dof_mask(subset, ids)
 
     def _point_dof_mask(self, subset: np.ndarray, ids: np.ndarray) -> np.ndarray:
         key = (subset.tobytes(), ids.tobytes())

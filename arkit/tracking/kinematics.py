@@ -79,6 +79,12 @@ class Kinematics:
             rounds.append(up.copy())
             up = np.where(up < J, np.append(up, J)[up], J)
         self._doubling = rounds
+        self._T = np.zeros((J + 1, 4, 4))
+        self._T[:, 3, 3] = 1.0
+        self._T[J, :3, :3] = np.eye(3)
+        self._eyes = np.broadcast_to(np.eye(3), (J, 3, 3))
+        self._axis_slot = np.maximum(self._slot_of, 0)
+        self._axis_parent = np.where(self.parents < 0, J, self.parents)[self.channel_joint]  # J: identity
         desc = np.eye(J, dtype=bool)
         for j in range(J - 1, 0, -1):
             desc[self.parents[j]] |= desc[j]
@@ -101,32 +107,23 @@ class Kinematics:
         S = self._slots
         pre1 = M[S[:, 0]]
         pre2 = pre1 @ M[S[:, 1]]
-        local = pre2 @ M[S[:, 2]]
-        # a position channel replaces that component of the OFFSET (arkit.io.skeleton's convention)
-        trans = self.offsets.copy()
-        trans[self._pos_joint, self._pos_axis] = q[self._pos_ids]
-        # global frames by pointer doubling (see _setup_kinematics): a few batched products
+        # every joint's local transform as a 4x4 matrix, the identity above the root in row J
         J = len(self.names)
-        Rg = np.empty((J + 1, 3, 3))
-        pg = np.empty((J + 1, 3))
-        Rg[:J], pg[:J] = local[:J], trans
-        Rg[J], pg[J] = np.eye(3), 0.0
+        T = self._T
+        T[:J, :3, :3] = pre2 @ M[S[:, 2]]
+        T[:J, :3, 3] = self.offsets
+        # a position channel replaces that component of the OFFSET (arkit.io.skeleton's convention)
+        T[self._pos_joint, self._pos_axis, 3] = q[self._pos_ids]
+        # global frames by pointer doubling (see _setup_kinematics): one batched product a round
+        G = T.copy()
         for up in self._doubling:
-            Ru = Rg[up]
-            pg[:J] = pg[up] + np.einsum("jab,jb->ja", Ru, pg[:J])
-            Rg[:J] = Ru @ Rg[:J]
-        Rg, pg = Rg[:J], pg[:J]
-        # world axis of each channel: parent rotation times the rotations listed before it
-        Rp = np.empty_like(Rg)
-        Rp[0] = np.eye(3)
-        Rp[1:] = Rg[self.parents[1:]]
-        cj = self.channel_joint
-        frames = Rp[cj]
-        rot = self._rot_ids
-        slot = self._slot_of[rot]
-        prefix = np.stack([np.broadcast_to(np.eye(3), pre1.shape), pre1, pre2], axis=1)[cj[rot], slot]
-        frames[rot] = frames[rot] @ prefix
-        axes = frames[np.arange(len(cj)), :, self.channel_axis]
+            G[:J] = G[up] @ G[:J]
+        Rg, pg = G[:J, :3, :3], G[:J, :3, 3]
+        # world axis of each channel: the parent's rotation times the rotations listed before it
+        # (slot 0, the identity, for a position channel), applied to the channel's own axis
+        prefix = np.stack([self._eyes, pre1, pre2])[self._axis_slot, self.channel_joint, :, self.channel_axis]
+        axes = np.einsum("nij,nj->ni", G[self._axis_parent, :3, :3], prefix)
+        Rg, pg = np.ascontiguousarray(Rg), np.ascontiguousarray(pg)
         if len(self._fk_cache) >= 6:
             self._fk_cache.pop(next(iter(self._fk_cache)))
         self._fk_cache[key] = (Rg, pg, axes)

@@ -121,3 +121,52 @@ def test_sample_at_no_points_gives_no_samples():
     image = np.zeros((12, 16, 3), np.float32)
     values, inside = sample(image, np.zeros((0, 2)))
     assert values.shape == (0, 3) and inside.shape == (0,)
+
+
+@pytest.mark.parametrize("dist", [None, [-0.28, 0.09, 0.002, -0.003, 0.02]])
+def test_rows_follow_the_lens(dist):
+    """Eq. (1) rows for a camera with lens distortion (and fy != fx): the points are sampled at
+    cv2.projectPoints' pixels, and each row is the image gradient times the derivative of those
+    pixels by the DOF (central differences of cv2.projectPoints), through the distortion."""
+    import cv2
+
+    from arkit.tracking.gradient import Pyramid, _project_rows
+
+    body = Body.human()
+    q = body.vector(body.rest_pose())
+    for dof, value in ((("RightLeg", "Xrotation"), 40.0), (("RightUpLeg", "Xrotation"), -30.0),
+                       (("RightArm", "Zrotation"), 25.0), (("RightForeArm", "Xrotation"), -50.0)):
+        q[body.channel_index(dof)] = value
+    side = Camera.side_view(body, (320, 240), side="right")
+    cam = Camera(side.f * 1.3, 150.0, 128.0, R=side.R, t=side.t, size=(320, 240), fy=side.f * 1.36, dist=dist)
+    dofs = [("RightLeg", "Xrotation"), ("RightUpLeg", "Xrotation"), ("RightArm", "Zrotation"),
+            ("Hips", "Xposition"), ("Hips", "Yrotation")]
+    ids = body.channel_ids(dofs)
+    # a plane I = a u + b v + c: a sample gives the pixel it was taken at, and (Ex, Ey) = (a, b)
+    a, b, c = 0.7, -0.4, 120.0
+    yy, xx = np.mgrid[0:240, 0:320].astype(np.float64)
+    image = np.dstack([a * xx + b * yy + c, np.full_like(xx, a), np.full_like(xx, b)]).astype(np.float32)
+
+    def pixels(qq):
+        P = body.points(qq)[idx]
+        return cv2.projectPoints(P, cam.rvec, cam.t, cam.K, cam.dist)[0].reshape(-1, 2) if dist else \
+            cv2.projectPoints(P, cam.rvec, cam.t, cam.K, None)[0].reshape(-1, 2)
+
+    idx = np.arange(len(body.local_points))
+    uv = pixels(q)
+    idx = idx[(uv[:, 0] > 2) & (uv[:, 0] < 317) & (uv[:, 1] > 2) & (uv[:, 1] < 237)]
+    uv = uv[(uv[:, 0] > 2) & (uv[:, 0] < 317) & (uv[:, 1] > 2) & (uv[:, 1] < 237)]
+    assert len(idx) > 500
+    view = ViewTerms(Pyramid([image], [cam]), idx)
+    vals, ok, G = _project_rows(body, q, ids, view, 0, True)
+    assert ok.all()
+    np.testing.assert_allclose(vals[:, 0], a * uv[:, 0] + b * uv[:, 1] + c, atol=0.01)  # float32 image
+    for k, i in enumerate(ids):
+        step = 1e-3 if body.channel_is_rotation[i] else 1e-5
+        qp, qm = q.copy(), q.copy()
+        qp[i] += step
+        qm[i] -= step
+        d = (pixels(qp) - pixels(qm)) / (2 * step)
+        expected = a * d[:, 0] + b * d[:, 1]
+        assert np.abs(expected).max() > 0.1  # the DOF moves these points
+        np.testing.assert_allclose(G[:, k], expected, rtol=1e-5, atol=1e-5 * np.abs(expected).max())
