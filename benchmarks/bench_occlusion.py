@@ -53,7 +53,10 @@ SHARED = REPO.parent / "shared" / "datasets" / "mocap"
 P = PROTOCOL_V2
 CAUSAL = ("zero velocity", "constant velocity", "AR burg", "VAR updating")
 PRACTITIONERS = ("linear", "cubic spline", "PCHIP", "Akima", "Butterworth spline", "pattern fill")
-ARKIT_OFFLINE = ("AR smoother", "VAR smoother")
+ARKIT_OFFLINE = ("AR smoother", "VAR smoother", "stacked smoother")
+#: arkit's offline default, named before any result was looked at: the acceptance ratio is this
+#: filler's, never the per-cell best of arkit's fillers (which would pick the winner after looking)
+ARKIT_DEFAULT = "stacked smoother"
 KEYS = ["sequence", "group", "window"]
 
 
@@ -156,8 +159,8 @@ def by_activity(errors: pd.DataFrame, names) -> None:
 
 
 def offline_acceptance(errors: pd.DataFrame, flip_seqs: list[str]) -> None:
-    print("\nOFFLINE ACCEPTANCE: best arkit filler / best practitioners' filler (paired bootstrap 95% CI),"
-          " target <= 0.90 on every activity group with >= 20 windows")
+    print(f"\nOFFLINE ACCEPTANCE: arkit's default ({ARKIT_DEFAULT}) / the best practitioners' filler of each"
+          " cell (paired bootstrap 95% CI), target <= 0.90 on every activity group with >= 20 windows")
     subsets = [("pooled", errors)] + [(a, errors[errors["activity"] == a]) for a in sorted(errors["activity"].unique())]
     if flip_seqs:
         subsets.append((f"Euler-flip sequences ({', '.join(flip_seqs)})", errors[errors["sequence"].isin(flip_seqs)]))
@@ -166,11 +169,11 @@ def offline_acceptance(errors: pd.DataFrame, flip_seqs: list[str]) -> None:
             g = part[part["gap"] == gap]
             if g.empty:
                 continue
-            a, b = best_of(g, ARKIT_OFFLINE), best_of(g, PRACTITIONERS)
+            a, b = ARKIT_DEFAULT, best_of(g, PRACTITIONERS)
             r, lo, hi, n = paired_ratio(g, a, b)
             judged = n >= 20
             verdict = ("met" if r <= 0.9 else "NOT met") if judged else "fewer than 20 windows: not judged"
-            print(f"  {label:24s} {gap / P.fps:.1f} s  {a:13s} / {b:18s} = {r:.3f} [{lo:.3f}, {hi:.3f}]  n={n:4d}  {verdict}")
+            print(f"  {label:24s} {gap / P.fps:.1f} s  {a:16s} / {b:18s} = {r:.3f} [{lo:.3f}, {hi:.3f}]  n={n:4d}  {verdict}")
 
 
 def causal_ratios(errors: pd.DataFrame) -> None:
@@ -194,6 +197,7 @@ def main() -> None:
     parser.add_argument("--errors", type=Path, help="save every per-window error (CSV)")
     parser.add_argument("--causal-all", action="store_true", help="every predictor of default_predictors()")
     parser.add_argument("--skip-causal", action="store_true", help="offline only")
+    parser.add_argument("--activities", nargs="+", help="only these activity groups (development runs)")
     parser.add_argument("--shared", type=Path, default=SHARED, help=f"the mocap folder (default {SHARED})")
     args = parser.parse_args()
     t_start = time.perf_counter()
@@ -201,6 +205,10 @@ def main() -> None:
           f"{'/'.join(f'{g:g}' for g in P.gap_seconds)} s, limbs {', '.join(P.limbs)}, a window every {P.step} frames")
     print(f"shared data: {args.shared}")
     data = load_protocol(P, root=args.shared)
+    if args.activities:
+        keep = [i for i, n in enumerate(data.names) if data.activity[n] in args.activities]
+        data.names[:], data.frames[:] = [data.names[i] for i in keep], [data.frames[i] for i in keep]
+        print(f"  development subset: {', '.join(args.activities)} ({len(keep)} sequences)")
     for note in data.notes:
         print("  " + note)
     for path, why in P.excluded:

@@ -9,8 +9,10 @@ None for fillers without one. Each is a small picklable class, like the causal p
   pattern fill.
 * :class:`ARSmoother` is the univariate AR model and smoother of
   ``arkit.predict_gaps(causal=False)``.
-* :class:`VARSmoother` is ``arkit.predict_gaps_var(causal=False)``: the integrated vector AR
-  smoother with visible donors, its number of donors chosen by pseudo-gaps inside the data.
+* :class:`VARSmoother` is ``arkit.predict_gaps_var(causal=False)``: arkit's offline default,
+  the model-based candidate fills of :mod:`arkit.gaps.offline` (integrated VAR of velocities with
+  and without visible donors, stationary AR of the angles, cubic spline) stacked by their score on
+  pseudo-gaps inside the data; ``VARSmoother(candidates=("velocity",))`` keeps the velocity VARs only.
 """
 
 from __future__ import annotations
@@ -147,6 +149,8 @@ class VARSmoother:
         The largest number of visible donors per hidden channel (chosen by pseudo-gaps).
     max_order : int
         The largest velocity-VAR order AICc may choose.
+    candidates : sequence of str, optional
+        The candidate families to stack (default all of :data:`arkit.gaps.offline.CANDIDATES`).
 
     Examples
     --------
@@ -159,15 +163,20 @@ class VARSmoother:
     True
     """
 
-    def __init__(self, max_donors: int = 1, max_order: int = 8):
+    def __init__(self, max_donors: int = 1, max_order: int = 8, candidates=None):
+        from ..gaps.offline import CANDIDATES
+
         self.max_donors = check_order(max_donors, "max_donors")
         self.max_order = check_order(max_order, "max_order")
+        names = CANDIDATES if candidates is None else (candidates,) if isinstance(candidates, str) else candidates
+        self.candidates = tuple(check_option(c, "candidates", {n.lower(): n for n in CANDIDATES}) for c in names)
 
     def __repr__(self) -> str:
-        return f"VARSmoother(max_donors={self.max_donors}, max_order={self.max_order})"
+        return (f"VARSmoother(max_donors={self.max_donors}, max_order={self.max_order}, "
+                f"candidates={self.candidates!r})")
 
     def __call__(self, window: Window):
-        from ..gaps import predict_gaps_var
+        from ..gaps.offline import fill_offline
 
         _sides(window)
         data = _filled_frame(window)
@@ -175,7 +184,8 @@ class VARSmoother:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             try:
-                gp = predict_gaps_var(data, causal=False, max_order=self.max_order, max_donors=self.max_donors)
+                gp = fill_offline(data, max_order=self.max_order, max_donors=self.max_donors,
+                                  candidates=self.candidates)
             except ArkitError as exc:  # bridged below, and the reason logged
                 log.info("VARSmoother: window not smoothed: %s", exc)
                 gp = None
@@ -198,5 +208,6 @@ def offline_fillers(fps: float = 30.0) -> dict:
     out = {name: Interpolation(name, fps) for name in baselines.FILLERS}
     out["AR smoother"] = ARSmoother("burg")
     out["AR smoother on velocity"] = ARSmoother("burg", on="velocity")
-    out["VAR smoother"] = VARSmoother()
+    out["VAR smoother"] = VARSmoother(candidates=("velocity",))
+    out["stacked smoother"] = VARSmoother()
     return out

@@ -1,206 +1,91 @@
-"""Offline gap filling with an integrated vector AR model and the fixed-interval smoother.
+"""Offline gap filling: model-based candidate fills of each channel, stacked by pseudo-gaps.
 
-The angles ``y_t`` (k channels: the hidden ones and the visible donors that inform them) are
-modelled through their frame-to-frame changes, the angular velocities ``v_t = y_t - y_{t-1}``:
+Each hidden channel gets several candidate fills (:mod:`arkit.gaps.smoother`), each the
+Rauch-Tung-Striebel smoother of a linear model observed exactly, so each uses the frames before
+and after the gap and the visible channels in it:
 
-    v_t - mu = A_1 (v_{t-1} - mu) + ... + A_p (v_{t-p} - mu) + e_t,   e_t ~ N(0, Sigma)
+* ``"velocity"``: the integrated VAR of the channel's velocities alone (order by AICc); with no
+  persistence its fill is the straight line between the gap's ends;
+* ``"velocity + d donors"``: the same with the ``d`` visible channels whose velocities correlate
+  best with the channel's (:func:`rank_donors`), so the fill bends like them, as a donor pattern
+  fill does;
+* ``"AR"``: the stationary AR of the channel's angles (Burg, order by AIC, the paper's model),
+  which returns to the motion's own cycle where an integrated model drifts;
+* ``"spline"``: the cubic spline through the channel's observed frames, the curvature-minimising
+  bridge (it needs no model, and blows up on long gaps, which the score below sees).
 
-an integrated VAR, VARIMA(p, 1, 0). In levels this is the VAR(p + 1) with a unit root
-
-    y_t = B_1 y_{t-1} + ... + B_{p+1} y_{t-p-1} + mu + e_t,
-    B_1 = I + A_1,  B_i = A_i - A_{i-1} (1 < i <= p),  B_{p+1} = -A_p,
-
-whose block-companion form (eqs. 5-9) the Kalman filter runs with exact observations
-(R = 0, the paper's ``w_n = 0``) and the Rauch-Tung-Striebel smoother runs back, so each hidden
-frame is estimated from every frame: before the gap, after it, and the visible channels during it.
-
-Why through the velocities. The model family nests what practitioners use: with ``p = 0`` and no
-donor the smoother's mean is the straight line between the gap's ends (the bridge of a random
-walk); with a donor whose velocity correlates with the hidden one it bends the line like the
-donor, as a pattern fill does; and velocities that persist (``p >= 1``) give smooth, spline-like
-bridges. The order is chosen by AICc on the observed frames, so the data decide how far the
-fill departs from the straight line.
+Which to trust is decided inside the data, per channel, never by a benchmark: gaps as long as
+the channel's longest are hidden in its own observed frames (:func:`pseudo_gaps`), every
+candidate is refitted without them and fills them, and the fill is the convex combination of the
+candidates with the least squared error there (:func:`stack_weights`, stacking in Breiman's
+sense: non-negative least squares, normalised). Its variance is the weighted variance of the
+model candidates, scaled so that the 95% intervals cover 95% of the pseudo-gaps' frames (never
+narrowed: :func:`interval_scale`).
 """
 
 from __future__ import annotations
 
 import warnings
+from dataclasses import dataclass, field
 
 import numpy as np
 import pandas as pd
 
-from .._validate import as_frame_2d, check_option, check_order, check_positive
-from ..errors import GapWarning, InsufficientDataError
-from ..kalman._recursions import backward, forward
-from ..statespace import companion
+from .._validate import as_frame_2d, check_option, check_order, check_positive, two_sided_z
+from ..errors import ArkitValueError, GapWarning, InsufficientDataError
 from . import flips as fl
 from .result import GapPrediction
+from .smoother import fit_stationary_ar, fit_velocity_var, levels_coef, runs, smooth_exact, smooth_integrated
 
 __all__ = ["runs", "fit_velocity_var", "levels_coef", "smooth_integrated", "rank_donors", "pseudo_gaps",
-           "fill_channel"]
+           "stack_weights", "interval_scale", "OfflineFit", "fill_channel", "CANDIDATES"]
+
+#: The candidate families of :func:`fill_channel` (the velocity family with 0 to ``max_donors`` donors).
+CANDIDATES = ("velocity", "AR", "spline")
 
 
-def runs(complete: np.ndarray) -> list[tuple[int, int]]:
-    """The maximal runs ``[a, b)`` of True in a boolean vector.
+@dataclass(frozen=True)
+class OfflineFit:
+    """How one channel's gaps were filled offline (``GapPrediction.models[channel]`` lists
+    ``(start, stop, OfflineFit)`` per gap).
 
-    Examples
-    --------
-    >>> runs(np.array([True, True, False, True]))
-    [(0, 2), (3, 4)]
+    Attributes
+    ----------
+    weights : dict candidate -> float
+        The stacking weights (they sum to 1); candidates that could not be fitted are absent.
+    scores : dict candidate -> float
+        Each candidate's mean squared error on the pseudo-gaps (empty without room for one).
+    donors : list
+        The donors of the velocity model with the most donors among those used (``[]`` if none).
+    velocity_order, ar_order : int or None
+        The order of that velocity VAR, and of the stationary AR (None where not used).
+    pseudo_gaps : int
+        How many pseudo-gaps were scored.
+    scale : float
+        The factor applied to the standard deviation (>= 1).
     """
-    d = np.diff(np.r_[0, complete.astype(int), 0])
-    return list(zip(np.flatnonzero(d == 1).tolist(), np.flatnonzero(d == -1).tolist()))
+
+    weights: dict
+    scores: dict = field(default_factory=dict)
+    donors: list = field(default_factory=list)
+    velocity_order: int | None = None
+    ar_order: int | None = None
+    pseudo_gaps: int = 0
+    scale: float = 1.0
 
 
-def _regression(v_runs: list[np.ndarray], p: int, skip: int) -> tuple[np.ndarray, np.ndarray]:
-    """Rows ``(v_t, [v_{t-1} ... v_{t-p}])`` whose lags lie in one run; the first ``skip - p`` rows
-    of each run are dropped so that every order is fitted on the same targets."""
-    ys, xs = [], []
-    for v in v_runs:
-        if len(v) <= skip:
-            continue
-        ys.append(v[skip:])
-        lags = [v[skip - i - 1:len(v) - i - 1] for i in range(p)]  # v_{t-1}, ..., v_{t-p}
-        xs.append(np.concatenate(lags, axis=1) if p else np.zeros((len(v) - skip, 0)))
-    k = v_runs[0].shape[1]
-    if not ys:
-        return np.zeros((0, k)), np.zeros((0, k * p))
-    return np.concatenate(ys), np.concatenate(xs)
+class _Fits(list):
+    """A channel's ``[(start, stop, OfflineFit)]``; the former dict keys still work, deprecated."""
 
+    _OLD = {"donors": "donors", "order": "velocity_order", "scores": "scores", "pseudo_gaps": "pseudo_gaps"}
 
-def fit_velocity_var(Y: np.ndarray, max_order: int = 6) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Least-squares VAR(p) of the velocities of ``Y`` over every run of complete frames.
-
-    The order (0 to ``max_order``, clipped to what the data support) has the least AICc,
-    ``log det Sigma + 2 k q / (n - q - 1)`` with ``q = k p + 1`` coefficients per equation, every
-    order fitted on the same ``n`` targets; orders whose model is explosive are passed over.
-
-    Returns
-    -------
-    A : (p, k, k), Sigma : (k, k), mu : (k,)
-        The coefficients, the innovation covariance (maximum likelihood) and the mean velocity.
-    """
-    complete = np.isfinite(Y).all(axis=1)
-    v_runs = [np.diff(Y[a:b], axis=0) for a, b in runs(complete) if b - a >= 2]
-    n_v = sum(len(v) for v in v_runs)
-    k = Y.shape[1]
-    if n_v < k + 2:
-        raise InsufficientDataError(f"{n_v} velocities in complete frames; at least {k + 2} are needed "
-                                    f"to fit {k} channel(s)")
-    mu = np.concatenate(v_runs).mean(axis=0)
-    v_runs = [v - mu for v in v_runs]
-    cap = max_order
-    while cap > 0 and sum(max(len(v) - cap, 0) for v in v_runs) < 2 * (k * cap + 1) + 2:
-        cap -= 1
-    best = None
-    for p in range(cap + 1):
-        A, sigma, n = _least_squares(v_runs, p, cap, k)
-        sign, logdet = np.linalg.slogdet(sigma)
-        q = k * p + 1
-        if sign <= 0 or (p and np.max(np.abs(np.linalg.eigvals(companion(A)))) >= 1):
-            continue
-        aicc = logdet + 2 * k * q / (n - q - 1)
-        if best is None or aicc < best[0]:
-            best = (aicc, p)
-    if best is None:
-        raise InsufficientDataError("no stable velocity model could be fitted to the complete frames")
-    A, sigma, _ = _least_squares(v_runs, best[1], best[1], k)  # the chosen order on all its targets
-    return A, sigma, mu
-
-
-def _least_squares(v_runs, p: int, skip: int, k: int) -> tuple[np.ndarray, np.ndarray, int]:
-    target, lags = _regression(v_runs, p, skip)
-    if p:
-        coef, *_ = np.linalg.lstsq(lags, target, rcond=None)
-        resid = target - lags @ coef
-        A = coef.reshape(p, k, k).transpose(0, 2, 1)  # A[i] maps v_{t-i-1} to v_t
-    else:
-        resid, A = target, np.zeros((0, k, k))
-    sigma = resid.T @ resid / len(target)
-    # a floor far below any measurement's precision keeps Sigma invertible when a channel moves
-    # deterministically (a straight line: its velocity never changes), whose fill is then exact
-    floor = 1e-12 * max(1.0, float(np.mean(np.diag(sigma))))
-    return A, sigma + floor * np.eye(k), len(target)
-
-
-def levels_coef(A: np.ndarray) -> np.ndarray:
-    """The VAR(p + 1) coefficients of the levels of an integrated VAR(p) of velocities.
-
-    Examples
-    --------
-    >>> levels_coef(np.array([[[0.5]]]))[:, 0, 0].tolist()  # (1 - L)(1 - 0.5 L) = 1 - 1.5 L + 0.5 L^2
-    [1.5, -0.5]
-    """
-    p = A.shape[0]
-    k = A.shape[-1]
-    B = np.zeros((p + 1, k, k))
-    B[0] = np.eye(k)
-    B[:p] += A
-    B[1:] -= A
-    return B
-
-
-def smooth_integrated(Y: np.ndarray, A: np.ndarray, sigma: np.ndarray, mu: np.ndarray
-                      ) -> tuple[np.ndarray, np.ndarray]:
-    """Smoothed mean and variance of every entry of ``Y`` (NaN where hidden) under the model.
-
-    Observations are exact (R = 0), so ``p + 1`` complete frames fix the state: the frames
-    before and after a gap that matter are its ``p + 1`` neighbours on either side (and the
-    visible channels in it). Each *episode* (gaps closer than ``p + 1`` frames merged) is
-    smoothed on that stretch alone, the filter started from the exact state before it; this
-    gives the same values as running through the whole series, in a fraction of the time.
-    An episode without ``p + 1`` complete frames before it keeps its NaN.
-
-    Returns
-    -------
-    mean, var : (n, k)
-        ``Y`` with its hidden entries filled, and their variance (0 where observed).
-    """
-    n, k = Y.shape
-    B = levels_coef(A)
-    s = B.shape[0]  # state lags
-    t = np.arange(n, dtype=float)[:, None]
-    Z = Y - t * mu  # the drift of the angles, removed
-    complete = np.isfinite(Z).all(axis=1)
-    F = companion(B)
-    G = np.zeros((F.shape[0], k))
-    G[:k] = np.eye(k)
-    GQG = G @ sigma @ G.T
-    H = G.T.copy()
-    mean, var = Y.copy(), np.zeros((n, k))
-    spans = [(a, b, min(b + s, n)) for a, b in _episodes(complete, s) if a >= s and complete[a - s:a].all()]
-    if not spans:
-        return mean, var
-    # every episode is one instance of a batched filter, started from its own exact state
-    b_n, T = len(spans), max(stop - a for a, _, stop in spans)
-    Zb = np.full((b_n, T, k), np.nan)
-    x0 = np.empty((b_n, F.shape[0]))
-    for i, (a, _, stop) in enumerate(spans):
-        Zb[i, :stop - a] = Z[a:stop]
-        x0[i] = F @ Z[a - s:a][::-1].ravel()  # (y_{a-1}, ..., y_{a-s}) are known exactly
-    lengths = np.array([stop - a for a, _, stop in spans])
-    rep = lambda m: np.repeat(m[None], b_n, axis=0)  # noqa: E731
-    fw = forward(rep(F), rep(GQG), H, np.zeros((b_n, k, k)), x0, rep(GQG), Zb, lengths,
-                 keep_cov=True, r_zero=True, companion=True)
-    xs, Vs = backward(F, H, fw)
-    for i, (a, b, _) in enumerate(spans):
-        filled = xs[i, :b - a, :k] + t[a:b] * mu
-        fvar = np.maximum(np.diagonal(Vs[i, :b - a, :k, :k], axis1=1, axis2=2), 0.0)
-        hidden = ~np.isfinite(Y[a:b])
-        mean[a:b][hidden] = filled[hidden]
-        var[a:b][hidden] = fvar[hidden]
-    return mean, var
-
-
-def _episodes(complete: np.ndarray, s: int) -> list[tuple[int, int]]:
-    """Runs of incomplete frames, merged when fewer than ``s`` complete frames separate them."""
-    out: list[list[int]] = []
-    for a, b in runs(~complete):
-        if out and a - out[-1][1] < s:
-            out[-1][1] = b
-        else:
-            out.append([a, b])
-    return [(a, b) for a, b in out]
+    def __getitem__(self, key):
+        if isinstance(key, str) and key in self._OLD:
+            warnings.warn(f"models[channel][{key!r}] is deprecated: models[channel] lists (start, stop, "
+                          f"OfflineFit) like the causal path; use models[channel][0][2].{self._OLD[key]}",
+                          DeprecationWarning, stacklevel=2)
+            return getattr(super().__getitem__(0)[2], self._OLD[key])
+        return super().__getitem__(key)
 
 
 def rank_donors(Y: np.ndarray, target: int, candidates: list[int]) -> list[int]:
@@ -241,63 +126,169 @@ def pseudo_gaps(observed: np.ndarray, length: int, guard: int, count: int) -> li
     return out
 
 
-def _smooth_fill(Y: np.ndarray, max_order: int) -> tuple[np.ndarray, np.ndarray, int]:
-    A, sigma, mu = fit_velocity_var(Y, max_order)
-    mean, var = smooth_integrated(Y, A, sigma, mu)
-    return mean[:, 0], var[:, 0], A.shape[0]
+def stack_weights(fills: np.ndarray, truth: np.ndarray) -> np.ndarray:
+    """Convex weights of candidate fills (columns of ``fills``) with the least squared error
+    against ``truth``: non-negative least squares, normalised to sum to 1 (Breiman's stacking).
+
+    Examples
+    --------
+    >>> t = np.linspace(0, 1, 20)
+    >>> stack_weights(np.column_stack([t, t ** 2, np.ones(20)]), 0.3 * t + 0.7 * t ** 2).round(6).tolist()
+    [0.3, 0.7, 0.0]
+    """
+    from scipy.optimize import nnls
+
+    w, _ = nnls(fills, truth)
+    if w.sum() <= 0:  # no positive combination helps: the best single candidate
+        w = np.zeros(fills.shape[1])
+        w[int(np.argmin(((fills - truth[:, None]) ** 2).mean(axis=0)))] = 1.0
+    return w / w.sum()
 
 
-def fill_channel(Y: np.ndarray, target: int, donors: list[int], *, max_order: int = 8, max_donors: int = 2,
-                 n_pseudo: int = 8) -> tuple[np.ndarray, np.ndarray, dict]:
-    """Fill the hidden frames of one channel with the integrated-VAR smoother.
+def interval_scale(errors: np.ndarray, variances: np.ndarray, alpha: float = 0.05) -> float:
+    """The factor (>= 1) on the standard deviation that makes the ``1 - alpha`` Gaussian interval
+    cover ``1 - alpha`` of ``errors`` (split conformal calibration on the pseudo-gaps).
 
-    The model is the target with its ``d`` best donors (:func:`rank_donors`). ``d`` runs from 0
-    to ``max_donors`` and is chosen by the predictive score inside the data: gaps as long as the
-    target's longest are hidden in its observed frames (:func:`pseudo_gaps`), each candidate is
-    fitted without them and fills them, and the least squared error wins. Without room for a
-    pseudo-gap, ``d = 1`` (or 0 without donors).
+    Examples
+    --------
+    >>> e = np.random.default_rng(0).normal(0, 2, 4000)  # errors twice the stated deviation
+    >>> round(interval_scale(e, np.ones(4000)), 1)
+    2.0
+    """
+    ok = variances > 0
+    if not ok.any():
+        return 1.0
+    z = np.abs(errors[ok]) / np.sqrt(variances[ok])
+    n = z.size
+    q = np.quantile(z, min(1.0, np.ceil((n + 1) * (1 - alpha)) / n), method="higher")
+    return float(max(1.0, q / two_sided_z(alpha)))
+
+
+def _candidates(Y: np.ndarray, target: int, ranked: list[int], max_order: int, max_donors: int):
+    """Every candidate's fill and variance of column ``target`` (``var`` None for the spline), by name."""
+    y = Y[:, target]
+    out = {}
+    for d in range(min(max_donors, len(ranked)) + 1):
+        cols = [target] + ranked[:d]
+        try:
+            A, sigma, mu = fit_velocity_var(Y[:, cols], max_order)
+        except InsufficientDataError:
+            continue
+        mean, var = smooth_integrated(Y[:, cols], A, sigma, mu)
+        name = "velocity" if d == 0 else f"velocity + {d} donor" + ("s" if d > 1 else "")
+        out[name] = (mean[:, 0], var[:, 0], {"donors": ranked[:d], "velocity_order": A.shape[0]})
+    try:
+        B, sigma2, m = fit_stationary_ar(y)
+        mean, var = smooth_exact(y[:, None], B, np.array([[sigma2]]), m)
+        out["AR"] = (mean[:, 0], var[:, 0], {"ar_order": B.shape[0]})
+    except (InsufficientDataError, ArkitValueError):  # no run to fit, or a model the data contradict
+        pass
+    seen = np.flatnonzero(np.isfinite(y))
+    if seen.size >= 4:
+        from scipy.interpolate import CubicSpline
+
+        fill = y.copy()
+        hidden = np.flatnonzero(~np.isfinite(y) & (np.arange(len(y)) > seen[0]) & (np.arange(len(y)) < seen[-1]))
+        fill[hidden] = CubicSpline(seen, y[seen])(hidden)
+        out["spline"] = (fill, None, {})
+    return out
+
+
+def fill_channel(Y: np.ndarray, target: int, donors: list[int], *, max_order: int = 8, max_donors: int = 1,
+                 n_pseudo: int = 8, candidates=CANDIDATES, alpha: float = 0.05
+                 ) -> tuple[np.ndarray, np.ndarray, OfflineFit]:
+    """Fill the hidden frames of one channel with the stacked offline candidates (module docstring).
+
+    Parameters
+    ----------
+    Y : (n, k)
+        The channels, NaN where hidden; column ``target`` is filled.
+    donors : list of int
+        Columns observed wherever the target is hidden (ranked by :func:`rank_donors`).
+    max_order, max_donors : int
+        The largest velocity-VAR order and number of donors.
+    n_pseudo : int
+        Pseudo-gaps to score the candidates on.
+    candidates : sequence of {"velocity", "AR", "spline"}
+        The families to stack. Without room for a pseudo-gap the fill is the velocity model
+        with ``min(1, max_donors)`` donors (or the first candidate that fits).
 
     Returns
     -------
     mean, var : (n,)
         The target's values with its gaps filled, and the fill's variance (0 where observed).
-    info : dict
-        ``donors`` (positions used), ``order``, ``scores`` (pseudo-gap MSE per ``d``) and
-        ``pseudo_gaps`` (how many).
+    fit : OfflineFit
     """
     observed = np.isfinite(Y[:, target])
-    gap_runs = runs(~observed)
-    length = max((b - a for a, b in gap_runs), default=0)
+    length = max((b - a for a, b in runs(~observed)), default=0)
     ranked = rank_donors(Y, target, donors)[:max_donors]
-    choices = list(range(len(ranked) + 1))
-    scores = {}
-    cv = pseudo_gaps(observed, length, max_order + 2, n_pseudo) if length and len(choices) > 1 else []
+    keep = lambda found: {n: c for n, c in found.items() if n.split(" ")[0] in candidates}  # noqa: E731
+    full = keep(_candidates(Y, target, ranked, max_order, max_donors))
+    if not full:
+        raise InsufficientDataError("no candidate fill could be fitted")
+    cv = pseudo_gaps(observed, length, max_order + 2, n_pseudo) if length else []
+    scores, weights, scale = {}, {}, 1.0
     if cv:
         hide = np.zeros(len(Y), bool)
         for a, b in cv:
             hide[a:b] = True
-        for d in choices:
-            cols = [target] + ranked[:d]
-            Ycv = Y[:, cols].copy()
-            Ycv[hide, 0] = np.nan
-            try:
-                fill, _, _ = _smooth_fill(Ycv, max_order)
-            except InsufficientDataError:
-                continue
-            err = fill[hide] - Y[hide, target]
-            if np.all(np.isfinite(err)):
-                scores[d] = float(np.mean(err**2))
-    d = min(scores, key=scores.get) if scores else min(1, len(ranked))
-    cols = [target] + ranked[:d]
-    mean, var, order = _smooth_fill(Y[:, cols], max_order)
-    return mean, var, {"donors": ranked[:d], "order": order, "scores": scores, "pseudo_gaps": len(cv)}
+        Ycv = Y.copy()
+        Ycv[hide, target] = np.nan
+        trial = {n: c for n, c in keep(_candidates(Ycv, target, ranked, max_order, max_donors)).items()
+                 if n in full and np.all(np.isfinite(c[0][hide]))}
+        if trial:
+            names = list(trial)
+            truth = Y[hide, target]
+            P = np.column_stack([trial[n][0][hide] for n in names])
+            scores = {n: float(np.mean((P[:, i] - truth) ** 2)) for i, n in enumerate(names)}
+            w = stack_weights(P, truth)
+            weights = {n: float(wi) for n, wi in zip(names, w) if wi > 0}
+            v_cv = _stacked_variance(trial, weights, hide)
+            scale = interval_scale(P @ w - truth, v_cv, alpha)
+    if not weights:
+        default = "velocity" + (" + 1 donor" if ranked and max_donors else "")
+        weights = {default if default in full else next(iter(full)): 1.0}
+    mean, var = _combine(full, weights)
+    var = scale**2 * var
+    used = max((n for n in weights if n.startswith("velocity")), key=lambda n: len(full[n][2]["donors"]), default=None)
+    fit = OfflineFit(weights, scores, full[used][2]["donors"] if used else [],
+                     full[used][2]["velocity_order"] if used else None,
+                     full["AR"][2]["ar_order"] if "AR" in weights else None, len(cv), scale)
+    return mean, var, fit
+
+
+def _stacked_variance(found: dict, weights: dict, rows) -> np.ndarray:
+    """The weighted variance of the model candidates (renormalised over those with a variance)."""
+    models = {n: w for n, w in weights.items() if found[n][1] is not None}
+    if not models:  # the spline alone: the variances of the models it beat, equally weighted
+        models = {n: 1.0 for n in found if found[n][1] is not None}
+    total = sum(models.values())
+    return sum(w / total * found[n][1][rows] for n, w in models.items())
+
+
+def _combine(found: dict, weights: dict) -> tuple[np.ndarray, np.ndarray]:
+    """The stacked fill and variance; a frame one candidate leaves NaN (too near the series'
+    start for its order) gets the others' combination, renormalised."""
+    means = np.column_stack([found[n][0] for n in weights])
+    w = np.broadcast_to(np.array(list(weights.values())), means.shape) * np.isfinite(means)
+    total = w.sum(axis=1)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        mean = np.where(total > 0, np.nansum(w * np.nan_to_num(means), axis=1) / total, np.nan)
+    have = {n: found[n] for n in found if found[n][1] is not None}
+    var = np.nan_to_num(_stacked_variance(found, weights, slice(None)), nan=0.0) if have else np.zeros(len(mean))
+    return mean, var
 
 
 def fill_offline(frame, *, max_order: int = 8, max_donors: int = 1, flips: str = "auto",
-                 threshold: float = 90.0):
+                 threshold: float = 90.0, candidates=CANDIDATES):
     """The work of ``predict_gaps_var(frame, causal=False)``: see its docstring."""
     max_order = check_order(max_order, "max_order")
     max_donors = check_order(max_donors, "max_donors")
+    if isinstance(candidates, str):
+        candidates = (candidates,)
+    candidates = tuple(check_option(c, "candidates", {n.lower(): n for n in CANDIDATES}) for c in candidates)
+    if not candidates:
+        raise ArkitValueError(f"candidates is empty; name at least one of {list(CANDIDATES)}")
     flips = check_option(flips, "flips", ("auto", "off"))
     threshold = check_positive(threshold, "threshold", strict=True)
     arr, df = as_frame_2d(frame, "frame", allow_nan=True)
@@ -333,23 +324,26 @@ def fill_offline(frame, *, max_order: int = 8, max_donors: int = 1, flips: str =
             work[:, idx] = np.degrees(fl.to_rotation_vectors(work[:, idx], order, reference))
             report["filled_as_rotation"].append(joint)
     values, var, mask = work.copy(), np.zeros_like(work), np.zeros(work.shape, dtype=bool)
-    models = {}
+    models = {name: _Fits() for name in names}
     for j in range(k):
         miss = ~observed[:, j]
         if not miss.any():
             continue
         donors = [c for c in range(k) if c != j and observed[miss, c].all()]
         try:
-            m, v, info = fill_channel(work, j, donors, max_order=max_order, max_donors=max_donors)
+            m, v, fit = fill_channel(work, j, donors, max_order=max_order, max_donors=max_donors,
+                                     candidates=candidates)
         except InsufficientDataError as exc:
             warnings.warn(f"channel {names[j]!r} was not filled: {exc}", GapWarning, stacklevel=3)
             continue
         done = miss & np.isfinite(m)
         if (miss & ~done).any():
             warnings.warn(f"channel {names[j]!r}: {int((miss & ~done).sum())} hidden frame(s) before its first "
-                          f"{info['order'] + 1} observed frames were not filled", GapWarning, stacklevel=3)
+                          "observed frames (too near the start for its models) were not filled", GapWarning,
+                          stacklevel=3)
         values[done, j], var[done, j], mask[done, j] = m[done], v[done], True
-        models[names[j]] = dict(info, donors=[names[c] for c in info["donors"]])
+        fit = OfflineFit(**{**fit.__dict__, "donors": [names[c] for c in fit.donors]})
+        models[names[j]] = _Fits((a, b, fit) for a, b in runs(done))
     for joint, (idx, order, reference) in rotation.items():
         whole = mask[:, idx].all(axis=1)  # a rotation needs all three of its vector's components
         partial = np.flatnonzero(mask[:, idx].any(axis=1) & ~whole)
