@@ -13,15 +13,18 @@ takes about 15 minutes on 2 cores).
   and ``VARKalman()`` (``--causal-all``: every predictor of ``default_predictors()``);
 * **offline** (``mode="offline"``, ``history="all"``: the filler sees every frame before and
   after the gap): the practitioners' fillers (linear, cubic spline, PCHIP, Akima, Pose2Sim's
-  Butterworth-filtered spline, the donor pattern fill) and arkit's (``predict_gaps(causal=False)``
-  and ``predict_gaps_var(causal=False)``), on the same windows.
+  Butterworth-filtered spline, the donor pattern fill) and arkit's: ``predict_gaps(causal=False)``
+  ("AR smoother"), the velocity VARs alone ("VAR smoother") and the default
+  ``predict_gaps_var(causal=False)``, every candidate stacked by pseudo-gaps ("stacked smoother"),
+  on the same windows.
 
 Prints pooled RMSE (deg) with bootstrap 95% intervals, the end-of-gap error, the 95% coverage and
 the cost per window; per activity group the RMSE of each predictor; and ratios with *paired*
-bootstrap 95% intervals (the same resampled windows for both): for offline, the best arkit filler
-over the best practitioners' filler at each gap, pooled, per activity group with at least 20
-windows, and on the sequences with Euler flips. The best of each family is chosen on the full
-sample and then held fixed in the bootstrap.
+bootstrap 95% intervals (the same resampled windows for both): for offline, arkit's default (the
+stacked smoother, named before any result: never the per-cell best of arkit's fillers) over the
+best practitioners' filler of each cell (chosen on the full sample of the cell, then held fixed in
+the bootstrap) at each gap, pooled, per activity group with at least 20 windows, and on the
+sequences with Euler flips. ``--activities`` restricts a development run to some groups.
 """
 
 from __future__ import annotations

@@ -24,7 +24,7 @@ import numpy as np
 import pandas as pd
 
 from .._validate import check_option, check_order, check_positive
-from ..errors import ArkitError, ArkitValueError
+from ..errors import ArkitError, ArkitValueError, ArkitWarning
 from . import baselines
 from .occlusion import Window
 
@@ -124,8 +124,8 @@ class ARSmoother:
         mean = np.full((window.steps, data.shape[1]), np.nan)
         var = np.zeros_like(mean)
         for j, col in enumerate(data.columns):
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore")
+            with warnings.catch_warnings():  # arkit's own notes on the fit (the benchmark scores the fill)
+                warnings.filterwarnings("ignore", category=ArkitWarning)
                 try:
                     gp = predict_gaps(data[[col]], method=self.method, on=self.on, causal=False)
                 except ArkitError as exc:  # the channel is bridged below, and the reason logged
@@ -181,8 +181,8 @@ class VARSmoother:
         _sides(window)
         data = _filled_frame(window)
         gap = slice(len(window.history), len(window.history) + window.steps)
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
+        with warnings.catch_warnings():  # arkit's own notes (flips, a gap left unfilled: bridged below)
+            warnings.filterwarnings("ignore", category=ArkitWarning)
             try:
                 gp = fill_offline(data, max_order=self.max_order, max_donors=self.max_donors,
                                   candidates=self.candidates)

@@ -74,15 +74,16 @@ def predict_gaps_var(frame, *, method: str = "burg", order: int | None = None, m
     """Predict the hidden entries of several channels with one vector AR model and the Kalman filter.
 
     ``causal=False`` fills the gaps offline instead, as when cleaning a recording: each hidden
-    channel gets an integrated VAR of its velocities with up to ``max_donors`` visible channels
-    (the number chosen by pseudo-gaps hidden in its own observed frames, the order by AICc, at
-    most ``max_order``, default 8), and the Rauch-Tung-Striebel smoother uses the frames before
-    and after each gap and the donors in it (:mod:`arkit.gaps.offline`). With ``flips="auto"``
+    channel gets candidate fills, each a Rauch-Tung-Striebel smoother that uses the frames before
+    and after each gap and the donors in it (an integrated VAR of its velocities alone and with up
+    to ``max_donors`` visible channels, order by AICc, at most ``max_order``, default 8; the
+    stationary AR of its angles; and a cubic spline), combined by their score on pseudo-gaps
+    hidden in its own observed frames, with intervals scaled on them (:mod:`arkit.gaps.offline`). With ``flips="auto"``
     Euler-angle flips are detected and handled: whole turns are unwrapped and the fill wrapped
     back; a three-angle joint whose angles still jump by ``>= 90`` degrees (a branch change) is
     filled as rotation vectors and converted back (:mod:`arkit.gaps.flips`). What was done is in
     ``values.attrs["flips"]``, with a :class:`~arkit.errors.GapWarning`. ``models[channel]``
-    then holds each channel's donors, velocity order and pseudo-gap scores. ``method``,
+    then lists ``(start, stop, OfflineFit)`` per gap: the weights, scores, donors and orders. ``method``,
     ``order``, ``criterion``, ``shrinkage`` and ``min_history`` apply to the causal model only
     (offline, the velocity order is capped by the frames there are).
 

@@ -33,7 +33,9 @@ class GapPrediction:
         the velocities; with ``causal=False`` every gap of a channel shares one
         model). From :func:`predict_gaps_var`, the :class:`~arkit.VARModel` of the
         episode (the frames ``start:stop`` in which any channel was hidden), listed
-        under every channel it predicted. A channel with nothing predicted has ``[]``.
+        under every channel it predicted; with ``causal=False``, an
+        :class:`~arkit.gaps.offline.OfflineFit` per gap of the channel (how its
+        candidate fills were weighted). A channel with nothing predicted has ``[]``.
 
     Examples
     --------
