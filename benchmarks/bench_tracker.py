@@ -13,6 +13,10 @@ usual parameters (pyr_scale 0.5, 3 levels, window 15, 3 iterations, poly_n 5,
 poly_sigma 1.2) on the same consecutive frame pairs of the right camera. Runs
 alternate and the medians are printed with their ratio; the RMSE of the visible
 rotations (near arm, both legs) is printed too, as a check that it tracked.
+The machine's load average is printed before and after. On a shared machine the
+wall-clock rates fall with the load, so the ratio is also given in CPU time
+(``time.process_time``, the work done, summed over OpenCV's threads), which the
+load changes much less.
 Targets (issue 11): one camera at least 30 fps and no slower than Farneback on the
 fast sequences; two cameras at least 15 fps.
 """
@@ -20,6 +24,7 @@ fast sequences; two cameras at least 15 fps.
 from __future__ import annotations
 
 import argparse
+import os
 import time
 
 import cv2
@@ -34,6 +39,17 @@ from arkit.tracking.synthetic import sagittal_dofs, treadmill
 
 FRAMES = 150
 REPEATS = 3
+
+
+def timed(run) -> tuple[float, float, object]:
+    """Wall-clock and CPU seconds of ``run()``, and its result."""
+    wall, cpu = time.perf_counter(), time.process_time()
+    out = run()
+    return time.perf_counter() - wall, time.process_time() - cpu, out
+
+
+def load() -> str:
+    return "load average " + " ".join(f"{x:.1f}" for x in os.getloadavg())
 
 
 def farneback(frames: np.ndarray) -> None:
@@ -68,9 +84,9 @@ def main() -> None:
     names = [n for n in ("02_01_walk_loop_30fps.bvh", "131_01.bvh", "running_1")
              if not args.only or any(o in n for o in args.only)]
     print(f"320x240, 10 tracked DOFs; OpenCV {cv2.__version__}, {cv2.getNumThreads()} OpenCV threads; "
-          f"median of {args.repeats} alternating runs")
-    print(f"{'sequence':28s} {'frames':>6s} {'max/fr':>6s} {'1 cam fps':>9s} {'Farneback':>9s} {'ratio':>6s} "
-          f"{'RMSE':>5s} | {'2 cams fps':>10s} {'RMSE':>5s}")
+          f"median of {args.repeats} alternating runs; {os.cpu_count()} CPUs, {load()}")
+    print(f"{'sequence':24s} {'frames':>6s} {'max/fr':>6s} {'1 cam fps':>9s} {'Farneback':>9s} {'ratio':>6s} "
+          f"{'CPU ratio':>9s} {'RMSE':>5s} | {'2 cams fps':>10s} {'CPU fps':>7s} {'RMSE':>5s}")
     for name in names:
         body, angles = motion(name, args.frames)
         pose0 = angles.iloc[0]
@@ -84,24 +100,24 @@ def main() -> None:
         videos = [render_motion(body, angles, cam) for cam in cams]
         one, two = GradientTracker(body, cams[0], dofs=dofs), GradientTracker(body, cams, dofs=dofs)
         n = len(angles)
-        fps1, fps2, flow = [], [], []
+        runs = {"one": [], "flow": [], "two": []}  # (wall, cpu) seconds per run
         for _ in range(args.repeats):
-            t = time.perf_counter()
-            r1 = one.track(videos[0], pose0, known=angles)
-            fps1.append((n - 1) / (time.perf_counter() - t))
-            t = time.perf_counter()
-            farneback(videos[0].frames)
-            flow.append((n - 1) / (time.perf_counter() - t))
-            t = time.perf_counter()
-            r2 = two.track(videos, pose0, known=angles)
-            fps2.append((n - 1) / (time.perf_counter() - t))
+            *t1, r1 = timed(lambda: one.track(videos[0], pose0, known=angles))
+            *t0, _ = timed(lambda: farneback(videos[0].frames))
+            *t2, r2 = timed(lambda: two.track(videos, pose0, known=angles))
+            for key, t in zip(runs, (t1, t0, t2)):
+                runs[key].append(t)
+        wall = {k: float(np.median([t[0] for t in v])) for k, v in runs.items()}
+        cpu = {k: float(np.median([t[1] for t in v])) for k, v in runs.items()}
         e1 = r1.angles[visible].to_numpy() - angles[visible].to_numpy()
         rot = d["near"] + d["far"]
         e2 = r2.angles[rot].to_numpy() - angles[rot].to_numpy()
         step = np.abs(np.diff(angles[visible].to_numpy(), axis=0)).max()
-        a, b, c = (float(np.median(x)) for x in (fps1, flow, fps2))
-        print(f"{name.removesuffix('.bvh'):28s} {n:6d} {step:6.1f} {a:9.1f} {b:9.1f} {a / b:5.2f}x "
-              f"{np.sqrt(np.mean(e1 ** 2)):5.2f} | {c:10.1f} {np.sqrt(np.mean(e2 ** 2)):5.2f}", flush=True)
+        a, b, c = ((n - 1) / wall[k] for k in ("one", "flow", "two"))
+        print(f"{name.removesuffix('.bvh'):24s} {n:6d} {step:6.1f} {a:9.1f} {b:9.1f} {a / b:5.2f}x "
+              f"{cpu['flow'] / cpu['one']:8.2f}x {np.sqrt(np.mean(e1 ** 2)):5.2f} | {c:10.1f} "
+              f"{(n - 1) / cpu['two']:7.1f} {np.sqrt(np.mean(e2 ** 2)):5.2f}", flush=True)
+    print(f"after: {load()}")
     print("targets: one camera >= 30 fps and ratio >= 1x on the fast sequences; two cameras >= 15 fps")
 
 

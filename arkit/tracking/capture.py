@@ -125,6 +125,9 @@ class CaptureSteps:
     def _best_start(self, guess, starts, tracked, visible, hidden, pyramids, memory) -> np.ndarray:
         """Per group, the start whose brief coarse solve fits its segments best."""
         ids = self.ids
+        starts = self._distinct_in_image(guess, starts, tracked, visible, hidden)
+        if len(starts) == 1:  # the starts agree in the image: nothing for the brief solves to choose
+            return guess
         its = self._iterations()
         brief = (1,) + (0,) * (len(its) - 1)
         noise = self._noise
@@ -143,6 +146,39 @@ class CaptureSteps:
             best = int(np.argmin([np.nansum(c[segs]) if np.isfinite(c[segs]).any() else np.inf for c in costs]))
             out[ids[ks]] = starts[best][1][ks]
         return out
+
+    def _distinct_in_image(self, guess, starts, tracked, visible, hidden) -> list:
+        """The starts that differ in the image: a start whose tracked, visible segments all lie within
+        ``basin / 2`` pixels of an earlier kept start's is dropped (the first start is always kept).
+
+        A segment's image displacement is measured on its shapes' centres and the ends of their
+        long axes (three points per ellipsoid: cheap, and where a limb moves most)."""
+        body, ids = self.body, self.ids
+        on = np.zeros(self.n_seg, dtype=bool)
+        for k in tracked:
+            on[self.tr.dof_segments[k]] = True
+        seen = np.zeros(self.n_seg, dtype=bool)
+        for vis in visible:
+            seen[body.point_segment_index[vis]] = True
+        shapes = np.flatnonzero((on & seen & ~hidden)[body.shape_segment])
+        if shapes.size == 0:
+            return starts[:1]
+
+        def pixels(value):
+            q0 = guess.copy()
+            q0[ids] = np.where(self.occluded[self.group_of], q0[ids], value)
+            c, E = body.ellipsoids(q0)
+            c, a = c[shapes], E[shapes, :, 0]
+            return [cam.project(np.vstack([c, c + a, c - a])) for cam in self.tr.cameras]
+
+        kept = [(starts[0], pixels(starts[0][1]))]
+        for start in starts[1:]:
+            uv = pixels(start[1])
+            if any(max(np.nan_to_num(np.linalg.norm(u1 - u0, axis=1), nan=np.inf).max() for u0, u1 in zip(ref, uv))
+                   < self.opt.basin / 2 for _, ref in kept):
+                continue
+            kept.append((start, uv))
+        return [start for start, _ in kept]
 
     def _segment_cost(self, result) -> np.ndarray:
         """Mean truncated squared residual per segment (NaN where it has no known residual)."""

@@ -139,14 +139,18 @@ def robust_weights(r: np.ndarray, loss: str = "huber", scale: float | None = Non
     if scale is None:
         scale = 1.4826 * float(np.median(np.abs(r))) if r.size else min_scale
     scale = max(float(scale), min_scale)
-    a = np.abs(r)
+    return _weights(r, loss, scale), scale
+
+
+def _weights(r: np.ndarray, loss: str, scale: float) -> np.ndarray:
+    """The IRLS weights of :func:`robust_weights` for a checked ``loss`` and ``scale``."""
     if loss == "l2":
-        return np.ones_like(r), scale
+        return np.ones_like(r)
+    a = np.abs(r)
     if loss == "huber":
-        k = 1.345 * scale
-        return np.minimum(1.0, k / np.maximum(a, 1e-12)), scale
+        return np.minimum(1.0, 1.345 * scale / np.maximum(a, 1e-12))
     c = 4.685 * scale
-    return np.where(a < c, (1.0 - (r / c) ** 2) ** 2, 0.0), scale
+    return np.where(a < c, (1.0 - (r / c) ** 2) ** 2, 0.0)
 
 
 @dataclass(eq=False)
@@ -256,6 +260,7 @@ def gauss_newton(body: Body, q0: np.ndarray, channel_ids, views: list[ViewTerms]
     ids = np.asarray(channel_ids, dtype=int)
     if ids.size == 0:
         raise ArkitValueError("gauss_newton needs at least one active DOF")
+    loss = check_option(loss, "loss", LOSSES)
     q = np.array(q0, dtype=float, copy=True)
     n_levels = len(iterations)
     K = ids.size
@@ -316,16 +321,14 @@ def _level_mask(view: ViewTerms, level: int, cache: dict) -> np.ndarray | None:
     return cache[key]
 
 
-def _targets(view: ViewTerms, level: int, cache: dict) -> list[tuple[np.ndarray, np.ndarray]]:
-    """Per template: its grey levels on ``level`` (0 where unknown) and where they are known."""
+def _targets(view: ViewTerms, level: int, cache: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The templates' grey levels on ``level`` (N, T; 0 where unknown), where they are known, their weights."""
     key = ("targets", level)
     if key not in cache:
-        out = []
-        for template in view.templates:
-            target = template[:, level]
-            known = np.isfinite(target)
-            out.append((np.where(known, target, 0.0), known))
-        cache[key] = out
+        n = min(len(view.templates), len(view.template_weights))  # paired as by zip
+        target = np.column_stack([t[:, level] for t in view.templates[:n]]) if n else np.zeros((len(view.points), 0))
+        known = np.isfinite(target)
+        cache[key] = (np.where(known, target, 0.0), known, np.asarray(view.template_weights[:n], dtype=float))
     return cache[key]
 
 
@@ -401,21 +404,18 @@ def _median(a: np.ndarray) -> float:
 def _normal_equations(body, q, ids, views, level, loss, min_scale, min_radius, max_scale=None):
     """``G^T W G`` and ``G^T W r`` over every view and template (a point's row ``G`` is shared by
     its templates, so their weights add up on one row)."""
-    rows = []  # (G, [(residual, weight, mask)]) per view
+    rows = []  # (G, residuals (N, T), which are used (N, T), template weights (T,)) per view
     residuals = []
     for view in views:
         if view.points.size == 0:
             continue
         vals, ok, G = _project_rows(body, q, ids, view, level, True, min_radius)
-        terms = []
-        for (target, known), weight in zip(_targets(view, level, view._cache), view.template_weights):
-            use = ok & known
-            if use.any():
-                r = np.where(use, vals[:, 0] - target, 0.0)
-                terms.append((r, float(weight), use))
-                residuals.append(r[use])
-        if terms:
-            rows.append((G, terms))
+        target, known, weights = _targets(view, level, view._cache)
+        use = known & ok[:, None]
+        if use.any():
+            r = np.where(use, vals[:, :1] - target, 0.0)
+            rows.append((G, r, use, weights))
+            residuals.append(r[use])
     if not rows:
         return None, None, min_scale
     r_all = np.abs(np.concatenate(residuals))
@@ -424,14 +424,10 @@ def _normal_equations(body, q, ids, views, level, loss, min_scale, min_radius, m
     scale = max(mad if max_scale is None else min(mad, max_scale * 2.0 ** (-level)), level_min)
     H = 0.0
     g = 0.0
-    for G, terms in rows:
-        wsum = np.zeros(len(G))
-        wr = np.zeros(len(G))
-        for r, weight, use in terms:
-            w, _ = robust_weights(r, loss, scale=scale, min_scale=level_min)
-            w = np.where(use, w * weight, 0.0)
-            wsum += w
-            wr += w * r
+    for G, r, use, weights in rows:
+        w = np.where(use, _weights(r, loss, scale) * weights, 0.0)
+        wsum = w.sum(axis=1)
+        wr = (w * r).sum(axis=1)
         keep = wsum > 0
         Gk = G[keep]
         H = H + (Gk * wsum[keep, None]).T @ Gk

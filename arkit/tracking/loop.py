@@ -105,6 +105,7 @@ class FrameLoop(CaptureSteps, BackgroundSteps, SupportSteps, RegainSteps):
         self._start_level = self._edges = None
         self._last_views = []
         self._moves: dict[bytes, np.ndarray] = {}
+        self._frame_views: dict[bytes, list[ViewTerms]] = {}  # this frame's views, by DOFs and segments
         self._on_bg = np.zeros(n_seg)
         self.forecast = Forecaster(tracker.predictor, tracker.dofs, rate, opt.min_history, limits)
         self.banks = [KeyframeBank(n_pts, body.point_segment_index, n_seg, capacity=opt.keyframes,
@@ -163,6 +164,7 @@ class FrameLoop(CaptureSteps, BackgroundSteps, SupportSteps, RegainSteps):
     # -- one frame -------------------------------------------------------------------------
     def _step(self, t: int, q_last: np.ndarray) -> np.ndarray:
         tr, opt, body, ids = self.tr, self.opt, self.body, self.ids
+        self._frame_views = {}
         last = self.angles[t - 1]
         before = self.angles[t - 2] if t > 1 else last
         ar = self.ar_start.forecast(self.angles, t) if opt.hypotheses else None
@@ -344,6 +346,9 @@ class FrameLoop(CaptureSteps, BackgroundSteps, SupportSteps, RegainSteps):
     def _views(self, active_ids, visible, keep_segments, pyramids, memory):
         body = self.body
         key = np.asarray(active_ids).tobytes()
+        frame_key = key + np.asarray(keep_segments).tobytes() + self._coarse.tobytes()
+        if frame_key in self._frame_views:  # the same solve set-up earlier in this frame
+            return self._frame_views[frame_key]
         if key not in self._moves:
             self._moves[key] = body.moved_points(active_ids)
         moves = self._moves[key]
@@ -356,6 +361,7 @@ class FrameLoop(CaptureSteps, BackgroundSteps, SupportSteps, RegainSteps):
                                    start_level=self._point_levels(v, idx),
                                    capture_level=None if self._start_level is None else self._need_level[v][idx],
                                    edge_distance=None if self._edges is None else self._edge_distance(v, idx)))
+        self._frame_views[frame_key] = views
         return views
 
     def _solve(self, q0, dofs, visible, hidden, pyramids, memory, final_only=False, segments=None,

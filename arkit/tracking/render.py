@@ -346,33 +346,55 @@ def _segment_box(body: Body, q, camera: Camera, segment: str, size, margin: int)
     return (u0, v0, u1, v1) if u1 > u0 and v1 > v0 else None
 
 
-def segment_map(body: Body, q: np.ndarray, camera: Camera, size) -> np.ndarray:
+def segment_map(body: Body, q: np.ndarray, camera: Camera, size, *, window=None) -> np.ndarray:
     """A fast label image of the model (painter's algorithm on the exact ellipse outlines).
 
     Pixel values are segment indices, -1 for background. The tracker uses it to
     decide which sample points are in view (self-occlusion).
+
+    ``window=(u0, v0, u1, v1)`` (integer pixels, half-open) draws only that part of
+    the image: the result is ``full[v0:v1, u0:u1]``, pixel for pixel, at a fraction
+    of the cost when the window is small (only the ellipses that reach it are drawn).
+
+    Examples
+    --------
+    >>> from arkit.tracking import Body, Camera
+    >>> body = Body.human()
+    >>> cam = Camera.side_view(body, (160, 120))
+    >>> q = body.vector(body.rest_pose())
+    >>> full = segment_map(body, q, cam, (160, 120))
+    >>> bool((segment_map(body, q, cam, (160, 120), window=(40, 30, 90, 100)) == full[30:100, 40:90]).all())
+    True
     """
     import cv2  # noqa: PLC0415
 
     w, h = check_size(size)
+    if window is None:
+        u0, v0, u1, v1 = a0, b0, a1, b1 = 0, 0, w, h  # the window, and the part drawn
+    else:
+        u0, v0, u1, v1 = (int(x) for x in window)
+        u0, v0 = min(max(u0, 0), w), min(max(v0, 0), h)
+        u1, v1 = min(max(u1, u0), w), min(max(v1, v0), h)
+        # OpenCV clips a polygon at the image's edge a pixel differently: draw 8 pixels more
+        a0, b0, a1, b1 = max(u0 - 8, 0), max(v0 - 8, 0), min(u1 + 8, w), min(v1 + 8, h)
     Rg, pg = body.transforms(q)
     centres, E = _world_ellipsoids(body, Rg, pg)
     x0, S, valid = ellipse_params(camera, centres, E)
     depth = camera.to_camera(centres)[:, 2]
-    labels = np.full((h, w), -1, dtype=np.int16)
+    labels = np.full((b1 - b0, a1 - a0), -1, dtype=np.int16)
     lam, vec = np.linalg.eigh(S)
     axes_all = np.sqrt(np.clip(lam, 0, None))
-    inside = (x0[:, 0] + axes_all[:, 1] >= 0) & (x0[:, 0] - axes_all[:, 1] < w) \
-        & (x0[:, 1] + axes_all[:, 1] >= 0) & (x0[:, 1] - axes_all[:, 1] < h)
-    for s in np.argsort(-depth):
-        if not valid[s] or not inside[s] or axes_all[s, 1] < 0.5:
-            continue
-        axes = axes_all[s]
-        angle = np.degrees(np.arctan2(vec[s][1, 1], vec[s][0, 1]))
-        centre = (float(x0[s, 0]), float(x0[s, 1]))
-        cv2.ellipse(labels, (centre, (2 * float(axes[1]), 2 * float(axes[0])), float(angle)),
-                    int(body.shape_segment[s]), thickness=-1)
-    return labels
+    inside = (x0[:, 0] + axes_all[:, 1] >= a0) & (x0[:, 0] - axes_all[:, 1] < a1) \
+        & (x0[:, 1] + axes_all[:, 1] >= b0) & (x0[:, 1] - axes_all[:, 1] < b1)
+    draw = valid & inside & (axes_all[:, 1] >= 0.5)
+    order = [s for s in np.argsort(-depth).tolist() if draw[s]]  # far to near
+    angles = np.degrees(np.arctan2(vec[:, 1, 1], vec[:, 0, 1])).tolist()
+    # OpenCV keeps a centre in float32: rounded first, the window's integer shift is exact
+    centres = (x0.astype(np.float32) - np.array([a0, b0], np.float32)).tolist()
+    axes, segment = (2.0 * axes_all).tolist(), body.shape_segment.tolist()
+    for s in order:
+        cv2.ellipse(labels, (tuple(centres[s]), (axes[s][1], axes[s][0]), angles[s]), segment[s], thickness=-1)
+    return labels[v0 - b0:v1 - b0, u0 - a0:u1 - a0]
 
 
 def draw_overlay(image: np.ndarray, body: Body, q, camera: Camera, *, segments=None,

@@ -222,7 +222,7 @@ class Surface:
         """All sample points and their outward normals (N, 3) at the pose vector ``q`` (read-only).
 
         The fast path of :meth:`points` for a numeric pose vector: the result is
-        memoised for the last two poses and must not be modified.
+        memoised for the last six poses and must not be modified.
 
         Examples
         --------
@@ -240,7 +240,7 @@ class Surface:
         return self._forward(np.asarray(q, dtype=float))
 
     def _surface(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """All sample points and normals at ``q`` (memoised for the last two poses; read-only)."""
+        """All sample points and normals at ``q`` (memoised for the last six poses; read-only)."""
         key = q.tobytes()
         hit = self._surface_cache.get(key)
         if hit is None:
@@ -248,7 +248,7 @@ class Surface:
             hit = self._points(Rg, pg, None, True)
             for a in hit:
                 a.flags.writeable = False
-            if len(self._surface_cache) >= 2:
+            if len(self._surface_cache) >= 6:
                 self._surface_cache.pop(next(iter(self._surface_cache)))
             self._surface_cache[key] = hit
         return hit

@@ -47,8 +47,6 @@ def visible_points(body: Body, q: np.ndarray, camera: Camera, shape: tuple[int, 
     (True, True)
     """
     h, w = shape
-    if labels is None:
-        labels = segment_map(body, q, camera, (w, h))
     p_all, n_all = body.surface(q)
     idx = np.arange(len(p_all)) if candidates is None else np.flatnonzero(candidates)
     p, n = p_all[idx], n_all[idx]
@@ -59,7 +57,13 @@ def visible_points(body: Body, q: np.ndarray, camera: Camera, shape: tuple[int, 
     v = np.rint(uv[:, 1])
     inside = np.isfinite(u) & (u >= 0) & (u < w) & (v >= 0) & (v < h)
     lab = np.full(len(p), -2)
-    lab[inside] = labels[v[inside].astype(int), u[inside].astype(int)]
+    ui, vi = u[inside].astype(int), v[inside].astype(int)
+    if labels is None and ui.size:
+        # only the pixels the candidates fall on are needed: the segment map of their bounding box
+        window = (int(ui.min()), int(vi.min()), int(ui.max()) + 1, int(vi.max()) + 1)
+        lab[inside] = segment_map(body, q, camera, (w, h), window=window)[vi - window[1], ui - window[0]]
+    elif ui.size:
+        lab[inside] = labels[vi, ui]
     out = np.zeros(len(p_all), dtype=bool)
     out[idx] = facing & inside & (lab == body.point_segment_index[idx])
     return out

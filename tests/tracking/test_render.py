@@ -108,3 +108,30 @@ def test_render_errors(human, cam):
         render_motion(human, angles, cam, (320, 240))
     with pytest.raises(ArkitValueError, match="stop"):
         Occluder("RightLeg", 5, 5)
+
+
+def test_segment_map_window_and_visibility_match_the_full_map():
+    """A window of the segment map is the full map's pixels, exactly; visibility of a few points
+    from that window is the visibility from the full map."""
+    from arkit.tracking.render import segment_map
+    from arkit.tracking.visibility import visible_points
+
+    body = Body.human()
+    cam = Camera.side_view(body, (320, 240))
+    rng = np.random.default_rng(7)
+    rot = body.channel_is_rotation.copy()
+    rot[:3] = False
+    for _ in range(25):
+        q = body.vector(body.rest_pose())
+        q[rot] += rng.normal(scale=25.0, size=rot.sum())
+        full = segment_map(body, q, cam, (320, 240))
+        for _ in range(4):
+            u0, v0 = rng.integers(-10, 300), rng.integers(-10, 220)
+            win = (u0, v0, u0 + rng.integers(1, 150), v0 + rng.integers(1, 150))
+            part = segment_map(body, q, cam, (320, 240), window=win)
+            c0, c1 = np.clip([win[0], win[2]], 0, 320)
+            r0, r1 = np.clip([win[1], win[3]], 0, 240)
+            np.testing.assert_array_equal(part, full[r0:max(r1, r0), c0:max(c1, c0)])
+        some = np.isin(body.point_segments, rng.choice(body.segments, 3, replace=False))
+        np.testing.assert_array_equal(visible_points(body, q, cam, (240, 320), candidates=some),
+                                      visible_points(body, q, cam, (240, 320), candidates=some, labels=full))
