@@ -16,7 +16,7 @@ rotations (near arm, both legs) is printed too, as a check that it tracked.
 The machine's load average is printed before and after. On a shared machine the
 wall-clock rates fall with the load, so the ratio is also given in CPU time
 (``time.process_time``, the work done, summed over OpenCV's threads), which the
-load changes much less.
+load changes much less; "CPU fps" is the frame rate that CPU time allows.
 Targets (issue 11): one camera at least 30 fps and no slower than Farneback on the
 fast sequences; two cameras at least 15 fps.
 """
@@ -41,10 +41,10 @@ FRAMES = 150
 REPEATS = 3
 
 
-def timed(run) -> tuple[float, float, object]:
-    """Wall-clock and CPU seconds of ``run()``, and its result."""
+def timed(run, *args, **kwargs) -> tuple[float, float, object]:
+    """Wall-clock and CPU seconds of ``run(*args, **kwargs)``, and its result."""
     wall, cpu = time.perf_counter(), time.process_time()
-    out = run()
+    out = run(*args, **kwargs)
     return time.perf_counter() - wall, time.process_time() - cpu, out
 
 
@@ -85,8 +85,8 @@ def main() -> None:
              if not args.only or any(o in n for o in args.only)]
     print(f"320x240, 10 tracked DOFs; OpenCV {cv2.__version__}, {cv2.getNumThreads()} OpenCV threads; "
           f"median of {args.repeats} alternating runs; {os.cpu_count()} CPUs, {load()}")
-    print(f"{'sequence':24s} {'frames':>6s} {'max/fr':>6s} {'1 cam fps':>9s} {'Farneback':>9s} {'ratio':>6s} "
-          f"{'CPU ratio':>9s} {'RMSE':>5s} | {'2 cams fps':>10s} {'CPU fps':>7s} {'RMSE':>5s}")
+    print(f"{'sequence':22s} {'frames':>6s} {'max/fr':>6s} {'1 cam fps':>9s} {'Farneback':>9s} {'ratio':>6s} "
+          f"{'CPU fps':>7s} {'CPU ratio':>9s} {'RMSE':>5s} | {'2 cams fps':>10s} {'CPU fps':>7s} {'RMSE':>5s}")
     for name in names:
         body, angles = motion(name, args.frames)
         pose0 = angles.iloc[0]
@@ -102,9 +102,9 @@ def main() -> None:
         n = len(angles)
         runs = {"one": [], "flow": [], "two": []}  # (wall, cpu) seconds per run
         for _ in range(args.repeats):
-            *t1, r1 = timed(lambda: one.track(videos[0], pose0, known=angles))
-            *t0, _ = timed(lambda: farneback(videos[0].frames))
-            *t2, r2 = timed(lambda: two.track(videos, pose0, known=angles))
+            *t1, r1 = timed(one.track, videos[0], pose0, known=angles)
+            *t0, _ = timed(farneback, videos[0].frames)
+            *t2, r2 = timed(two.track, videos, pose0, known=angles)
             for key, t in zip(runs, (t1, t0, t2)):
                 runs[key].append(t)
         wall = {k: float(np.median([t[0] for t in v])) for k, v in runs.items()}
@@ -114,8 +114,8 @@ def main() -> None:
         e2 = r2.angles[rot].to_numpy() - angles[rot].to_numpy()
         step = np.abs(np.diff(angles[visible].to_numpy(), axis=0)).max()
         a, b, c = ((n - 1) / wall[k] for k in ("one", "flow", "two"))
-        print(f"{name.removesuffix('.bvh'):24s} {n:6d} {step:6.1f} {a:9.1f} {b:9.1f} {a / b:5.2f}x "
-              f"{cpu['flow'] / cpu['one']:8.2f}x {np.sqrt(np.mean(e1 ** 2)):5.2f} | {c:10.1f} "
+        print(f"{name.removesuffix('.bvh'):22s} {n:6d} {step:6.1f} {a:9.1f} {b:9.1f} {a / b:5.2f}x "
+              f"{(n - 1) / cpu['one']:7.1f} {cpu['flow'] / cpu['one']:8.2f}x {np.sqrt(np.mean(e1 ** 2)):5.2f} | {c:10.1f} "
               f"{(n - 1) / cpu['two']:7.1f} {np.sqrt(np.mean(e2 ** 2)):5.2f}", flush=True)
     print(f"after: {load()}")
     print("targets: one camera >= 30 fps and ratio >= 1x on the fast sequences; two cameras >= 15 fps")

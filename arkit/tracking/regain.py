@@ -96,7 +96,6 @@ class RegainSteps:
         def score(values):
             q0 = q.copy()
             q0[ids[ks]] = values
-            p = body.surface(q0)[0]
             hits = n = 0
             for v, cam in enumerate(self.tr.cameras):
                 vis = visible_points(body, q0, cam, self.videos[v].shape[1:3], candidates=on_seg,
@@ -105,7 +104,7 @@ class RegainSteps:
                 if idx.size < opt.min_points:
                     continue
                 A = self.banks[v].lookup(segment_orientations(body, q0, cam), idx)
-                vals, inside = sample(pyramids[v].images[0], cam.project(p[idx]))
+                vals, inside = sample(pyramids[v].images[0], cam.project(body.surface_of(q0, idx)[0]))
                 I = np.where(inside, vals[:, 0], np.nan)
                 ok = np.isfinite(A) & np.isfinite(I)
                 hits += int((np.abs(I[ok] - A[ok]) < tau).sum())

@@ -234,6 +234,29 @@ class Surface:
         """
         return self._surface(np.asarray(q, dtype=float))
 
+    def surface_of(self, q: np.ndarray, subset: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The sample points ``subset`` (indices) and their normals at the pose vector ``q``.
+
+        The same values as ``surface(q)`` at those rows, taken from its memo when the
+        whole surface is there, else computed for these points alone (a few points at
+        many poses, as in a search, cost a fraction of the whole surface).
+
+        Examples
+        --------
+        >>> from arkit.tracking import Body
+        >>> body = Body.human()
+        >>> q = body.vector(body.rest_pose())
+        >>> p, n = body.surface_of(q, np.arange(5))
+        >>> bool(np.array_equal(p, body.surface(q)[0][:5]))
+        True
+        """
+        q = np.asarray(q, dtype=float)
+        hit = self._surface_cache.get(q.tobytes())
+        if hit is not None:
+            return hit[0][subset], hit[1][subset]
+        Rg, pg, _ = self._forward(q)
+        return self._points(Rg, pg, np.asarray(subset), True)
+
     def kinematics(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Forward kinematics (eq. (2)) at the pose vector ``q``: global rotations (J, 3, 3),
         joint positions (J, 3) and the world axis (n, 3) of every channel (memoised; read-only)."""

@@ -47,9 +47,9 @@ def visible_points(body: Body, q: np.ndarray, camera: Camera, shape: tuple[int, 
     (True, True)
     """
     h, w = shape
-    p_all, n_all = body.surface(q)
-    idx = np.arange(len(p_all)) if candidates is None else np.flatnonzero(candidates)
-    p, n = p_all[idx], n_all[idx]
+    n_all = len(body.local_points)
+    idx = np.arange(n_all) if candidates is None else np.flatnonzero(candidates)
+    p, n = body.surface(q) if candidates is None else body.surface_of(q, idx)
     view = camera.center - p
     facing = np.einsum("ij,ij->i", n, view) > min_facing * np.linalg.norm(view, axis=1)
     uv = camera.project(p)
@@ -64,7 +64,7 @@ def visible_points(body: Body, q: np.ndarray, camera: Camera, shape: tuple[int, 
         lab[inside] = segment_map(body, q, camera, (w, h), window=window)[vi - window[1], ui - window[0]]
     elif ui.size:
         lab[inside] = labels[vi, ui]
-    out = np.zeros(len(p_all), dtype=bool)
+    out = np.zeros(n_all, dtype=bool)
     out[idx] = facing & inside & (lab == body.point_segment_index[idx])
     return out
 
