@@ -54,9 +54,9 @@ def test_conf_int_has_one_form_on_every_result(kind):
         fc = res.forecast(4)
         _check_interval(fc.conf_int(0.1), fc.mean, fc.variance, "series" if kind == "series" else "array")
         sm = res.smooth()
-        _check_interval(sm.conf_int(0.1), sm.smoothed_obs, sm.smoothed_obs_var,
+        _check_interval(sm.conf_int(0.1), sm.smoothed_obs, sm.smoothed_obs_variance,
                         "series" if kind == "series" else "array")
-        _check_interval(res.conf_int(0.1), res.predicted_obs, res.predicted_obs_var,
+        _check_interval(res.conf_int(0.1), res.predicted_obs, res.predicted_obs_variance,
                         "series" if kind == "series" else "array")
     else:
         fc = filter_batch([ARModel([1.6, -0.8], 1.0, mean=5.0)] * 2, data).forecast(4)
@@ -68,6 +68,24 @@ def test_forecast_var_is_a_deprecated_alias_of_variance():
     with pytest.warns(DeprecationWarning, match="Forecast.variance"):
         old = fc.var
     assert old is fc.variance
+
+
+def test_old_variance_names_of_the_filter_results_warn_and_agree():
+    y = ARModel([0.6], 1.0).simulate(60, seed=1)
+    y[20:25] = np.nan
+    res = KalmanFilter(ARModel([0.6], 1.0)).filter(y)
+    sm = res.smooth()
+    batch = filter_batch([ARModel([0.6], 1.0)] * 2, np.column_stack([y, y]))
+    for obj, old, new in [(res, "innovation_var", "innovation_variance"),
+                          (res, "predicted_obs_var", "predicted_obs_variance"),
+                          (sm, "smoothed_obs_var", "smoothed_obs_variance"),
+                          (batch, "predicted_obs_var", "predicted_obs_variance")]:
+        with pytest.warns(DeprecationWarning, match=new):
+            value = getattr(obj, old)
+        np.testing.assert_array_equal(value, getattr(obj, new))
+    # the one-step variance of an AR(1) in a gap grows as sigma2 (1 + a^2 + ... ): exact theory
+    np.testing.assert_allclose(res.predicted_obs_variance[20:26], [(1 - 0.36 ** (j + 1)) / (1 - 0.36) for j in range(6)],
+                               rtol=1e-12)
 
 
 def test_gap_prediction_models_are_keyed_by_channel_for_both_predictors():

@@ -83,7 +83,7 @@ def kalman_predict(fit, start=None, end=None):
     res = arkit.KalmanFilter(fit.model).filter(data)
     stop = min(end + 1, n)
     mean = np.asarray(res.predicted_obs, dtype=float)[start:stop]
-    var = np.asarray(res.predicted_obs_var, dtype=float)[start:stop]
+    var = np.asarray(res.predicted_obs_variance, dtype=float)[start:stop]
     idx = index[start:stop] if index is not None else pd.RangeIndex(start, stop)
     if end >= n:
         fc = res.forecast(end - n + 1)

@@ -164,7 +164,7 @@ def _channel(x: np.ndarray, name, *, method, order, max_order, causal, on, min_h
             return values, var, mask, models
         res, trend = _filter_window(x, 0, n, model, on)
         sm = res.smooth()
-        fill, fvar = sm.smoothed_obs + trend, sm.smoothed_obs_var
+        fill, fvar = sm.smoothed_obs + trend, sm.smoothed_obs_variance
         for s, e in zip(starts, stops):
             values[s:e], var[s:e], mask[s:e] = fill[s:e], fvar[s:e], True
             models.append((int(s), int(e), model))
@@ -189,7 +189,7 @@ def _channel(x: np.ndarray, name, *, method, order, max_order, causal, on, min_h
         res, trend = _filter_window(x, w0, e, model, on)
         pred = res.predicted_obs + trend
         values[s:e] = pred[s - w0:]
-        var[s:e] = res.predicted_obs_var[s - w0:]
+        var[s:e] = res.predicted_obs_variance[s - w0:]
         mask[s:e] = True
         models.append((int(s), int(e), model))
         log.debug("predict_gaps: channel %r gap %d:%d AR(%d) fitted on %d:%d", name, s, e, model.order, a, b)

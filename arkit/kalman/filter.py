@@ -160,7 +160,7 @@ class KalmanFilter:
     >>> res = arkit.KalmanFilter(model.to_statespace()).filter(y)
     >>> res.predicted_mean.shape, res.filtered_cov.shape
     ((300, 2), (300, 2, 2))
-    >>> bool(np.all(np.diff(res.predicted_obs_var[100:130]) > 0))   # growing through the gap
+    >>> bool(np.all(np.diff(res.predicted_obs_variance[100:130]) > 0))   # growing through the gap
     True
     """
 

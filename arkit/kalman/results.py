@@ -12,7 +12,6 @@ them lazily and put pandas back on them.
 
 from __future__ import annotations
 
-import warnings
 from dataclasses import dataclass, field
 from functools import cached_property
 
@@ -20,6 +19,7 @@ import numpy as np
 import pandas as pd
 
 from .._index import continue_index
+from .._moved import renamed
 from .._validate import check_order
 from .._wrap import Labels, interval
 from ..errors import ArkitValueError, UnknownNameError
@@ -63,12 +63,7 @@ class Forecast:
     cov: np.ndarray
     index: pd.Index
 
-    @property
-    def var(self):
-        """Deprecated: the old name of :attr:`variance`."""
-        warnings.warn("Forecast.var is deprecated and will be removed in the next release; use "
-                      "Forecast.variance", DeprecationWarning, stacklevel=2)
-        return self.variance
+    var = renamed("variance")
 
     @property
     def steps(self) -> int:
@@ -113,23 +108,26 @@ class SmootherResult:
         ``H x_{t|N}`` plus the model mean, in the data's units: shape (n,) for a
         univariate series, (n, k) otherwise; pandas on the input's index when the
         input was pandas.
-    smoothed_obs_var : same type
+    smoothed_obs_variance : same type
         ``diag(H V_{t|N} H' + R)``, the variance of each observation given all the
-        others (0 where an exact observation was made).
+        others (0 where an exact observation was made). (``smoothed_obs_var`` is
+        its deprecated old name.)
     """
 
     smoothed_mean: np.ndarray
     smoothed_cov: np.ndarray
     smoothed_obs: np.ndarray | pd.Series | pd.DataFrame
-    smoothed_obs_var: np.ndarray | pd.Series | pd.DataFrame
+    smoothed_obs_variance: np.ndarray | pd.Series | pd.DataFrame
+
+    smoothed_obs_var = renamed("smoothed_obs_variance")
 
     def conf_int(self, alpha: float = 0.05):
         """Gaussian ``1 - alpha`` intervals of the smoothed observations, as :meth:`Forecast.conf_int`."""
-        return interval(self.smoothed_obs, self.smoothed_obs_var, alpha)
+        return interval(self.smoothed_obs, self.smoothed_obs_variance, alpha)
 
     def to_frame(self) -> pd.DataFrame:
         """The smoothed observations and their variances as one DataFrame."""
-        obs, var = self.smoothed_obs, self.smoothed_obs_var
+        obs, var = self.smoothed_obs, self.smoothed_obs_variance
         if isinstance(obs, pd.DataFrame):
             data = np.stack([obs.to_numpy(), var.to_numpy()], axis=2).reshape(len(obs), -1)
             cols = pd.MultiIndex.from_tuples([(c, s) for c in obs.columns for s in ("smoothed", "smoothed_var")])
@@ -147,8 +145,8 @@ class SmootherResult:
 class KalmanResult:
     """The output of :meth:`KalmanFilter.filter` (time first throughout).
 
-    Observation-space results (``innovations``, ``innovation_var``,
-    ``predicted_obs``, ``predicted_obs_var``, ``filtered_obs``) are Series or
+    Observation-space results (``innovations``, ``innovation_variance``,
+    ``predicted_obs``, ``predicted_obs_variance``, ``filtered_obs``) are Series or
     DataFrames on the input's index when the input was pandas, arrays otherwise;
     state-space results are arrays. The (n, m, m) covariances are built when
     first read.
@@ -175,14 +173,17 @@ class KalmanResult:
         ``e_t = y_t - H x_{t|t-1} - mean``; NaN where missing.
     innovation_cov : ndarray (n, k, k)
         ``S_t = H V_{t|t-1} H' + R`` (defined for missing entries too).
-    innovation_var : (n,) or (n, k)
+    innovation_variance : (n,) or (n, k)
         The diagonal of ``S_t``: the variance of each one-step prediction.
     predicted_obs : (n,) or (n, k)
         The one-step predictions ``H x_{t|t-1} + mean``, in the data's units.
-    predicted_obs_var : (n,) or (n, k)
+    predicted_obs_variance : (n,) or (n, k)
         Their variances (the innovation variances).
     filtered_obs : (n,) or (n, k)
         ``H x_{t|t} + mean``.
+
+    ``innovation_var`` and ``predicted_obs_var`` are deprecated old names of
+    ``innovation_variance`` and ``predicted_obs_variance``.
     """
 
     model: StateSpace
@@ -236,7 +237,7 @@ class KalmanResult:
         return self._run.S[self._j].copy()
 
     @property
-    def innovation_var(self):
+    def innovation_variance(self):
         return self._meta.out(np.diagonal(self._run.S[self._j], axis1=1, axis2=2).copy())
 
     @property
@@ -244,8 +245,11 @@ class KalmanResult:
         return self._meta.out(self._run.predicted_obs[self._j] + self.model.mean)
 
     @property
-    def predicted_obs_var(self):
-        return self.innovation_var
+    def predicted_obs_variance(self):
+        return self.innovation_variance
+
+    innovation_var = renamed("innovation_variance")
+    predicted_obs_var = renamed("predicted_obs_variance")
 
     @property
     def filtered_obs(self):
@@ -258,8 +262,8 @@ class KalmanResult:
 
     def conf_int(self, alpha: float = 0.05):
         """Gaussian ``1 - alpha`` intervals of the one-step predictions (``predicted_obs``,
-        ``predicted_obs_var``), in the form of :meth:`Forecast.conf_int`."""
-        return interval(self.predicted_obs, self.predicted_obs_var, alpha)
+        ``predicted_obs_variance``), in the form of :meth:`Forecast.conf_int`."""
+        return interval(self.predicted_obs, self.predicted_obs_variance, alpha)
 
     def to_frame(self) -> pd.DataFrame:
         """Observed, one-step predicted (with variance), innovation and filtered values.
@@ -311,7 +315,7 @@ class KalmanResult:
         -------
         SmootherResult
             ``smoothed_mean`` (n, m), ``smoothed_cov`` (n, m, m), and the
-            observation-space ``smoothed_obs`` and ``smoothed_obs_var`` in the
+            observation-space ``smoothed_obs`` and ``smoothed_obs_variance`` in the
             data's units.
 
         Examples
@@ -319,7 +323,7 @@ class KalmanResult:
         >>> import numpy as np, arkit
         >>> model = arkit.ARModel([0.9], sigma2=1.0)
         >>> sm = arkit.KalmanFilter(model).filter([1.0, np.nan, 1.0]).smooth()
-        >>> sm.smoothed_obs.round(4), sm.smoothed_obs_var.round(4)
+        >>> sm.smoothed_obs.round(4), sm.smoothed_obs_variance.round(4)
         (array([1.    , 0.9945, 1.    ]), array([0.    , 0.5525, 0.    ]))
         """
         xs, Vs = self._run.smooth(self._j)
@@ -345,8 +349,8 @@ class BatchResult:
         Each column's log-likelihood (a Series on the columns for DataFrame input).
     predicted_obs : (n, c) array or DataFrame
         One-step predictions, in the data's units.
-    predicted_obs_var : (n, c) array or DataFrame
-        Their variances.
+    predicted_obs_variance : (n, c) array or DataFrame
+        Their variances (``predicted_obs_var`` is its deprecated old name).
     innovations : (n, c) array or DataFrame
         The innovations, NaN where missing.
     """
@@ -400,8 +404,10 @@ class BatchResult:
         return self._frame(self._run.predicted_obs[:, :, 0].T + mean)
 
     @property
-    def predicted_obs_var(self):
+    def predicted_obs_variance(self):
         return self._frame(self._run.S[:, :, 0, 0].T.copy())
+
+    predicted_obs_var = renamed("predicted_obs_variance")
 
     @property
     def innovations(self):

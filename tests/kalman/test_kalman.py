@@ -83,7 +83,7 @@ def test_matches_sarimax_hamilton_on_occluded_hip(occluded, hip_model):
         np.r_[hip_model.coef, hip_model.sigma2])
     assert res.loglike == pytest.approx(ref.llf, rel=RTOL)
     close(res.predicted_obs - hip_model.mean, ref.filter_results.forecasts[0])
-    close(res.innovation_var, ref.filter_results.forecasts_error_cov[0, 0])
+    close(res.innovation_variance, ref.filter_results.forecasts_error_cov[0, 0])
     close(res.innovations, ref.filter_results.forecasts_error[0])
     close(res.predicted_mean, ref.predicted_state[:, :-1].T)
     close(res.filtered_mean, ref.filtered_state.T)
@@ -205,12 +205,12 @@ def test_r_kalman_with_missing_values(case):
     res = KalmanFilter(model, init="stationary").filter(x)
     assert res.loglike == pytest.approx(case["loglik_fixed"], rel=RTOL)
     assert res.nobs == case["n_obs"]
-    close(res.innovations / np.sqrt(res.innovation_var), np.asarray(case["std_innovations"], dtype=float))
+    close(res.innovations / np.sqrt(res.innovation_variance), np.asarray(case["std_innovations"], dtype=float))
     close(res.predicted_obs, case["one_step_pred"])
     close(res.filtered_obs, case["filtered_obs"])
     smoothed = res.smooth()
     close(smoothed.smoothed_obs, case["smoothed_obs"])
-    close(smoothed.smoothed_obs_var, case["smoothed_obs_var"])
+    close(smoothed.smoothed_obs_variance, case["smoothed_obs_var"])
     fc = res.forecast(case["n_ahead"])
     close(fc.mean, case["forecast_mean"])
     close(fc.variance, case["forecast_var"])
@@ -268,7 +268,7 @@ def test_long_gap_forecast_tends_to_process_mean_and_variance():
     # the same through a long gap inside the series
     y2 = np.r_[y, np.full(3000, np.nan), y[:50]]
     res = KalmanFilter(model).filter(y2)
-    assert res.predicted_obs_var[3499] == pytest.approx(gamma0, rel=1e-10)
+    assert res.predicted_obs_variance[3499] == pytest.approx(gamma0, rel=1e-10)
     assert res.predicted_obs[3499] == pytest.approx(model.mean, abs=1e-8)
 
 
@@ -281,8 +281,8 @@ def test_covariances_are_symmetric_psd(occluded, hip_model, obs_var):
         np.testing.assert_array_equal(C, np.swapaxes(C, 1, 2), err_msg=name)
         scale = np.abs(C).max()
         assert np.linalg.eigvalsh(C).min() >= -1e-10 * scale, name
-    assert np.all(smoothed.smoothed_obs_var >= 0)
-    assert np.all(smoothed.smoothed_obs_var <= res.predicted_obs_var + 1e-9)
+    assert np.all(smoothed.smoothed_obs_variance >= 0)
+    assert np.all(smoothed.smoothed_obs_variance <= res.predicted_obs_variance + 1e-9)
 
 
 # ------------------------------------------------------------------------------------------------
@@ -487,7 +487,7 @@ def test_observation_noise_long_series_matches_sarimax(init):
     ref = mod.smooth(np.r_[model.coef, 0.25, model.sigma2])
     assert res.loglike == pytest.approx(ref.llf, rel=RTOL)
     close(res.predicted_obs - model.mean, ref.filter_results.forecasts[0])
-    close(res.innovation_var, ref.filter_results.forecasts_error_cov[0, 0])
+    close(res.innovation_variance, ref.filter_results.forecasts_error_cov[0, 0])
     close(res.filtered_mean, ref.filtered_state.T)
     close(res.predicted_cov, np.moveaxis(ref.predicted_state_cov[:, :, :-1], 2, 0))
     close(res.filtered_cov, np.moveaxis(ref.filtered_state_cov, 2, 0), rtol=1e-8 if init == "diffuse" else RTOL)
@@ -532,8 +532,8 @@ def test_var_model_runs_through_the_same_filter(walk):
     both[gap] = np.nan
     blind = KalmanFilter(ss).filter(both)
     # seeing the hip makes the knee's prediction more certain than with both hidden
-    assert np.all(res.predicted_obs_var[gap, 1] <= blind.predicted_obs_var[gap, 1] + 1e-12)
-    assert res.predicted_obs_var[200, 1] < blind.predicted_obs_var[200, 1]
+    assert np.all(res.predicted_obs_variance[gap, 1] <= blind.predicted_obs_variance[gap, 1] + 1e-12)
+    assert res.predicted_obs_variance[200, 1] < blind.predicted_obs_variance[200, 1]
 
 
 def test_filter_accepts_anything_with_to_statespace():

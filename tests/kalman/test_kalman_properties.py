@@ -58,7 +58,7 @@ def test_covariances_stay_symmetric_psd_through_gaps(model, obs_var, gap, where,
     sm = res.smooth()
     assert np.isfinite(sm.smoothed_cov).all()
     _assert_psd(sm.smoothed_cov, "smoothed_cov")
-    assert (np.asarray(sm.smoothed_obs_var) >= 0).all()
+    assert (np.asarray(sm.smoothed_obs_variance) >= 0).all()
 
 
 @pytest.mark.parametrize("case", ["AR(3), R = 0, stationary", "random walk, R > 0, diffuse"])
@@ -74,7 +74,7 @@ def test_covariances_stay_symmetric_psd_through_a_gap_of_1e5_steps(case):
     assert np.isfinite(P).all() and np.isfinite(res.loglike)
     _assert_psd(P, "predicted_cov")
     _assert_psd(res.filtered_cov, "filtered_cov")
-    v = np.asarray(res.predicted_obs_var)[60:100_060]
+    v = np.asarray(res.predicted_obs_variance)[60:100_060]
     assert (np.diff(v) >= -1e-9 * v.max()).all()  # growing (or settled) through the gap
     if init == "diffuse":  # a random walk: the variance grows by sigma2 per step
         np.testing.assert_allclose(v[-1] - v[0], 99_999.0, rtol=1e-9)

@@ -41,7 +41,7 @@ def test_matches_statsmodels_smoother(pattern, obs_var):
     cov = np.moveaxis(ref.smoothed_state_cov, 2, 0)
     np.testing.assert_allclose(res.smoothed_cov, cov, rtol=1e-9, atol=1e-9 * np.abs(cov).max())
     np.testing.assert_allclose(res.smoothed_obs, ref.smoothed_state[0] + MODEL.mean, rtol=1e-9)
-    np.testing.assert_allclose(res.smoothed_obs_var, ref.smoothed_state_cov[0, 0] + obs_var, rtol=1e-9,
+    np.testing.assert_allclose(res.smoothed_obs_variance, ref.smoothed_state_cov[0, 0] + obs_var, rtol=1e-9,
                                atol=1e-12)
 
 
@@ -51,12 +51,12 @@ def test_exact_observations_are_their_own_smoothed_values():
     sm = res.smooth()
     seen = np.isfinite(y)
     np.testing.assert_allclose(sm.smoothed_obs[seen], y[seen], rtol=1e-14)
-    assert np.all(sm.smoothed_obs_var[seen] <= 1e-12)
+    assert np.all(sm.smoothed_obs_variance[seen] <= 1e-12)
     # the smoother knows more than the filter: never a larger variance
-    assert np.all(sm.smoothed_obs_var <= res.predicted_obs_var + 1e-12)
+    assert np.all(sm.smoothed_obs_variance <= res.predicted_obs_variance + 1e-12)
     # near the end of the long gap the smoother, which sees the frames after it, is far more
     # certain than the causal prediction
-    assert sm.smoothed_obs_var[128] < 0.5 * res.predicted_obs_var[128]
+    assert sm.smoothed_obs_variance[128] < 0.5 * res.predicted_obs_variance[128]
 
 
 def test_smoother_result_types():

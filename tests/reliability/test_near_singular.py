@@ -201,7 +201,7 @@ def test_a_unit_root_needs_a_diffuse_or_known_start():
     y[100:150] = np.nan
     res = KalmanFilter(walk, init="diffuse").filter(y)
     assert np.isfinite(res.loglike)
-    v = np.asarray(res.predicted_obs_var)[100:150]
+    v = np.asarray(res.predicted_obs_variance)[100:150]
     np.testing.assert_allclose(np.diff(v), 1.0, rtol=1e-12)  # a random walk: +sigma2 per hidden step
 
 
