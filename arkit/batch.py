@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import logging
 import os
+import warnings
 from collections.abc import Callable, Iterable, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from functools import partial
@@ -37,7 +38,8 @@ import pandas as pd
 from ._validate import as_numeric, check_columns, check_option, check_order, check_positive
 from .ar.criteria import CRITERIA
 from .ar.fit import METHODS
-from .errors import ArkitError, ArkitTypeError, ArkitValueError, BatchFailedError, UnknownOptionError
+from .errors import (ArkitError, ArkitTypeError, ArkitValueError, ArkitWarning, BatchFailedError,
+                     UnknownOptionError)
 
 __all__ = ["fit_many", "evaluate_many", "load_source"]
 
@@ -98,7 +100,6 @@ def _varies(column) -> bool:
 
 def _fit_task(item, methods, max_order, channels, criterion, fps) -> list[dict]:
     """Fit every method to every channel of one sequence (runs in a worker)."""
-    import warnings
 
     from .ar.fit import fit_ar
     from .io.channels import resolve_channel
@@ -123,16 +124,30 @@ def _fit_task(item, methods, max_order, channels, criterion, fps) -> list[dict]:
         for ch in found:
             row = {"sequence": label, "channel": str(ch), "nobs": len(frame), "error": None}
             try:
-                with warnings.catch_warnings():
-                    warnings.simplefilter("ignore")
+                with warnings.catch_warnings(record=True) as caught:
+                    warnings.simplefilter("always")
                     for m in methods:
                         fit = fit_ar(frame[ch], method=m, max_order=max_order, criterion=criterion)
                         row.update({f"{m}_order": fit.order, f"{m}_sigma2": fit.sigma2,
                                     f"{m}_coef": fit.coef.tolist(), f"{m}_stable": fit.is_stable})
             except SOURCE_ERRORS as exc:
                 row["error"] = _message(exc)
+            row["warnings"] = _keep_warnings(caught)
             rows.append(row)
     return rows
+
+
+def _keep_warnings(caught) -> str | None:
+    """arkit's own warnings of one fit as the row's text; any other warning is raised again as it was."""
+    kept = []
+    for w in caught:
+        if issubclass(w.category, ArkitWarning):
+            text = f"{w.category.__name__}: {w.message}"
+            if text not in kept:
+                kept.append(text)
+        else:
+            warnings.warn_explicit(w.message, w.category, w.filename, w.lineno, source=w.source)
+    return "; ".join(kept) or None
 
 
 def _name(want) -> str:
@@ -326,7 +341,9 @@ def fit_many(sources, *, method=("levinson", "lsq", "burg"), max_order: int | No
         One row per (sequence, channel): ``{method}_order`` (nullable ``Int64``),
         ``_sigma2``, ``_coef`` and ``_stable`` (nullable ``boolean``) per method, and ``error`` (None, or the
         message of what failed: a sequence that could not be read has one row
-        with ``channel = None``).
+        with ``channel = None``) and ``warnings`` (None, or arkit's warnings of
+        that row's fits, e.g. an order chosen at ``max_order`` or an unstable
+        model, joined by ``"; "``; other warnings are raised as usual).
 
     Examples
     --------
@@ -361,10 +378,12 @@ def fit_many(sources, *, method=("levinson", "lsq", "burg"), max_order: int | No
 
     rows = [r for part in _run(task, items, client, n_jobs, progress, lost) for r in part]
     table = pd.DataFrame(rows)
-    cols = ["sequence", "channel", "nobs"] + [c for c in table.columns if c.split("_")[0] in methods] + ["error"]
-    table = table.reindex(columns=[c for c in cols if c in table.columns])
-    table["error"] = pd.Series([e if isinstance(e, str) else None for e in table["error"]],
-                               index=table.index, dtype=object)  # the same dtype with or without errors
+    cols = (["sequence", "channel", "nobs"] + [c for c in table.columns if c.split("_")[0] in methods]
+            + ["error", "warnings"])
+    table = table.reindex(columns=[c for c in cols if c in table.columns or c == "warnings"])
+    for col in ("error", "warnings"):  # the same dtype with or without errors
+        table[col] = pd.Series([e if isinstance(e, str) else None for e in table[col]],
+                               index=table.index, dtype=object)
     if "nobs" in table:
         table["nobs"] = table["nobs"].astype("Int64")  # a file that could not be read has none
     for m in methods:  # an error row leaves these empty: nullable types keep orders integers

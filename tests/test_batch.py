@@ -103,3 +103,19 @@ def test_every_sequence_failing_raises_a_value_error(tmp_path):
     with pytest.raises(BatchFailedError, match="every sequence failed") as info:
         evaluate_many([bad], {"arm": ["x"]}, n_jobs=1)
     assert isinstance(info.value, ValueError) and "broken" in str(info.value)
+
+
+def test_arkit_warnings_go_into_the_row_and_others_are_not_hidden(recwarn):
+    from arkit.errors import ArkitWarning
+
+    e = np.random.default_rng(5).standard_normal(300)
+    y = np.zeros(300)
+    for t in range(1, 300):
+        y[t] = 1.02 * y[t - 1] + e[t]  # explosive: least squares keeps a root outside the unit circle
+    table = fit_many([pd.DataFrame({"RightArm/Xrotation": y})], method="lsq", max_order=3, n_jobs=1)
+    text = table.loc[0, "warnings"]
+    assert not table.loc[0, "lsq_stable"]
+    assert isinstance(text, str) and text.startswith("UnstableModelWarning") and "not stable" in text
+    assert not [w for w in recwarn if issubclass(w.category, ArkitWarning)]
+    quiet = fit_many([datasets.path("cmu_02_01")], method="burg", channels=["RightArm/Xrotation"], n_jobs=1)
+    assert quiet["warnings"].dtype == object
