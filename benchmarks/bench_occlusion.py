@@ -1,6 +1,6 @@
 """Occlusion protocol v2 (issue 15): causal prediction and offline filling on every activity.
 
-    python benchmarks/bench_occlusion.py [--jobs 2] [--errors CSV] [--causal-all] [--skip-causal]
+    python benchmarks/bench_occlusion.py [--jobs 2] [--errors CSV] [--causal-all] [--skip-causal|--skip-offline]
 
 The protocol is :data:`arkit.evaluate.PROTOCOL_V2`, fixed in code before any of its results
 was looked at: 36 sequences of the shared motion-capture folder (``../shared/datasets/mocap``
@@ -9,8 +9,12 @@ prepared the same way (limbs, unwrapped, 30 fps), seed 2 s, gaps 0.2 / 0.5 / 1.0
 arm and the left leg hidden in turn, a window every 30 frames (1 s, chosen so that the whole run
 takes about 15 minutes on 2 cores).
 
-* **causal** (``history="seed"`` and ``"all"``): zero and constant velocity, ``ARKalman("burg")``
-  and ``VARKalman()`` (``--causal-all``: every predictor of ``default_predictors()``);
+* **causal** (``history="seed"`` and ``"all"``): zero and constant velocity, the history-calibrated
+  ``ARKalman("burg")``, ``VARKalman()`` and the joint stack (``--causal-all``: every predictor of
+  ``default_predictors()``), and the plain ``ARKalman("burg")`` ("AR burg, plain", the cost
+  reference); then issue 15's causal acceptance lines: the best joint predictor over the best
+  univariate AR and the best arkit predictor over zero velocity at 0.5 s, the coverage range of the
+  model-based defaults, and the default joint predictor's time per window over the plain AR's;
 * **offline** (``mode="offline"``, ``history="all"``: the filler sees every frame before and
   after the gap): the practitioners' fillers (linear, cubic spline, PCHIP, Akima, Pose2Sim's
   Butterworth-filtered spline, the donor pattern fill) and arkit's: ``predict_gaps(causal=False)``
@@ -49,12 +53,18 @@ REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 from arkit.evaluate import PROTOCOL_V2, load_protocol, occlusion_benchmark  # noqa: E402
 from arkit.evaluate.fillers import offline_fillers  # noqa: E402
-from arkit.evaluate.predictors import default_predictors  # noqa: E402
+from arkit.evaluate.predictors import ARKalman, default_predictors  # noqa: E402
 from arkit.gaps.flips import detect_flips  # noqa: E402
 
 SHARED = REPO.parent / "shared" / "datasets" / "mocap"
 P = PROTOCOL_V2
-CAUSAL = ("zero velocity", "constant velocity", "AR burg", "VAR updating")
+CAUSAL = ("zero velocity", "constant velocity", "AR burg", "VAR updating", "joint stacked")
+#: the cost reference of the acceptance (``ARKalman("burg")`` as the paper has it: no history
+#: calibration) and a univariate AR like the others; measured in every causal run
+PLAIN_AR = "AR burg, plain"
+JOINT = ("VAR forecast", "VAR updating", "joint stacked")
+DEFAULT_JOINT = "joint stacked"
+BASELINES = ("zero velocity", "constant velocity", "damped velocity")
 PRACTITIONERS = ("linear", "cubic spline", "PCHIP", "Akima", "Butterworth spline", "pattern fill")
 ARKIT_OFFLINE = ("AR smoother", "VAR smoother", "stacked smoother")
 #: arkit's offline default, named before any result was looked at: the acceptance ratio is this
@@ -65,7 +75,8 @@ KEYS = ["sequence", "group", "window"]
 
 def causal_predictors(everything: bool) -> dict:
     preds = default_predictors()
-    return preds if everything else {k: preds[k] for k in CAUSAL if k in preds}
+    chosen = preds if everything else {k: preds[k] for k in CAUSAL if k in preds}
+    return {**chosen, PLAIN_AR: ARKalman("burg")}
 
 
 def offline_predictors() -> dict:
@@ -194,12 +205,47 @@ def causal_ratios(errors: pd.DataFrame) -> None:
             print(f"    {activity:12s} AR burg / zero velocity = {r:.3f} [{lo:.3f}, {hi:.3f}]  ({n} windows)")
 
 
+def causal_acceptance(errors: pd.DataFrame, history: str) -> None:
+    """Issue 15's causal targets at 0.5 s; the best of each family chosen on the full sample, then
+    held fixed in the paired bootstrap."""
+    g = errors[errors["gap"] == P.gaps[1]]
+    names = set(g["predictor"])
+    ars = [n for n in names if n.startswith("AR ")]
+    joint = [n for n in JOINT if n in names]
+    models = [n for n in names if n not in BASELINES]
+    print(f"\nCAUSAL ACCEPTANCE, history={history!r}, at {P.gaps[1] / P.fps:.1f} s (paired bootstrap 95% CI):")
+    if joint and ars:
+        a, b = best_of(g, joint), best_of(g, ars)
+        r, lo, hi, n = paired_ratio(g, a, b)
+        ok = "met" if r <= 0.9 and hi < 1.0 else "NOT met"
+        print(f"  best joint / best univariate AR: {a} / {b} = {r:.3f} [{lo:.3f}, {hi:.3f}]  n={n}  "
+              f"(target <= 0.90, upper < 1.0): {ok}")
+    if "zero velocity" in names and models:
+        a = best_of(g, models)
+        r, lo, hi, n = paired_ratio(g, a, "zero velocity")
+        print(f"  best arkit / zero velocity: {a} / zero velocity = {r:.3f} [{lo:.3f}, {hi:.3f}]  n={n}  "
+              f"(target <= 0.80): {'met' if r <= 0.8 else 'NOT met'}")
+    cov = errors[errors["predictor"].isin(models)].groupby(["predictor", "gap"])["coverage"].mean().unstack("gap")
+    bad = [(p, gap, c) for p, row in cov.iterrows() for gap, c in row.items() if not 0.90 <= c <= 0.98]
+    defaults = [p for p in cov.index if p != PLAIN_AR]
+    print(f"  95% coverage of the model-based defaults ({len(defaults)}), every gap: "
+          f"{cov.loc[defaults].min().min():.3f} .. {cov.loc[defaults].max().max():.3f}  (target 0.90-0.98): "
+          + ("met" if not [b for b in bad if b[0] != PLAIN_AR] else "NOT met: " + ", ".join(
+              f"{p} {gap / P.fps:.1f} s {c:.3f}" for p, gap, c in bad if p != PLAIN_AR)))
+    if {DEFAULT_JOINT, PLAIN_AR} <= names:
+        sec = errors.drop_duplicates(KEYS + ["predictor"]).groupby("predictor")["seconds"].mean()
+        ratio = sec[DEFAULT_JOINT] / sec[PLAIN_AR]
+        print(f"  cost per window: {DEFAULT_JOINT} {1000 * sec[DEFAULT_JOINT]:.1f} ms / {PLAIN_AR} "
+              f"{1000 * sec[PLAIN_AR]:.1f} ms = {ratio:.2f}x (target <= 3): {'met' if ratio <= 3 else 'NOT met'}")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--jobs", type=int, default=2, help="worker processes (default 2)")
     parser.add_argument("--errors", type=Path, help="save every per-window error (CSV)")
     parser.add_argument("--causal-all", action="store_true", help="every predictor of default_predictors()")
     parser.add_argument("--skip-causal", action="store_true", help="offline only")
+    parser.add_argument("--skip-offline", action="store_true", help="causal only")
     parser.add_argument("--activities", nargs="+", help="only these activity groups (development runs)")
     parser.add_argument("--shared", type=Path, default=SHARED, help=f"the mocap folder (default {SHARED})")
     args = parser.parse_args()
@@ -232,8 +278,9 @@ def main() -> None:
             print_pooled(pooled(errors, order), f"=== CAUSAL, history={history!r} (pooled over every activity) ===")
             causal_ratios(errors)
             by_activity(errors, order)
+            causal_acceptance(errors, history)
             print(f"(causal, history={history!r}: {time.perf_counter() - t0:.0f} s)")
-    for history in P.offline_histories:
+    for history in () if args.skip_offline else P.offline_histories:
         t0 = time.perf_counter()
         errors = run(data, "offline", history, args.jobs, False)
         results.append(errors)

@@ -10,14 +10,22 @@ from __future__ import annotations
 
 import warnings
 from collections.abc import Callable
+from contextlib import contextmanager
 
 import numpy as np
 import pandas as pd
 
 from .._validate import check_flag, check_option, check_order, check_positive
 from ..ar.fit import fit_ar
-from ..errors import (ArkitError, ArkitTypeError, ArkitValueError,
-                      GapWarning, InsufficientDataError)
+from ..errors import (
+    ArkitError,
+    ArkitTypeError,
+    ArkitValueError,
+    GapWarning,
+    IllConditionedWarning,
+    InsufficientDataError,
+    UnstableModelWarning,
+)
 from ..gaps import predict_gaps, predict_gaps_var
 from ..var.fit import fit_var, max_var_order
 from . import baselines
@@ -57,6 +65,19 @@ def small_sample_factor(n: int, m: int) -> float:
     1.4
     """
     return (n + m) / (n - m) if n > m else float("inf")
+
+
+@contextmanager
+def _fit_diagnostics_ignored():
+    """Silence only the estimators' own diagnostics, which the predictors act on: Yule-Walker's
+    ill-conditioning on short seeds and near-collinear channels (``IllConditionedWarning``: the
+    benchmark reports the estimator's accuracy instead) and an unstable least-squares fit
+    (``UnstableModelWarning``: replaced by the stable order, ``stabilise``). Every other
+    warning, a short history's included, reaches the caller."""
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", category=IllConditionedWarning)
+        warnings.filterwarnings("ignore", category=UnstableModelWarning)
+        yield
 
 
 def _gap_frame(window: Window, cols: list) -> pd.DataFrame:
@@ -110,8 +131,7 @@ def _stable_order(x: np.ndarray, method: str, max_order: int | None, on: str) ->
     data = np.diff(x) if on == "velocity" else x
     limit = data.size - 1 if method != "lsq" else (data.size - 1) // 2
     M = None if max_order is None else min(max_order, limit)
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
+    with _fit_diagnostics_ignored():
         fit = fit_ar(data, method=method, max_order=M)
         if not explosive(fit.model):
             return fit.order
@@ -179,8 +199,7 @@ class ARKalman:
         return f"ARKalman(method={self.method!r}, on={self.on!r}{extra})"
 
     def _predict(self, data: pd.DataFrame, order=None):
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")  # short seeds: Yule-Walker's bias warning
+        with _fit_diagnostics_ignored():
             return predict_gaps(data, method=self.method, on=self.on, max_order=self.max_order, order=order)
 
     def __call__(self, window: Window):
@@ -320,15 +339,13 @@ class VARKalman:
         M = cap if self.max_order is None else min(self.max_order, cap)
         order = None
         if self.order == "univariate":
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore")
+            with _fit_diagnostics_ignored():
                 order = min(fit_ar(H.iloc[:, 0], method=self.method, max_order=M).order, cap)
             M = max(M, order)
         elif not isinstance(self.order, str):
             order = min(self.order, cap)
             M = max(M, order)
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")  # near-collinear channels, Yule-Walker's bias: reported in docs
+        with _fit_diagnostics_ignored():
             fit = fit_var(H, order, method=self.method, max_order=M, criterion=self.criterion,
                           shrinkage=self.shrinkage)
             if explosive(fit.model) and order is None:

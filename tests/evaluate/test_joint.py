@@ -4,9 +4,14 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from arkit.errors import ArkitValueError
 from arkit.evaluate import Window
-from arkit.evaluate.joint import RidgeARX, arx_design, integrated_variance
-from arkit.var.ridge import loo_errors, ridge_solve
+from arkit.evaluate.joint import (
+    RidgeARX,
+    arx_design,
+    blocked_errors,
+    integrated_variance,
+)
 
 
 def _window(frame, hidden, start, steps):
@@ -48,7 +53,8 @@ def test_recovers_an_arx_system_and_its_forecast():
         dy[t] = 0.5 * dy[t - 1] - 0.2 * dy[t - 2] + 0.8 * dx[t] + 0.3 * dx[t - 1] + 0.1 * rng.standard_normal()
     frame = pd.DataFrame({"y": np.cumsum(dy), "x": np.cumsum(dx)})
     w = _window(frame, ["y"], n - 20, 20)
-    mean, var = RidgeARX()(w)
+    # a tiny penalty: least squares whichever prior, on 3000 rows close to the truth
+    mean, var = RidgeARX(penalties=(1e-6,))(w)
     # the exact conditional mean given the true coefficients and the observed x
     hist, level, expected = list(dy[:n - 20]), frame["y"].iloc[n - 21], []
     for t in range(n - 20, n):
@@ -57,27 +63,101 @@ def test_recovers_an_arx_system_and_its_forecast():
         level += v
         expected.append(level)
     np.testing.assert_allclose(mean[:, 0], expected, atol=0.15)
-    np.testing.assert_allclose(var[:, 0], integrated_variance(np.array([0.5, -0.2]), 0.01, 20), rtol=0.2)
+    # the innovation variance is estimated from the 180 out-of-block one-step errors (6 blocks of
+    # 30): a relative sampling sd of sqrt(2 / 180) = 0.11, so 3 sd
+    np.testing.assert_allclose(var[:, 0], integrated_variance(np.array([0.5, -0.2]), 0.01, 20), rtol=0.33)
 
 
-def test_the_penalty_is_chosen_by_leave_one_out_and_matches_a_direct_fit():
-    rng = np.random.default_rng(4)
-    frame = pd.DataFrame(np.cumsum(rng.standard_normal((80, 5)), axis=0), columns=list("abcde"))
-    w = _window(frame, ["a"], 60, 10)
-    p = RidgeARX()
-    mean, _ = p(w)
-    v = frame.to_numpy()
-    dy, dx = np.diff(v[:60, 0]), np.diff(v[:70, 1:], axis=0)
-    X, Y = arx_design(dy, dx[:59], 2)
-    j = int(np.argmin(np.mean(loo_errors(X, Y, p.penalties)[..., 0] ** 2, axis=1)))
-    B = ridge_solve(X, Y, p.penalties[j], intercept=False)[:, 0]
-    hist, level = list(dy), v[59, 0]
-    for h in range(10):
-        t = 59 + h
-        step = B[0] * hist[-1] + B[1] * hist[-2] + sum(B[2 + 4 * l:6 + 4 * l] @ dx[t - l] for l in range(3))
-        hist.append(step)
-        level += step
-        assert mean[h, 0] == pytest.approx(level, rel=1e-9, abs=1e-9)
+def _explicit_block_scores(X, Y, p, penalties, blocks, length):
+    # independent reference: refit on the rows outside each block with an explicit solve, the
+    # own-AR prior by lstsq on each channel's own lags, the gap run by plain loops
+    m, k = Y.shape
+    D = np.diag(np.diag(X.T @ X))
+    L = min(length, m // 3)
+    scores = []
+    for prior in ("zero", "own"):
+        for lam in penalties:
+            total = 0.0
+            for b in range(1, blocks + 1):
+                r0 = m - b * L
+                if r0 < m // 3 or r0 < p:
+                    break
+                keep = np.r_[0:r0, r0 + L:m]
+                Xo, Yo = X[keep], Y[keep]
+                B0 = np.zeros((X.shape[1], k))
+                if prior == "own":
+                    for c in range(k):
+                        own = [i * k + c for i in range(p)]
+                        B0[own, c] = np.linalg.lstsq(Xo[:, own], Yo[:, c], rcond=None)[0]
+                B = np.linalg.solve(Xo.T @ Xo + lam * D, Xo.T @ Yo + lam * D @ B0)
+                hist = [Y[r0 - p + i].copy() for i in range(p)]
+                angle = np.zeros(k)
+                for t in range(r0, r0 + L):
+                    row = np.r_[np.concatenate(hist[::-1][:p]), X[t, p * k:]]
+                    v = row @ B
+                    hist.append(v)
+                    angle += Y[t] - v
+                    total += float(np.sum(angle ** 2))
+            scores.append(total)
+    return np.array(scores)
+
+
+def test_blocked_scores_match_explicit_refits():
+    rng = np.random.default_rng(5)
+    dy, dx = rng.standard_normal((100, 2)), rng.standard_normal((100, 3))
+    dy[1:] += 0.5 * dy[:-1] + 0.4 * dx[1:, :2]
+    X, Y = arx_design(dy, dx, 2)
+    pen = [1e-3, 0.1, 10.0]
+    sse, e1 = blocked_errors(X, Y, 2, pen, blocks=3, length=25)
+    np.testing.assert_allclose(sse, _explicit_block_scores(X, Y, 2, pen, 3, 25), rtol=1e-8)
+    assert e1.shape == (50, 6, 2)   # 98 rows: blocks at 73 and 48; 23 < 98 // 3 stops
+
+
+def test_huge_penalty_is_the_univariate_ar_on_velocity():
+    # exact theory: with the visible channel shrunk away, the own-AR prior is least squares AR(2)
+    # on the velocity without intercept (statsmodels AutoReg, trend="n"), integrated
+    from statsmodels.tsa.ar_model import AutoReg
+
+    rng = np.random.default_rng(6)
+    n = 400
+    dy = np.zeros(n)
+    for t in range(2, n):
+        dy[t] = 1.2 * dy[t - 1] - 0.5 * dy[t - 2] + rng.standard_normal()
+    frame = pd.DataFrame({"y": np.cumsum(dy), "x": np.cumsum(rng.standard_normal(n))})
+    w = _window(frame, ["y"], n - 20, 20)
+    mean, _ = RidgeARX(penalties=(1e12,), prior="own")(w)
+    v = np.diff(frame["y"].to_numpy()[:n - 20])
+    ref = AutoReg(v, 2, trend="n").fit()
+    expected = frame["y"].iloc[n - 21] + np.cumsum(ref.forecast(20))
+    np.testing.assert_allclose(mean[:, 0], expected, rtol=1e-6, atol=1e-6)
+
+
+def test_joint_variance_is_the_integrated_impulse_response():
+    # independent reference: the angle errors of a VAR(1) velocity by explicit propagation
+    A = np.array([[[0.5, 0.2], [-0.1, 0.3]]])
+    S = np.array([[1.0, 0.3], [0.3, 2.0]])
+    steps = 8
+    cov = np.zeros((steps, 2, 2))
+    for j in range(steps):          # the innovation at step j moves the angle by C_{h-j}
+        resp = np.eye(2)
+        total = np.zeros((2, 2))
+        for h in range(j, steps):
+            total = total + resp
+            cov[h] += total @ S @ total.T
+            resp = A[0] @ resp
+    np.testing.assert_allclose(integrated_variance(A, S, steps), np.diagonal(cov, axis1=1, axis2=2), rtol=1e-12)
+
+
+def test_bad_settings_and_short_history():
+    with pytest.raises(ArkitValueError):
+        RidgeARX(penalties=(-1.0,))
+    with pytest.raises(ArkitValueError):
+        RidgeARX(penalties=())
+    with pytest.raises(ValueError):
+        RidgeARX(prior="ridge")
+    frame = pd.DataFrame({"a": np.arange(10.0), "b": np.arange(10.0) ** 2})
+    with pytest.raises(ArkitValueError, match="frames of history"):
+        RidgeARX()(_window(frame, ["a"], 5, 5))
 
 
 def test_arx_design_and_pickle():

@@ -6,7 +6,7 @@ import pandas as pd
 import pytest
 
 from arkit import ARModel, fit_ar, predict_gaps
-from arkit.errors import ArkitTypeError, UnknownOptionError
+from arkit.errors import ArkitTypeError, ShortHistoryWarning, UnknownOptionError
 from arkit.evaluate import Window, occlusion_benchmark
 from arkit.evaluate.predictors import (ARKalman, VARKalman, _mirror, _stable_order, default_predictors, explosive,
                                        small_sample_factor)
@@ -161,3 +161,24 @@ def test_bad_options():
         VARKalman(order=2.5)
     with pytest.raises(ValueError, match="shrinkage"):
         VARKalman(method="burg", shrinkage=0.1)
+
+
+def test_only_the_estimators_diagnostics_are_silenced():
+    # an explosive lsq fit warns UnstableModelWarning inside fit_ar: the predictor acts on it
+    # (stabilise) and says nothing; a short history is the caller's business and is reported
+    rng = np.random.default_rng(0)
+    x = np.empty(80)
+    x[0] = 1.0
+    for t in range(1, 80):
+        x[t] = 1.06 * x[t - 1] + rng.standard_normal()
+    w = _window(pd.DataFrame({"a": np.r_[x, np.full(30, x[-1])]}), ["a"], 80, 30)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        ARKalman("lsq")(w)
+    assert not caught
+    y = _sinusoid(40)
+    short = _window(pd.DataFrame({"arm": y, "leg": -y}), ["arm"], 10, 30)
+    with pytest.warns(ShortHistoryWarning):
+        ARKalman("burg")(short)
+    with pytest.warns(ShortHistoryWarning):
+        VARKalman()(short)
