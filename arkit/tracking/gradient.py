@@ -103,10 +103,11 @@ def level_cameras(camera: Camera, levels: int) -> list[Camera]:
     [64.0, 32.0, 16.0]
     """
     cams = _LEVEL_CAMERAS.get(camera)
-    if cams is None:
-        cams = _LEVEL_CAMERAS[camera] = [camera]
-    while len(cams) < levels:
-        cams.append(cams[-1].scaled(0.5, pyramid=True))
+    if cams is None or len(cams) < levels:
+        cams = [camera]
+        while len(cams) < levels:
+            cams.append(cams[-1].scaled(0.5, pyramid=True))
+        _LEVEL_CAMERAS[camera] = cams  # replaced whole, never changed in place
     return cams[:levels]
 
 

@@ -102,20 +102,20 @@ class Kinematics:
         if hit is not None:
             return hit
         theta = np.deg2rad(q[self._rot_ids])
-        M = self._M
+        M = self._M.copy()  # scratch buffers are copied: no state shared between calls
         M[:-1] = self._P0 + np.cos(theta)[:, None, None] * self._Pc + np.sin(theta)[:, None, None] * self._Ps
         S = self._slots
         pre1 = M[S[:, 0]]
         pre2 = pre1 @ M[S[:, 1]]
         # every joint's local transform as a 4x4 matrix, the identity above the root in row J
         J = len(self.names)
-        T = self._T
+        T = self._T.copy()
         T[:J, :3, :3] = pre2 @ M[S[:, 2]]
         T[:J, :3, 3] = self.offsets
         # a position channel replaces that component of the OFFSET (arkit.io.skeleton's convention)
         T[self._pos_joint, self._pos_axis, 3] = q[self._pos_ids]
         # global frames by pointer doubling (see _setup_kinematics): one batched product a round
-        G = T.copy()
+        G = T
         for up in self._doubling:
             G[:J] = G[up] @ G[:J]
         Rg, pg = G[:J, :3, :3], G[:J, :3, 3]
