@@ -8,7 +8,7 @@ import tempfile
 from collections.abc import Callable
 from pathlib import Path
 
-from .errors import ArkitValueError, OutputExistsError
+from .errors import OutputExistsError
 
 __all__ = ["OutputExistsError", "atomic_write", "follow_umask", "prepare_out_dir"]
 
