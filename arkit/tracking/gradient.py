@@ -37,10 +37,11 @@ __all__ = ["Pyramid", "build_pyramid", "level_cameras", "sample", "robust_weight
            "gauss_newton", "LOSSES"]
 
 LOSSES = ("huber", "tukey", "l2")
-#: Reach (pixels of a level) of one row's image footprint: the bilinear sample (1 px), the 3x3
-#: Scharr gradient (1 px) and the pyramid's blur (about 1 px of the level). A point closer than
-#: this to an edge where one segment covers another mixes the two limbs on that level.
-COVER_MARGIN = 3.0
+#: Margin (pixels of a level) around an edge where one segment covers another inside which a point
+#: gives no rows on the levels above 0. A row's image footprint there is about 3 pixels (bilinear
+#: sample, Scharr stencil, pyramid blur), but 3 was measured worse than 1.5 over the synthetic suite
+#: (docs/tracker.md): it fixed the far leg of some walks and lost the two-camera forearm and waves.
+COVER_MARGIN = 1.5
 
 
 @dataclass(frozen=True, eq=False)
