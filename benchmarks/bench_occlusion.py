@@ -68,14 +68,14 @@ def causal_predictors(everything: bool) -> dict:
     return preds if everything else {k: preds[k] for k in CAUSAL if k in preds}
 
 
-def offline_predictors() -> dict:
+def offline_predictors(only=None) -> dict:
     fill = offline_fillers(P.fps)
-    return {k: fill[k] for k in PRACTITIONERS + ARKIT_OFFLINE}
+    return {k: fill[k] for k in PRACTITIONERS + ARKIT_OFFLINE if not only or k in only}
 
 
 def _task(args):
-    name, frame, groups, mode, history, everything = args
-    preds = causal_predictors(everything) if mode == "causal" else offline_predictors()
+    name, frame, groups, mode, history, everything, only = args
+    preds = causal_predictors(everything) if mode == "causal" else offline_predictors(only)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         res = occlusion_benchmark([frame], groups, gaps=P.gaps, seed_frames=P.seed_frames, history=history,
@@ -83,12 +83,12 @@ def _task(args):
     return res.errors.assign(mode=mode, history=history)
 
 
-def run(data, mode: str, history: str, jobs: int, everything: bool) -> pd.DataFrame:
+def run(data, mode: str, history: str, jobs: int, everything: bool, only=None) -> pd.DataFrame:
     tasks = []
     for name, frame in zip(data.names, data.frames):
         for limb, cols in data.groups.items():
             if any(c in frame.columns for c in cols):
-                tasks.append((name, frame, {limb: cols}, mode, history, everything))
+                tasks.append((name, frame, {limb: cols}, mode, history, everything, only))
     tasks.sort(key=lambda t: -len(t[1]))  # longest first, so the pool ends together
     if jobs <= 1:
         parts = [_task(t) for t in tasks]
@@ -200,6 +200,9 @@ def main() -> None:
     parser.add_argument("--errors", type=Path, help="save every per-window error (CSV)")
     parser.add_argument("--causal-all", action="store_true", help="every predictor of default_predictors()")
     parser.add_argument("--skip-causal", action="store_true", help="offline only")
+    parser.add_argument("--fillers", nargs="+", help="only these offline fillers (the others from --reuse)")
+    parser.add_argument("--reuse", type=Path, help="an --errors CSV of an earlier run: its rows of the fillers "
+                        "not rerun are reused (the same code for those fillers)")
     parser.add_argument("--activities", nargs="+", help="only these activity groups (development runs)")
     parser.add_argument("--shared", type=Path, default=SHARED, help=f"the mocap folder (default {SHARED})")
     args = parser.parse_args()
@@ -235,9 +238,14 @@ def main() -> None:
             print(f"(causal, history={history!r}: {time.perf_counter() - t0:.0f} s)")
     for history in P.offline_histories:
         t0 = time.perf_counter()
-        errors = run(data, "offline", history, args.jobs, False)
+        errors = run(data, "offline", history, args.jobs, False, args.fillers)
+        if args.reuse:
+            old = pd.read_csv(args.reuse)
+            old = old[(old["mode"] == "offline") & (old["history"] == history) & ~old["predictor"].isin(errors["predictor"])]
+            errors = pd.concat([old[errors.columns], errors], ignore_index=True)
+            print(f"reused from {args.reuse}: {', '.join(dict.fromkeys(old['predictor']))}")
         results.append(errors)
-        order = list(PRACTITIONERS + ARKIT_OFFLINE)
+        order = [p for p in PRACTITIONERS + ARKIT_OFFLINE if p in set(errors["predictor"])]
         print_pooled(pooled(errors, order), f"=== OFFLINE, history={history!r} (pooled over every activity) ===")
         by_activity(errors, order)
         offline_acceptance(errors, flip_seqs)

@@ -11,7 +11,7 @@ None for fillers without one. Each is a small picklable class, like the causal p
   ``arkit.predict_gaps(causal=False)``.
 * :class:`VARSmoother` is ``arkit.predict_gaps_var(causal=False)``: arkit's offline default,
   the model-based candidate fills of :mod:`arkit.gaps.offline` (integrated VAR of velocities with
-  and without visible donors, stationary AR of the angles, cubic spline) stacked by their score on
+  and without visible donors, stationary AR of the angles) stacked by their score on
   pseudo-gaps inside the data; ``VARSmoother(candidates=("velocity",))`` keeps the velocity VARs only.
 """
 
@@ -150,7 +150,7 @@ class VARSmoother:
     max_order : int
         The largest velocity-VAR order AICc may choose.
     candidates : sequence of str, optional
-        The candidate families to stack (default all of :data:`arkit.gaps.offline.CANDIDATES`).
+        The candidate families to stack (default :data:`arkit.gaps.offline.DEFAULT_CANDIDATES`).
 
     Examples
     --------
@@ -164,11 +164,11 @@ class VARSmoother:
     """
 
     def __init__(self, max_donors: int = 1, max_order: int = 8, candidates=None):
-        from ..gaps.offline import CANDIDATES
+        from ..gaps.offline import CANDIDATES, DEFAULT_CANDIDATES
 
         self.max_donors = check_order(max_donors, "max_donors")
         self.max_order = check_order(max_order, "max_order")
-        names = CANDIDATES if candidates is None else (candidates,) if isinstance(candidates, str) else candidates
+        names = DEFAULT_CANDIDATES if candidates is None else (candidates,) if isinstance(candidates, str) else candidates
         self.candidates = tuple(check_option(c, "candidates", {n.lower(): n for n in CANDIDATES}) for c in names)
 
     def __repr__(self) -> str:

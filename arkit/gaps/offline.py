@@ -11,8 +11,9 @@ and after the gap and the visible channels in it:
   fill does;
 * ``"AR"``: the stationary AR of the channel's angles (Burg, order by AIC, the paper's model),
   which returns to the motion's own cycle where an integrated model drifts;
-* ``"spline"``: the cubic spline through the channel's observed frames, the curvature-minimising
-  bridge (it needs no model, and blows up on long gaps, which the score below sees).
+* ``"spline"`` (not in the default :data:`DEFAULT_CANDIDATES`): the cubic spline through the
+  channel's observed frames, the curvature-minimising bridge; it needs no model, and it blows up
+  inside long gaps in a way the pseudo-gaps elsewhere do not see.
 
 Which to trust is decided inside the data, per channel, never by a benchmark: gaps as long as
 the channel's longest are hidden in its own observed frames (:func:`pseudo_gaps`), every
@@ -38,10 +39,16 @@ from .result import GapPrediction
 from .smoother import fit_stationary_ar, fit_velocity_var, levels_coef, runs, smooth_exact, smooth_integrated
 
 __all__ = ["runs", "fit_velocity_var", "levels_coef", "smooth_integrated", "rank_donors", "pseudo_gaps",
-           "stack_weights", "interval_scale", "OfflineFit", "fill_channel", "CANDIDATES"]
+           "stack_weights", "interval_scale", "OfflineFit", "fill_channel", "CANDIDATES",
+           "DEFAULT_CANDIDATES"]
 
 #: The candidate families of :func:`fill_channel` (the velocity family with 0 to ``max_donors`` donors).
 CANDIDATES = ("velocity", "AR", "spline")
+#: The default: the two model families. The spline is left out because its failure, blowing up
+#: inside a long gap whose ends curve, is local to that gap and the pseudo-gaps elsewhere do not
+#: see it (on protocol v2 it drew weight on pseudo-gaps and then missed real 1 s gaps by up to
+#: 230 deg); the velocity model with persistent velocities already gives smooth bridges.
+DEFAULT_CANDIDATES = ("velocity", "AR")
 
 
 @dataclass(frozen=True)
@@ -195,7 +202,7 @@ def _candidates(Y: np.ndarray, target: int, ranked: list[int], max_order: int, m
 
 
 def fill_channel(Y: np.ndarray, target: int, donors: list[int], *, max_order: int = 8, max_donors: int = 1,
-                 n_pseudo: int = 8, candidates=CANDIDATES, alpha: float = 0.05
+                 n_pseudo: int = 8, candidates=DEFAULT_CANDIDATES, alpha: float = 0.05
                  ) -> tuple[np.ndarray, np.ndarray, OfflineFit]:
     """Fill the hidden frames of one channel with the stacked offline candidates (module docstring).
 
@@ -210,7 +217,7 @@ def fill_channel(Y: np.ndarray, target: int, donors: list[int], *, max_order: in
     n_pseudo : int
         Pseudo-gaps to score the candidates on.
     candidates : sequence of {"velocity", "AR", "spline"}
-        The families to stack. Without room for a pseudo-gap the fill is the velocity model
+        The families to stack (default :data:`DEFAULT_CANDIDATES`). Without room for a pseudo-gap the fill is the velocity model
         with ``min(1, max_donors)`` donors (or the first candidate that fits).
 
     Returns
@@ -280,7 +287,7 @@ def _combine(found: dict, weights: dict) -> tuple[np.ndarray, np.ndarray]:
 
 
 def fill_offline(frame, *, max_order: int = 8, max_donors: int = 1, flips: str = "auto",
-                 threshold: float = 90.0, candidates=CANDIDATES):
+                 threshold: float = 90.0, candidates=DEFAULT_CANDIDATES):
     """The work of ``predict_gaps_var(frame, causal=False)``: see its docstring."""
     max_order = check_order(max_order, "max_order")
     max_donors = check_order(max_donors, "max_donors")

@@ -73,7 +73,7 @@ def test_a_cubic_is_filled_by_the_spline_candidate():
     other = np.sin(t / 5)
     Y = np.column_stack([y, other])
     Y[90:105, 0] = np.nan
-    mean, var, fit = fill_channel(Y, 0, [1])
+    mean, var, fit = fill_channel(Y, 0, [1], candidates=("velocity", "AR", "spline"))
     assert isinstance(fit, OfflineFit) and fit.pseudo_gaps > 0 and fit.weights.get("spline", 0) > 0.9
     np.testing.assert_allclose(mean[90:105], y[90:105], atol=0.05)
     assert np.all(var[90:105] > 0) and np.all(var[:90] == 0)
