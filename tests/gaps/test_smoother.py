@@ -110,16 +110,20 @@ def test_models_are_listed_per_gap_like_the_causal_path():
 
 
 def test_intervals_cover_on_a_correctly_specified_process():
-    # an AR(2) hidden in 12 gaps of 15 frames: the stacked 95% intervals cover 90-99% of them
-    y = ARModel([1.2, -0.5], 1.0).simulate(3000, seed=7)
-    Y = np.column_stack([y, ARModel([0.5], 1.0).simulate(3000, seed=8)])
-    hidden = np.zeros(3000, bool)
-    for a in range(200, 2800, 220):
-        hidden[a:a + 15] = True
-    Y[hidden, 0] = np.nan
-    mean, var, fit = fill_channel(Y, 0, [1])
-    cover = np.mean(np.abs(mean[hidden] - y[hidden]) <= 1.96 * np.sqrt(var[hidden]))
-    assert 0.90 <= cover <= 0.99, (cover, fit)
+    # AR(2) series hidden in 12 gaps of 15 frames: over four series the stacked 95% intervals
+    # cover 90-98% (the issue's target); one series' 8 pseudo-gaps make a noisy scale, so average
+    covers = []
+    for seed in range(4):
+        y = ARModel([1.2, -0.5], 1.0).simulate(3000, seed=seed)
+        Y = np.column_stack([y, ARModel([0.5], 1.0).simulate(3000, seed=seed + 100)])
+        hidden = np.zeros(3000, bool)
+        for a in range(200, 2800, 220):
+            hidden[a:a + 15] = True
+        Y[hidden, 0] = np.nan
+        mean, var, fit = fill_channel(Y, 0, [1])
+        assert fit.scale >= 1
+        covers.append(np.mean(np.abs(mean[hidden] - y[hidden]) <= 1.96 * np.sqrt(var[hidden])))
+    assert 0.90 <= np.mean(covers) <= 0.98, covers
 
 
 def test_candidates_are_checked():
