@@ -12,9 +12,12 @@ every second frame, the Euler-angle error in radians at 80/160/320/400/560/1000 
   with models fitted on every training file. Not used for any choice.
 
 Predictors: zero velocity (the protocol's baseline); univariate AR (Burg, AIC) fitted on each
-window's seed, no training (the paper's model); the population direct ridge model
-(:class:`arkit.evaluate.cmu_mocap.PopulationDirect`), linear, learned on the training files; and
-the equal-weight mean of the AR and the population model (:class:`~arkit.evaluate.cmu_mocap.Averaged`).
+window's seed, no training (the paper's model); two linear models learned on the training files:
+the population direct ridge model of all channels' velocities
+(:class:`arkit.evaluate.cmu_mocap.PopulationDirect`) and the per-joint direct ridge model on
+densely sampled windows (:class:`arkit.evaluate.cmu_learned.PerJointDirect`); and equal-weight
+means (:class:`~arkit.evaluate.cmu_mocap.Averaged`) of the AR with the per-joint model, and of
+all three. Each member's forecasts are computed once per fold and shared by the means.
 LTD's published average row is printed beside them, with the ratio of each to it. Set
 ``OPENBLAS_NUM_THREADS=1`` on a shared machine: the fits are small and BLAS threads only contend.
 """
@@ -30,8 +33,35 @@ import pandas as pd
 
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
+from arkit.evaluate.cmu_learned import PerJointDirect  # noqa: E402
 from arkit.evaluate.cmu_mocap import (LTD_PUBLISHED, ARSeed, Averaged, PopulationDirect,  # noqa: E402
                                       cmu_benchmark, cmu_table, load_cmu_sequence, zero_velocity)
+
+
+class Shared:
+    """A predictor whose fits (per training set) and forecasts (per seed) are memoised, so
+    that a mean of several predictors costs no more than its members. Benchmark-only: the
+    training set is recognised by the identity of its arrays within one run."""
+
+    def __init__(self, predictor, fits=None):
+        self.predictor, self.fits, self.memo = predictor, ({} if fits is None else fits), {}
+
+    def __repr__(self) -> str:
+        return repr(self.predictor)
+
+    def fit(self, sequences) -> "Shared":
+        if not hasattr(self.predictor, "fit"):
+            return self
+        key = tuple(id(s) for s in sequences)
+        if key not in self.fits:
+            self.fits[key] = Shared(self.predictor.fit(sequences))
+        return self.fits[key]
+
+    def __call__(self, seed, steps):
+        key = (seed.tobytes(), steps)
+        if key not in self.memo:
+            self.memo[key] = self.predictor(seed, steps)
+        return self.memo[key]
 
 
 def shared_train() -> Path:
@@ -67,9 +97,10 @@ def main() -> None:
     ap.add_argument("--errors", type=Path, help="write the per-window errors here (CSV)")
     args = ap.parse_args()
     train = load(shared_train())
-    preds = {"zero velocity": zero_velocity, "AR burg (seed only)": ARSeed("burg"),
-             "population direct ridge": PopulationDirect(),
-             "mean of the two": Averaged(ARSeed("burg"), PopulationDirect())}
+    ar, pop, pjd = Shared(ARSeed("burg")), Shared(PopulationDirect()), Shared(PerJointDirect())
+    preds = {"zero velocity": zero_velocity, "AR burg (seed only)": ar,
+             "population direct ridge": pop, "per-joint direct ridge": pjd,
+             "mean of AR and per-joint": Averaged(ar, pjd), "mean of the three": Averaged(ar, pop, pjd)}
     t0 = time.perf_counter()
     errors = cmu_benchmark(train, preds)
     print(f"{len(train)} training files, {errors.groupby('predictor').size().iloc[0] // 6} windows "
