@@ -1,6 +1,6 @@
 """The CMU-Mocap short-term protocol of Li et al. (CVPR 2018), as reused by LTD (ICCV 2019).
 
-    python benchmarks/bench_cmu_mocap.py [--test DIR] [--errors CSV]
+    python benchmarks/bench_cmu_mocap.py [--test DIR] [--errors CSV] [--population]
 
 Protocol: :mod:`arkit.evaluate.cmu_mocap` (50 seed frames, 8 fixed-seed windows per file,
 every second frame, the Euler-angle error in radians at 80/160/320/400/560/1000 ms).
@@ -8,16 +8,19 @@ every second frame, the Euler-angle error in radians at 80/160/320/400/560/1000 
 * Leave-one-sequence-out on ``../shared/datasets/mocap/cmu_expmap/train``: each file is
   predicted by models fitted on the other 25 (the learned model never sees the file it
   predicts; its lags and penalty are chosen by cross-validation inside those 25).
-* ``--test DIR``: the standard test split (a folder of ``action_N.txt`` files), scored once
+* ``--test DIR``: the standard test split (``action_N.txt`` files, flat or in per-action folders), scored once
   with models fitted on every training file. Not used for any choice.
 
 Predictors: zero velocity (the protocol's baseline); univariate AR (Burg, AIC) fitted on each
-window's seed, no training (the paper's model); two linear models learned on the training files:
-the population direct ridge model of all channels' velocities
-(:class:`arkit.evaluate.cmu_mocap.PopulationDirect`) and the per-joint direct ridge model on
-densely sampled windows (:class:`arkit.evaluate.cmu_learned.PerJointDirect`); and equal-weight
-means (:class:`~arkit.evaluate.cmu_mocap.Averaged`) of the AR with the per-joint model, and of
-all three. Each member's forecasts are computed once per fold and shared by the means.
+window's seed, no training (the paper's model); two models learned on the training files: the
+per-joint direct ridge model on densely sampled windows
+(:class:`arkit.evaluate.cmu_learned.PerJointDirect`, linear) and the mean future of the nearest
+training windows (:class:`arkit.evaluate.cmu_neighbours.NearestNeighbours`, the method of
+analogues); and the equal-weight mean of the AR and the two learned models
+(:class:`~arkit.evaluate.cmu_mocap.Averaged`). ``--population`` adds the earlier population
+direct ridge model of all channels' velocities
+(:class:`arkit.evaluate.cmu_mocap.PopulationDirect`; about 10 minutes more on a loaded machine).
+Each member's forecasts are computed once per fold and shared by the means.
 LTD's published average row is printed beside them, with the ratio of each to it. Set
 ``OPENBLAS_NUM_THREADS=1`` on a shared machine: the fits are small and BLAS threads only contend.
 """
@@ -36,6 +39,7 @@ sys.path.insert(0, str(REPO))
 from arkit.evaluate.cmu_learned import PerJointDirect  # noqa: E402
 from arkit.evaluate.cmu_mocap import (LTD_PUBLISHED, ARSeed, Averaged, PopulationDirect,  # noqa: E402
                                       cmu_benchmark, cmu_table, load_cmu_sequence, zero_velocity)
+from arkit.evaluate.cmu_neighbours import NearestNeighbours  # noqa: E402
 
 
 class Shared:
@@ -73,7 +77,12 @@ def shared_train() -> Path:
 
 
 def load(folder: Path) -> dict:
-    return {p.stem: load_cmu_sequence(p) for p in sorted(folder.glob("*.txt"))}
+    """Every ``action_N.txt`` in ``folder`` or its subfolders (the source repository keeps
+    ``test/<action>/<action>_N.txt``; ../shared keeps the training files flat)."""
+    files = sorted(folder.rglob("*.txt"))
+    if not files:
+        raise SystemExit(f"no .txt files in {folder}")
+    return {p.stem: load_cmu_sequence(p) for p in files}
 
 
 def show(errors: pd.DataFrame, title: str) -> None:
@@ -95,12 +104,14 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--test", type=Path, help="folder of the standard test split, scored once")
     ap.add_argument("--errors", type=Path, help="write the per-window errors here (CSV)")
+    ap.add_argument("--population", action="store_true", help="add the (slow) PopulationDirect model")
     args = ap.parse_args()
     train = load(shared_train())
-    ar, pop, pjd = Shared(ARSeed("burg")), Shared(PopulationDirect()), Shared(PerJointDirect())
-    preds = {"zero velocity": zero_velocity, "AR burg (seed only)": ar,
-             "population direct ridge": pop, "per-joint direct ridge": pjd,
-             "mean of AR and per-joint": Averaged(ar, pjd), "mean of the three": Averaged(ar, pop, pjd)}
+    ar, pjd, nn = Shared(ARSeed("burg")), Shared(PerJointDirect()), Shared(NearestNeighbours())
+    preds = {"zero velocity": zero_velocity, "AR burg (seed only)": ar, "per-joint direct ridge": pjd,
+             "nearest neighbours": nn, "mean of AR, per-joint and neighbours": Averaged(ar, pjd, nn)}
+    if args.population:
+        preds["population direct ridge"] = PopulationDirect()
     t0 = time.perf_counter()
     errors = cmu_benchmark(train, preds)
     print(f"{len(train)} training files, {errors.groupby('predictor').size().iloc[0] // 6} windows "

@@ -2,11 +2,13 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from scipy.spatial.distance import cdist
 
 from arkit.errors import ArkitValueError, InsufficientDataError, ShapeError
 from arkit.evaluate.cmu_learned import PerJointDirect, joint_design
 from arkit.evaluate.cmu_mocap import (cmu_benchmark, load_cmu_sequence, protocol_windows, used_channels,
                                       zero_velocity)
+from arkit.evaluate.cmu_neighbours import NearestNeighbours
 
 _REPO = Path(__file__).resolve().parents[2]
 SHARED = next((p for p in (_REPO.parent / "shared", _REPO.parent.parent / "shared") if p.is_dir()),
@@ -137,3 +139,56 @@ def test_on_the_training_files():
                       held_out=["walking_2", "soccer_3", "jumping_1"])
     m = e.groupby(["predictor", "horizon_ms"]).error.mean().unstack()
     assert (m.loc["pjd", [80, 160, 320, 400]] < 0.9 * m.loc["zv", [80, 160, 320, 400]]).all()
+
+
+def test_neighbours_are_the_brute_force_nearest_windows():
+    seqs = _corpus(n_seq=3)
+    model = NearestNeighbours(frames=4, neighbours=(3, 7), folds=3).fit(seqs)
+    ch = np.flatnonzero(used_channels(seqs))
+    assert ch.tolist() == [6, 7, 8, 9, 10] and model.k in (3, 7)
+    # every training window (stride 1, T-pose row dropped), scaled, by scipy's distances
+    rows, futures = [], []
+    for s in seqs:
+        x = s[1:, ch]
+        for t in range(3, len(x) - 25):
+            rows.append(np.r_[x[t - 1] - x[t], x[t - 2] - x[t], x[t - 3] - x[t], x[t]])
+            futures.append(x[t + 1:t + 26] - x[t])
+    rows, futures = np.array(rows), np.array(futures)
+    scale = rows.std(axis=0)
+    seed = _corpus(n_seq=1, seed=9)[0][20:70]
+    xs = seed[:, ch]
+    q = np.r_[xs[-2] - xs[-1], xs[-3] - xs[-1], xs[-4] - xs[-1], xs[-1]]
+    d = cdist(q[None] / scale, rows / scale)[0]
+    nearest = np.argsort(d)[:model.k]
+    out = model(seed, 25)
+    np.testing.assert_allclose(out[:, ch], xs[-1] + futures[nearest].mean(axis=0), atol=1e-12)
+    assert np.all(out[:, 11:] == seed[-1, 11:])
+
+
+def test_neighbour_count_by_grouped_cv():
+    # noise-free copies of one periodic motion: the single nearest window is exact, many blur it
+    t = np.arange(200)
+    seqs = []
+    for phase in (0.0, 0.7, 1.4, 2.1):
+        s = np.zeros((200, 117))
+        s[:, 6], s[:, 7] = np.sin(t / 6 + phase), np.cos(t / 6 + phase)
+        seqs.append(s)
+    assert NearestNeighbours(neighbours=(1, 60), folds=4).fit(seqs).k == 1
+    # more neighbours than windows are never chosen
+    assert NearestNeighbours(neighbours=(1, 10 ** 6), folds=2).fit(seqs).k == 1
+
+
+def test_neighbours_bad_input():
+    with pytest.raises(ArkitValueError):
+        NearestNeighbours(neighbours=(0,))
+    with pytest.raises(ArkitValueError, match="fitted"):
+        NearestNeighbours()(np.zeros((50, 117)), 25)
+    with pytest.raises(InsufficientDataError):
+        NearestNeighbours().fit([np.zeros((30, 117))] * 3)
+    with pytest.raises(ShapeError):
+        NearestNeighbours().fit([np.zeros((100, 5))] * 2)
+    m = NearestNeighbours(frames=4, neighbours=(3,), folds=2).fit(_corpus())
+    with pytest.raises(ShapeError):
+        m(np.zeros((2, 117)), 25)
+    with pytest.raises(ArkitValueError):
+        m(np.zeros((50, 117)), 0)
