@@ -222,7 +222,7 @@ class Surface:
         """All sample points and their outward normals (N, 3) at the pose vector ``q`` (read-only).
 
         The fast path of :meth:`points` for a numeric pose vector: the result is
-        memoised for the last two poses and must not be modified.
+        memoised for the last six poses and must not be modified.
 
         Examples
         --------
@@ -234,13 +234,36 @@ class Surface:
         """
         return self._surface(np.asarray(q, dtype=float))
 
+    def surface_of(self, q: np.ndarray, subset: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The sample points ``subset`` (indices) and their normals at the pose vector ``q``.
+
+        The same values as ``surface(q)`` at those rows, taken from its memo when the
+        whole surface is there, else computed for these points alone (a few points at
+        many poses, as in a search, cost a fraction of the whole surface).
+
+        Examples
+        --------
+        >>> from arkit.tracking import Body
+        >>> body = Body.human()
+        >>> q = body.vector(body.rest_pose())
+        >>> p, n = body.surface_of(q, np.arange(5))
+        >>> bool(np.array_equal(p, body.surface(q)[0][:5]))
+        True
+        """
+        q = np.asarray(q, dtype=float)
+        hit = self._surface_cache.get(q.tobytes())
+        if hit is not None:
+            return hit[0][subset], hit[1][subset]
+        Rg, pg, _ = self._forward(q)
+        return self._points(Rg, pg, np.asarray(subset), True)
+
     def kinematics(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Forward kinematics (eq. (2)) at the pose vector ``q``: global rotations (J, 3, 3),
         joint positions (J, 3) and the world axis (n, 3) of every channel (memoised; read-only)."""
         return self._forward(np.asarray(q, dtype=float))
 
     def _surface(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """All sample points and normals at ``q`` (memoised for the last two poses; read-only)."""
+        """All sample points and normals at ``q`` (memoised for the last six poses; read-only)."""
         key = q.tobytes()
         hit = self._surface_cache.get(key)
         if hit is None:
@@ -248,7 +271,7 @@ class Surface:
             hit = self._points(Rg, pg, None, True)
             for a in hit:
                 a.flags.writeable = False
-            if len(self._surface_cache) >= 2:
+            if len(self._surface_cache) >= 6:
                 self._surface_cache.pop(next(iter(self._surface_cache)))
             self._surface_cache[key] = hit
         return hit
