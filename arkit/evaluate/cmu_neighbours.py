@@ -7,7 +7,9 @@ seed frame plus the mean future displacement of the ``k`` nearest training windo
 "the method of analogues"; Farmer and Sidorowich 1987, nonlinear prediction by nearest
 neighbours). Distances are Euclidean over features scaled to unit standard deviation on the
 training windows. The number of neighbours ``k`` is chosen by grouped cross-validation over
-whole sequences (5 folds). Nonparametric and nonlinear where the direct ridge models are
+whole sequences (5 folds), by the protocol's kind of loss: the mean over windows and steps of the
+Euclidean norm of the error (here of the exponential maps), not its square, which favours
+averaging over more neighbours than the protocol rewards. Nonparametric and nonlinear where the direct ridge models are
 linear, so that their errors differ and an equal-weight mean of the two gains.
 """
 
@@ -116,7 +118,7 @@ class NearestNeighbours:
             for r in range(idx.shape[1]):   # running sums over the neighbours, nearest first
                 total += Yt[idx[:, r]]
                 for j in np.flatnonzero(np.array(self.neighbours) == r + 1):
-                    sse[j] += float(np.sum((total / (r + 1) - Yv) ** 2))
+                    sse[j] += float(np.sqrt(((total / (r + 1) - Yv) ** 2).sum(axis=2)).sum())
         out = NearestNeighbours(self.frames, self.neighbours, self.horizon, self.folds)
         out.k = self.neighbours[int(np.argmin(sse))]
         out.used, out.channels, out.scale = used, ch, scale

@@ -192,3 +192,30 @@ def test_neighbours_bad_input():
         m(np.zeros((2, 117)), 25)
     with pytest.raises(ArkitValueError):
         m(np.zeros((50, 117)), 0)
+
+
+def test_neighbour_count_minimises_the_grouped_cv_mean_norm():
+    # brute force: sequences dealt round-robin into 2 folds, each predicted from the other's
+    # windows (scaled by every training window's standard deviation), scored by the mean over
+    # windows and steps of the Euclidean norm of the error
+    seqs = _corpus(n_seq=4, seed=5)
+    ks = (1, 3, 9)
+    model = NearestNeighbours(frames=3, neighbours=ks, folds=2).fit(seqs)
+    ch = np.flatnonzero(used_channels(seqs))
+    rows, futs, group = [], [], []
+    for g, s in enumerate(seqs):
+        x = s[1:, ch]
+        for t in range(2, len(x) - 25):
+            rows.append(np.r_[x[t - 1] - x[t], x[t - 2] - x[t], x[t]])
+            futs.append(x[t + 1:t + 26] - x[t])
+            group.append(g % 2)
+    rows, futs, group = np.array(rows) / np.array(rows).std(axis=0), np.array(futs), np.array(group)
+    score = []
+    for k in ks:
+        total = 0.0
+        for f in (0, 1):
+            tr, va = group != f, group == f
+            near = np.argsort(cdist(rows[va], rows[tr]), axis=1, kind="stable")[:, :k]
+            total += np.linalg.norm(futs[tr][near].mean(axis=1) - futs[va], axis=2).sum()
+        score.append(total)
+    assert len(set(np.round(score, 9))) == 3 and model.k == ks[int(np.argmin(score))]
