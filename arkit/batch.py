@@ -132,22 +132,23 @@ def _fit_task(item, methods, max_order, channels, criterion, fps) -> list[dict]:
                                     f"{m}_coef": fit.coef.tolist(), f"{m}_stable": fit.is_stable})
             except SOURCE_ERRORS as exc:
                 row["error"] = _message(exc)
-            row["warnings"] = _keep_warnings(caught)
+            row["warnings"], row["_raise"] = _sort_warnings(caught)
             rows.append(row)
     return rows
 
 
-def _keep_warnings(caught) -> str | None:
-    """arkit's own warnings of one fit as the row's text; any other warning is raised again as it was."""
-    kept = []
+def _sort_warnings(caught) -> tuple[str | None, list]:
+    """arkit's own warnings of one fit as the row's text, and the others (category, message) to
+    raise again in the caller's process (a worker's warnings would not reach the caller)."""
+    kept, other = [], []
     for w in caught:
         if issubclass(w.category, ArkitWarning):
             text = f"{w.category.__name__}: {w.message}"
             if text not in kept:
                 kept.append(text)
         else:
-            warnings.warn_explicit(w.message, w.category, w.filename, w.lineno, source=w.source)
-    return "; ".join(kept) or None
+            other.append((w.category, str(w.message)))
+    return "; ".join(kept) or None, other
 
 
 def _name(want) -> str:
@@ -343,7 +344,7 @@ def fit_many(sources, *, method=("levinson", "lsq", "burg"), max_order: int | No
         message of what failed: a sequence that could not be read has one row
         with ``channel = None``) and ``warnings`` (None, or arkit's warnings of
         that row's fits, e.g. an order chosen at ``max_order`` or an unstable
-        model, joined by ``"; "``; other warnings are raised as usual).
+        model, joined by ``"; "``; other warnings are raised again in the caller, from worker processes too).
 
     Examples
     --------
@@ -377,6 +378,9 @@ def fit_many(sources, *, method=("levinson", "lsq", "burg"), max_order: int | No
         return [{"sequence": item[0], "channel": None, "error": _message(exc)}]
 
     rows = [r for part in _run(task, items, client, n_jobs, progress, lost) for r in part]
+    for r in rows:
+        for category, message in r.pop("_raise", ()):
+            warnings.warn(message, category, stacklevel=2)
     table = pd.DataFrame(rows)
     cols = (["sequence", "channel", "nobs"] + [c for c in table.columns if c.split("_")[0] in methods]
             + ["error", "warnings"])

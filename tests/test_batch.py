@@ -119,3 +119,21 @@ def test_arkit_warnings_go_into_the_row_and_others_are_not_hidden(recwarn):
     assert not [w for w in recwarn if issubclass(w.category, ArkitWarning)]
     quiet = fit_many([datasets.path("cmu_02_01")], method="burg", channels=["RightArm/Xrotation"], n_jobs=1)
     assert quiet["warnings"].dtype == object
+
+
+def test_a_warning_that_is_not_arkits_reaches_the_caller_once(monkeypatch):
+    import warnings
+
+    import arkit.ar.fit as ar_fit
+
+    real = ar_fit.fit_ar
+
+    def noisy(*args, **kwargs):
+        warnings.warn("something numpy-ish", RuntimeWarning, stacklevel=2)
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(ar_fit, "fit_ar", noisy)
+    with pytest.warns(RuntimeWarning, match="numpy-ish") as record:
+        table = fit_many([datasets.path("cmu_02_01")], method="burg", channels=["RightArm/Xrotation"], n_jobs=1)
+    assert len([w for w in record if w.category is RuntimeWarning]) == 1
+    assert "_raise" not in table.columns and table.loc[0, "warnings"] is None
