@@ -301,11 +301,15 @@ def gauss_newton(body: Body, q0: np.ndarray, channel_ids, views: list[ViewTerms]
 def _view_cache(view: ViewTerms, body: Body) -> dict:
     """What a view's points need at every iteration and does not depend on the pose (built once)."""
     cache = view._cache
-    signature = (id(view.points), id(view.templates), *map(id, view.templates), id(view.start_level),
-                 id(view.edge_distance))
-    if cache.get("signature") != signature:  # a new view, or fields replaced since the last solve
+    # the objects themselves, compared by identity (an id can be reused once its array is freed),
+    # and the weights by value: a new view, a new body, or a field replaced since the last solve
+    fields = (body, view.points, view.templates, *view.templates, view.start_level, view.edge_distance)
+    weights = tuple(float(w) for w in view.template_weights)
+    old = cache.get("signature")
+    if (old is None or old[1] != weights or len(old[0]) != len(fields)
+            or any(a is not b for a, b in zip(old[0], fields))):
         cache.clear()
-        cache["signature"] = signature
+        cache["signature"] = (fields, weights)
         idx = view.points
         cache["joint"] = body.point_joint[idx]
         cache["local"] = body.local_points[idx]

@@ -90,10 +90,12 @@ class Jacobian:
 
     def _point_dof_mask(self, subset: np.ndarray, ids: np.ndarray) -> np.ndarray:
         key = (subset.tobytes(), ids.tobytes())
-        if self._mask_key != key:
-            self._mask_key = key
-            self._mask_value = self._descendants[self.channel_joint[ids]][:, self.point_joint[subset]].T
-        return self._mask_value
+        memo = self._mask_memo  # one (key, value) tuple, read and replaced as a whole
+        if memo is None or memo[0] != key:
+            memo = (key, self._descendants[self.channel_joint[ids]][:, self.point_joint[subset]].T)
+            memo[1].flags.writeable = False
+            self._mask_memo = memo
+        return memo[1]
 
 
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:

@@ -15,6 +15,8 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from ..errors import ShapeError
+
 ROTATIONS = {"Xrotation": 0, "Yrotation": 1, "Zrotation": 2}
 POSITIONS = {"Xposition": 0, "Yposition": 1, "Zposition": 2}
 
@@ -65,7 +67,7 @@ class Kinematics:
         self._M[-1] = np.eye(3)
         self._fk_cache: dict = {}
         self._surface_cache: dict = {}
-        self._mask_key, self._mask_value = None, None
+        self._mask_memo = None
         depth = np.zeros(J, dtype=int)
         for j in range(1, J):
             depth[j] = depth[self.parents[j]] + 1
@@ -97,6 +99,9 @@ class Kinematics:
         The last few results are memoised: a frame asks for the same poses several
         times (points, normals, Jacobian, keyframe lookup).
         """
+        if q.shape != (self.n_channels,):  # every public pose entry point comes through here
+            raise ShapeError(f"a pose vector must have {self.n_channels} entries (one per channel), "
+                             f"got shape {q.shape}")
         key = q.tobytes()
         hit = self._fk_cache.get(key)
         if hit is not None:
@@ -124,6 +129,8 @@ class Kinematics:
         prefix = np.stack([self._eyes, pre1, pre2])[self._axis_slot, self.channel_joint, :, self.channel_axis]
         axes = np.einsum("nij,nj->ni", G[self._axis_parent, :3, :3], prefix)
         Rg, pg = np.ascontiguousarray(Rg), np.ascontiguousarray(pg)
+        for a in (Rg, pg, axes):  # memoised and handed out again: read-only, as documented
+            a.flags.writeable = False
         if len(self._fk_cache) >= 6:
             self._fk_cache.pop(next(iter(self._fk_cache)))
         self._fk_cache[key] = (Rg, pg, axes)

@@ -346,7 +346,8 @@ def _segment_box(body: Body, q, camera: Camera, segment: str, size, margin: int)
     return (u0, v0, u1, v1) if u1 > u0 and v1 > v0 else None
 
 
-def segment_map(body: Body, q: np.ndarray, camera: Camera, size, *, window=None) -> np.ndarray:
+def segment_map(body: Body, q: np.ndarray, camera: Camera, size, *,
+                window: tuple[int, int, int, int] | None = None) -> np.ndarray:
     """A fast label image of the model (painter's algorithm on the exact ellipse outlines).
 
     Pixel values are segment indices, -1 for background. The tracker uses it to
@@ -372,7 +373,7 @@ def segment_map(body: Body, q: np.ndarray, camera: Camera, size, *, window=None)
     if window is None:
         u0, v0, u1, v1 = a0, b0, a1, b1 = 0, 0, w, h  # the window, and the part drawn
     else:
-        u0, v0, u1, v1 = (int(x) for x in window)
+        u0, v0, u1, v1 = _window(window)
         u0, v0 = min(max(u0, 0), w), min(max(v0, 0), h)
         u1, v1 = min(max(u1, u0), w), min(max(v1, v0), h)
         # OpenCV clips a polygon at the image's edge a pixel differently: draw 8 pixels more
@@ -411,3 +412,15 @@ def draw_overlay(image: np.ndarray, body: Body, q, camera: Camera, *, segments=N
         cv2.ellipse(out, ((float(row.u), float(row.v)), (2 * float(row.major), 2 * float(row.minor)),
                           float(row.angle)), color, 1, cv2.LINE_AA)
     return out
+
+
+def _window(window) -> tuple[int, int, int, int]:
+    """``(u0, v0, u1, v1)`` as four integers, or a clear error."""
+    if isinstance(window, (str, bytes)):
+        raise ArkitTypeError(f"window must be four integers (u0, v0, u1, v1), got a string {window!r}")
+    if np.ndim(window) != 1 or len(window) != 4:
+        raise ShapeError(f"window must be four integers (u0, v0, u1, v1), got {window!r}")
+    values = _numeric_array(window, "window")
+    if not np.all(np.isfinite(values)) or not np.array_equal(values, np.round(values)):
+        raise ArkitValueError(f"window must be four whole pixel numbers (u0, v0, u1, v1), got {window!r}")
+    return tuple(int(x) for x in values)

@@ -3,7 +3,7 @@ import pandas as pd
 import pytest
 from scipy.spatial.transform import Rotation
 
-from arkit.errors import ArkitValueError
+from arkit.errors import ArkitValueError, ShapeError
 from arkit.io.skeleton import Joint, Skeleton
 from arkit.tracking import Body
 
@@ -162,3 +162,12 @@ def test_3dsmax_release_names_the_forearm_right_elbow():
         ref = reference_positions(sk, pose)
         for name in ("RightWrist", "LeftAnkle", "Head"):
             np.testing.assert_allclose(got.loc[name].to_numpy(), ref[name], atol=1e-9)
+
+
+@pytest.mark.parametrize("method", ["surface", "kinematics", "transforms"])
+def test_a_pose_vector_of_the_wrong_length_is_refused(method):
+    body = Body.human()
+    with pytest.raises(ShapeError, match=f"{body.n_channels} entries"):
+        getattr(body, method)(np.zeros(3))
+    with pytest.raises(ShapeError, match=f"{body.n_channels} entries"):
+        body.surface_of(np.zeros(body.n_channels + 1), np.arange(3))

@@ -170,3 +170,25 @@ def test_rows_follow_the_lens(dist):
         expected = a * d[:, 0] + b * d[:, 1]
         assert np.abs(expected).max() > 0.1  # the DOF moves these points
         np.testing.assert_allclose(G[:, k], expected, rtol=1e-5, atol=1e-5 * np.abs(expected).max())
+
+
+def test_a_replaced_field_of_a_solved_view_is_used():
+    """A view keeps what does not depend on the pose between solves; replacing a field must not
+    leave the old one in use (the solve equals one on a fresh view with the new field)."""
+    body = Body.human()
+    cam = Camera.side_view(body, (240, 180))
+    dof = ("RightLeg", "Xrotation")
+    video, qa, _ = two_frames(body, cam, dof, 6.0, (240, 180))
+    k = body.channels.index(dof)
+    view = views_for(body, [cam], [video], qa)[0]
+    blank = np.full_like(view.templates[0], 200.0)  # a template that pulls toward another grey level
+    view.templates = [view.templates[0], blank]
+    view.template_weights = [1.0, 0.0]
+    first = gauss_newton(body, qa, [k], [view])
+    view.template_weights = [0.2, 1.0]  # replaced after a solve
+    again = gauss_newton(body, qa, [k], [view])
+    fresh_view = views_for(body, [cam], [video], qa)[0]
+    fresh_view.templates, fresh_view.template_weights = [fresh_view.templates[0], blank], [0.2, 1.0]
+    fresh = gauss_newton(body, qa, [k], [fresh_view])
+    np.testing.assert_allclose(again.q, fresh.q, rtol=0, atol=1e-12)
+    assert abs(again.q[k] - first.q[k]) > 1e-6  # the weights did change the solve

@@ -2,7 +2,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from arkit.errors import ArkitValueError, ShapeError
+from arkit.errors import ArkitTypeError, ArkitValueError, ShapeError
 from arkit.tracking import Body, Camera, Occluder, render_motion
 from arkit.tracking.gradient import sample
 from arkit.tracking.render import _world_ellipsoids, ellipse_params, render_pose
@@ -135,3 +135,15 @@ def test_segment_map_window_and_visibility_match_the_full_map():
         some = np.isin(body.point_segments, rng.choice(body.segments, 3, replace=False))
         np.testing.assert_array_equal(visible_points(body, q, cam, (240, 320), candidates=some),
                                       visible_points(body, q, cam, (240, 320), candidates=some, labels=full))
+
+
+@pytest.mark.parametrize("window, error", [((1, 2, 3), ShapeError), ("abcd", ArkitTypeError),
+                                           ((0, 0, 10.5, 10), ArkitValueError),
+                                           ((0, 0, np.nan, 10), ArkitValueError)])
+def test_segment_map_refuses_a_bad_window(window, error):
+    from arkit.tracking.render import segment_map
+
+    body = Body.human()
+    cam = Camera.side_view(body, (80, 60))
+    with pytest.raises(error, match="window"):
+        segment_map(body, body.vector(body.rest_pose()), cam, (80, 60), window=window)
