@@ -78,18 +78,24 @@ class Jacobian:
         cj = self.channel_joint[ids]
         A = axes[ids]
         rot = self.channel_is_rotation[ids]
-        pw = _cross(p, w)
-        ao = _cross(A, pg[cj])
-        G = np.where(rot[None, :], (pw @ A.T - w @ ao.T) * (np.pi / 180.0), w @ A.T)
-        mask = self._point_dof_mask(subset, ids)
-        return G * mask
+        # one product: [p x w, w] (N, 6) times the (6, K) columns [a; -(a x o)] (rotations, per degree)
+        # or [0; a] (positions)
+        B = np.empty((6, len(ids)))
+        B[:3] = np.where(rot, A.T * (np.pi / 180.0), 0.0)
+        B[3:] = np.where(rot, -_cross(A, pg[cj]).T * (np.pi / 180.0), A.T)
+        pw = np.empty((len(w), 6))
+        pw[:, :3] = _cross(p, w)
+        pw[:, 3:] = w
+        return (pw @ B) * self._point_dof_mask(subset, ids)
 
     def _point_dof_mask(self, subset: np.ndarray, ids: np.ndarray) -> np.ndarray:
         key = (subset.tobytes(), ids.tobytes())
-        if self._mask_key != key:
-            self._mask_key = key
-            self._mask_value = self._descendants[self.channel_joint[ids]][:, self.point_joint[subset]].T
-        return self._mask_value
+        memo = self._mask_memo  # one (key, value) tuple, read and replaced as a whole
+        if memo is None or memo[0] != key:
+            memo = (key, self._descendants[self.channel_joint[ids]][:, self.point_joint[subset]].T)
+            memo[1].flags.writeable = False
+            self._mask_memo = memo
+        return memo[1]
 
 
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
