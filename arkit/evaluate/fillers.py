@@ -164,12 +164,11 @@ class VARSmoother:
     """
 
     def __init__(self, max_donors: int = 1, max_order: int = 8, candidates=None):
-        from ..gaps.offline import CANDIDATES, DEFAULT_CANDIDATES
+        from ..gaps.offline import DEFAULT_CANDIDATES, check_candidates
 
         self.max_donors = check_order(max_donors, "max_donors")
         self.max_order = check_order(max_order, "max_order")
-        names = DEFAULT_CANDIDATES if candidates is None else (candidates,) if isinstance(candidates, str) else candidates
-        self.candidates = tuple(check_option(c, "candidates", {n.lower(): n for n in CANDIDATES}) for c in names)
+        self.candidates = check_candidates(DEFAULT_CANDIDATES if candidates is None else candidates)
 
     def __repr__(self) -> str:
         return (f"VARSmoother(max_donors={self.max_donors}, max_order={self.max_order}, "

@@ -39,7 +39,7 @@ from .result import GapPrediction
 from .smoother import fit_stationary_ar, fit_velocity_var, levels_coef, runs, smooth_exact, smooth_integrated
 
 __all__ = ["runs", "fit_velocity_var", "levels_coef", "smooth_integrated", "rank_donors", "pseudo_gaps",
-           "stack_weights", "interval_scale", "OfflineFit", "fill_channel", "CANDIDATES",
+           "stack_weights", "interval_scale", "OfflineFit", "fill_channel", "check_candidates", "CANDIDATES",
            "DEFAULT_CANDIDATES"]
 
 #: The candidate families of :func:`fill_channel` (the velocity family with 0 to ``max_donors`` donors).
@@ -154,7 +154,8 @@ def stack_weights(fills: np.ndarray, truth: np.ndarray) -> np.ndarray:
 
 def interval_scale(errors: np.ndarray, variances: np.ndarray, alpha: float = 0.05) -> float:
     """The factor (>= 1) on the standard deviation that makes the ``1 - alpha`` Gaussian interval
-    cover ``1 - alpha`` of ``errors`` (split conformal calibration on the pseudo-gaps).
+    cover ``1 - alpha`` of ``errors``: the conformal quantile of the standardised errors (on
+    pseudo-gaps that also chose the stacking weights, so not a split-conformal guarantee).
 
     Examples
     --------
@@ -265,25 +266,62 @@ def fill_channel(Y: np.ndarray, target: int, donors: list[int], *, max_order: in
 
 
 def _stacked_variance(found: dict, weights: dict, rows) -> np.ndarray:
-    """The weighted variance of the model candidates (renormalised over those with a variance)."""
-    models = {n: w for n, w in weights.items() if found[n][1] is not None}
-    if not models:  # the spline alone: the variances of the models it beat, equally weighted
-        models = {n: 1.0 for n in found if found[n][1] is not None}
-    total = sum(models.values())
-    return sum(w / total * found[n][1][rows] for n, w in models.items())
+    """The variance of the stacked fill on ``rows``: the model candidates' variances, weighted as
+    the mean is (the stacking weights, renormalised frame by frame over the models that fill that
+    frame). A spline alone is no model: then the models it beat count equally. A frame that no
+    model fills (too near the series' start for every order) gets the largest variance any model
+    states on ``rows``, never 0."""
+    models = [n for n in weights if found[n][1] is not None and weights[n] > 0]
+    base = np.array([weights[n] for n in models], dtype=float)
+    if not models:
+        models = [n for n in found if found[n][1] is not None]
+        base = np.ones(len(models))
+    if not models:
+        raise InsufficientDataError("no model candidate (velocity or AR) could be fitted, so the fill "
+                                    "has no variance")
+    V = np.column_stack([np.asarray(found[n][1], dtype=float)[rows] for n in models])
+    M = np.column_stack([np.asarray(found[n][0], dtype=float)[rows] for n in models])
+    ok = np.isfinite(V) & np.isfinite(M)
+    w = base * ok
+    total = w.sum(axis=1)
+    var = (w * np.where(ok, V, 0.0)).sum(axis=1) / np.where(total > 0, total, 1.0)
+    if not (total > 0).all():
+        if not ok.any():
+            raise InsufficientDataError("no model candidate states a variance for these frames")
+        var = np.where(total > 0, var, V[ok].max())
+    return var
 
 
 def _combine(found: dict, weights: dict) -> tuple[np.ndarray, np.ndarray]:
     """The stacked fill and variance; a frame one candidate leaves NaN (too near the series'
-    start for its order) gets the others' combination, renormalised."""
+    start for its order) gets the others' combination, renormalised (the variance likewise)."""
     means = np.column_stack([found[n][0] for n in weights])
     w = np.broadcast_to(np.array(list(weights.values())), means.shape) * np.isfinite(means)
     total = w.sum(axis=1)
     with np.errstate(invalid="ignore", divide="ignore"):
         mean = np.where(total > 0, np.nansum(w * np.nan_to_num(means), axis=1) / total, np.nan)
-    have = {n: found[n] for n in found if found[n][1] is not None}
-    var = np.nan_to_num(_stacked_variance(found, weights, slice(None)), nan=0.0) if have else np.zeros(len(mean))
-    return mean, var
+    return mean, _stacked_variance(found, weights, slice(None))
+
+
+def check_candidates(candidates) -> tuple[str, ...]:
+    """The candidate families to stack, validated: names of :data:`CANDIDATES`, at least one a
+    model (``"velocity"`` or ``"AR"``; the spline states no variance).
+
+    Examples
+    --------
+    >>> check_candidates(["ar", "spline"])
+    ('AR', 'spline')
+    """
+    if isinstance(candidates, str):
+        candidates = (candidates,)
+    found = tuple(dict.fromkeys(check_option(c, "candidates", {n.lower(): n for n in CANDIDATES})
+                                for c in candidates))
+    if not found:
+        raise ArkitValueError(f"candidates is empty; name at least one of {list(CANDIDATES)}")
+    if not set(found) & {"velocity", "AR"}:
+        raise ArkitValueError(f"candidates={found!r} has no model for the intervals: add 'velocity' or 'AR' "
+                              "(the spline is stacked with them, not alone)")
+    return found
 
 
 def fill_offline(frame, *, max_order: int = 8, max_donors: int = 1, flips: str = "auto",
@@ -291,11 +329,7 @@ def fill_offline(frame, *, max_order: int = 8, max_donors: int = 1, flips: str =
     """The work of ``predict_gaps_var(frame, causal=False)``: see its docstring."""
     max_order = check_order(max_order, "max_order")
     max_donors = check_order(max_donors, "max_donors")
-    if isinstance(candidates, str):
-        candidates = (candidates,)
-    candidates = tuple(check_option(c, "candidates", {n.lower(): n for n in CANDIDATES}) for c in candidates)
-    if not candidates:
-        raise ArkitValueError(f"candidates is empty; name at least one of {list(CANDIDATES)}")
+    candidates = check_candidates(candidates)
     flips = check_option(flips, "flips", ("auto", "off"))
     threshold = check_positive(threshold, "threshold", strict=True)
     arr, df = as_frame_2d(frame, "frame", allow_nan=True)

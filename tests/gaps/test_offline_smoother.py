@@ -133,3 +133,38 @@ def test_candidates_are_checked():
 
     with pytest.raises(UnknownOptionError, match="candidates"):
         fill_offline(frame, candidates=("kriging",))
+
+
+@pytest.mark.parametrize("bad", [(), ("spline",)])
+def test_candidates_without_a_model_are_refused_up_front(bad):
+    from arkit.errors import ArkitValueError
+    from arkit.evaluate.fillers import VARSmoother
+    from arkit.gaps.offline import fill_offline
+
+    frame = pd.DataFrame({"a": np.sin(np.arange(120) / 7.0), "b": np.cos(np.arange(120) / 7.0)})
+    frame.iloc[50:60, 0] = np.nan
+    with pytest.raises(ArkitValueError, match="candidates"):
+        fill_offline(frame, candidates=bad)
+    with pytest.raises(ArkitValueError, match="candidates"):
+        VARSmoother(candidates=bad)
+
+
+def test_the_variance_is_weighted_frame_by_frame_as_the_mean():
+    """Two model candidates weighted 0.6 / 0.4; where the first cannot fill a frame the mean is the
+    second's alone, and so must the variance be (not 0.4 times it)."""
+    from arkit.gaps.offline import _combine
+
+    n = 6
+    a_mean = np.array([np.nan, np.nan, 1.0, 1.0, 1.0, 1.0])
+    found = {"velocity": (a_mean, np.full(n, 4.0), {}), "AR": (np.full(n, 3.0), np.full(n, 9.0), {}),
+             "spline": (np.full(n, 2.0), None, {})}
+    mean, var = _combine(found, {"velocity": 0.6, "AR": 0.4})
+    np.testing.assert_allclose(mean, [3.0, 3.0, 1.8, 1.8, 1.8, 1.8])
+    np.testing.assert_allclose(var, [9.0, 9.0, 6.0, 6.0, 6.0, 6.0])
+    # the spline with weight: the models' variances under their own (renormalised) weights
+    mean, var = _combine(found, {"spline": 0.5, "AR": 0.5})
+    np.testing.assert_allclose(mean, 2.5)
+    np.testing.assert_allclose(var, 9.0)
+    # the spline alone: the models it beat count equally (frame by frame)
+    mean, var = _combine(found, {"spline": 1.0})
+    np.testing.assert_allclose(var, [9.0, 9.0, 6.5, 6.5, 6.5, 6.5])
