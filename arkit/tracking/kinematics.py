@@ -15,6 +15,8 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from ..errors import ShapeError
+
 ROTATIONS = {"Xrotation": 0, "Yrotation": 1, "Zrotation": 2}
 POSITIONS = {"Xposition": 0, "Yposition": 1, "Zposition": 2}
 
@@ -65,7 +67,7 @@ class Kinematics:
         self._M[-1] = np.eye(3)
         self._fk_cache: dict = {}
         self._surface_cache: dict = {}
-        self._mask_key, self._mask_value = None, None
+        self._mask_memo = None
         depth = np.zeros(J, dtype=int)
         for j in range(1, J):
             depth[j] = depth[self.parents[j]] + 1
@@ -97,25 +99,28 @@ class Kinematics:
         The last few results are memoised: a frame asks for the same poses several
         times (points, normals, Jacobian, keyframe lookup).
         """
+        if q.shape != (self.n_channels,):  # every public pose entry point comes through here
+            raise ShapeError(f"a pose vector must have {self.n_channels} entries (one per channel), "
+                             f"got shape {q.shape}")
         key = q.tobytes()
         hit = self._fk_cache.get(key)
         if hit is not None:
             return hit
         theta = np.deg2rad(q[self._rot_ids])
-        M = self._M
+        M = self._M.copy()  # scratch buffers are copied: no state shared between calls
         M[:-1] = self._P0 + np.cos(theta)[:, None, None] * self._Pc + np.sin(theta)[:, None, None] * self._Ps
         S = self._slots
         pre1 = M[S[:, 0]]
         pre2 = pre1 @ M[S[:, 1]]
         # every joint's local transform as a 4x4 matrix, the identity above the root in row J
         J = len(self.names)
-        T = self._T
+        T = self._T.copy()
         T[:J, :3, :3] = pre2 @ M[S[:, 2]]
         T[:J, :3, 3] = self.offsets
         # a position channel replaces that component of the OFFSET (arkit.io.skeleton's convention)
         T[self._pos_joint, self._pos_axis, 3] = q[self._pos_ids]
         # global frames by pointer doubling (see _setup_kinematics): one batched product a round
-        G = T.copy()
+        G = T
         for up in self._doubling:
             G[:J] = G[up] @ G[:J]
         Rg, pg = G[:J, :3, :3], G[:J, :3, 3]
@@ -124,6 +129,8 @@ class Kinematics:
         prefix = np.stack([self._eyes, pre1, pre2])[self._axis_slot, self.channel_joint, :, self.channel_axis]
         axes = np.einsum("nij,nj->ni", G[self._axis_parent, :3, :3], prefix)
         Rg, pg = np.ascontiguousarray(Rg), np.ascontiguousarray(pg)
+        for a in (Rg, pg, axes):  # memoised and handed out again: read-only, as documented
+            a.flags.writeable = False
         if len(self._fk_cache) >= 6:
             self._fk_cache.pop(next(iter(self._fk_cache)))
         self._fk_cache[key] = (Rg, pg, axes)
