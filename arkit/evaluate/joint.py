@@ -29,7 +29,7 @@ from __future__ import annotations
 import numpy as np
 
 from .._validate import check_option, check_order
-from ..errors import ArkitValueError
+from ..errors import ArkitTypeError, ArkitValueError, NonFiniteError, ShapeError
 from .window import Window
 
 __all__ = ["RidgeARX", "arx_design", "blocked_errors", "integrated_variance", "JOINT_PENALTIES"]
@@ -86,6 +86,20 @@ def integrated_variance(a: np.ndarray, sigma2, steps: int) -> np.ndarray:
     cum = np.cumsum(np.stack(psi), axis=0)                       # C_m, m = 0..steps-1
     var = np.cumsum(np.einsum("mab,bc,mac->ma", cum, S, cum), axis=0)
     return var[:, 0] if scalar else var
+
+
+def _penalties(values) -> np.ndarray:
+    """The ridge penalties as a 1-D float array: a non-empty sequence of numbers > 0 (a penalty of
+    0 leaves the null directions of a collinear design unbounded)."""
+    if isinstance(values, (str, bytes)):
+        raise ArkitTypeError(f"penalties must be a sequence of numbers > 0, got a string {values!r}")
+    try:
+        lams = np.asarray(values, dtype=float)
+    except (TypeError, ValueError):
+        raise ArkitTypeError(f"penalties must be a sequence of numbers > 0, got {values!r}") from None
+    if lams.ndim != 1 or not lams.size or not np.all(np.isfinite(lams) & (lams > 0)):
+        raise ArkitValueError(f"penalties must be a non-empty sequence of finite numbers > 0, got {values!r}")
+    return lams
 
 
 def _own_prior(G: np.ndarray, R: np.ndarray, p: int, k: int) -> np.ndarray:
@@ -173,9 +187,9 @@ def blocked_errors(X: np.ndarray, Y: np.ndarray, p: int, penalties, blocks: int,
     >>> sse.shape, e1.shape
     ((4,), (60, 4, 1))
     """
-    penalties = np.asarray(penalties, dtype=float)
-    if penalties.ndim != 1 or not penalties.size or np.any(~(penalties >= 0)):
-        raise ArkitValueError(f"penalties must be a non-empty sequence of numbers >= 0, got {penalties}")
+    penalties = _penalties(penalties)
+    if np.ndim(X) != 2 or np.ndim(Y) != 2 or len(X) != len(Y):
+        raise ShapeError(f"X and Y must be 2-D with one row per frame, got shapes {np.shape(X)} and {np.shape(Y)}")
     m, k = Y.shape
     G, R = X.T @ X, X.T @ Y
     scale = np.diag(G).copy()
@@ -234,9 +248,7 @@ class RidgeARX:
     def __init__(self, order: int = 2, penalties=JOINT_PENALTIES, *, blocks: int = 6, length: int = 30,
                  prior: str = "choose"):
         self.order = check_order(order, "order", minimum=1)
-        self.penalties = tuple(float(v) for v in penalties)
-        if not self.penalties or any(not v >= 0 for v in self.penalties):
-            raise ArkitValueError(f"penalties must be a non-empty sequence of numbers >= 0, got {penalties!r}")
+        self.penalties = tuple(float(v) for v in _penalties(penalties))
         self.blocks = check_order(blocks, "blocks", minimum=1)
         self.length = check_order(length, "length", minimum=1)
         self.prior = check_option(prior, "prior", PRIORS)
@@ -253,6 +265,9 @@ class RidgeARX:
         of the design, k) and the innovation covariance (k, k) of the out-of-block one-step errors.
         """
         p = self.order
+        if np.ndim(dy) != 2 or np.ndim(dx) != 2 or len(dy) != len(dx):
+            raise ShapeError(f"dy and dx must be 2-D (frames, channels) of equal length, got shapes "
+                             f"{np.shape(dy)} and {np.shape(dx)}")
         k = dy.shape[1]
         X, Y = arx_design(dy, dx, p)
         lams = np.asarray(self.penalties)
@@ -281,6 +296,11 @@ class RidgeARX:
         visible = [c for c in window.visible.columns if c in window.history.columns]
         y = window.history[list(window.hidden)].to_numpy(dtype=float)
         x = np.vstack([window.history[visible].to_numpy(dtype=float), window.visible[visible].to_numpy(dtype=float)])
+        bad = [c for c, ok in zip(list(window.hidden) + visible, np.r_[np.isfinite(y).all(axis=0),
+                                                                          np.isfinite(x).all(axis=0)]) if not ok]
+        if bad:
+            raise NonFiniteError(f"RidgeARX needs finite history and visible values; channel {bad[0]!r} has NaN "
+                                 "or inf (fill or drop it first)")
         dy, dx_all = np.diff(y, axis=0), np.diff(x, axis=0).reshape(len(x) - 1, -1)   # visible: through the gap
         n = len(dy)
         if n < 2 * p + 2:

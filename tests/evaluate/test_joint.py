@@ -4,9 +4,10 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from arkit.errors import ArkitValueError
+from arkit.errors import ArkitTypeError, ArkitValueError, NonFiniteError, ShapeError
 from arkit.evaluate import Window
 from arkit.evaluate.joint import (
+    JOINT_PENALTIES,
     RidgeARX,
     arx_design,
     blocked_errors,
@@ -158,6 +159,36 @@ def test_bad_settings_and_short_history():
     frame = pd.DataFrame({"a": np.arange(10.0), "b": np.arange(10.0) ** 2})
     with pytest.raises(ArkitValueError, match="frames of history"):
         RidgeARX()(_window(frame, ["a"], 5, 5))
+
+
+@pytest.mark.parametrize("penalties, error", [((0.0,), ArkitValueError), ((1.0, np.inf), ArkitValueError),
+                                              (("x",), ArkitTypeError), ("0.1", ArkitTypeError)])
+def test_penalties_must_be_positive_numbers(penalties, error):
+    with pytest.raises(error, match="penalties"):
+        RidgeARX(penalties=penalties)
+    with pytest.raises(error, match="penalties"):
+        blocked_errors(np.ones((40, 2)), np.ones((40, 1)), 1, penalties, 2, 10)
+
+
+def test_collinear_visible_channels_give_a_finite_prediction():
+    """Two identical visible channels make X'X singular; the smallest allowed penalty still bounds it."""
+    t = np.arange(200.0)
+    frame = pd.DataFrame({"a": np.sin(t / 7), "b": np.cos(t / 7), "c": np.cos(t / 7)})
+    mean, var = RidgeARX(penalties=(JOINT_PENALTIES[0],))(_window(frame, ["a"], 150, 15))
+    assert np.all(np.isfinite(mean)) and np.all(np.isfinite(var))
+    np.testing.assert_allclose(mean[:, 0], np.sin(t[150:165] / 7), atol=0.05)  # the truth, not itself
+
+
+def test_nan_in_the_window_and_bad_shapes_are_named():
+    t = np.arange(200.0)
+    frame = pd.DataFrame({"a": np.sin(t / 7), "b": np.cos(t / 7)})
+    frame.iloc[40, 1] = np.nan
+    with pytest.raises(NonFiniteError, match="'b'"):
+        RidgeARX()(_window(frame, ["a"], 150, 15))
+    with pytest.raises(ShapeError, match="2-D"):
+        RidgeARX().fit(np.ones(50), np.ones((50, 1)))
+    with pytest.raises(ShapeError, match="2-D"):
+        blocked_errors(np.ones((40, 2)), np.ones(40), 1, [0.1], 2, 10)
 
 
 def test_arx_design_and_pickle():
