@@ -4,7 +4,10 @@ Runs arkit's pose initialiser and the gradient tracker on all 100 frames of the 
 ../shared/datasets/video/pose2sim_multiperson at 272x480 (0.25 scale), then measures the
 silhouette IoU of the projected body against the man's foreground mask (median background
 subtraction), outside hand-drawn boxes around the other people (tests/fixtures/video/
-pose2sim_ignore_boxes.json), on frames 0, 40 and 80. Writes overlay PNGs to docs/img/.
+pose2sim_ignore_boxes.json, labelled on frames 0, 40 and 80; frames between use the union of the boxes
+on either side, see benchmarks/_silhouette_eval.py), every 10th frame and the last. It also counts the
+DOF-frames whose segment is mostly off the man's foreground, by status (the support test's check).
+Writes overlay PNGs of frames 0, 40, 80 and 99 to docs/img/.
 
     PYTHONPATH=. python benchmarks/eval_pose2sim.py [--limits] [--no-hip-abduction]
 
@@ -25,8 +28,14 @@ REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
 from arkit.tracking import Body, GradientTracker, read_calibration  # noqa: E402
-from arkit.tracking.initialise import _HUMAN_LIMBS, _draw_model, foreground_masks, initial_pose  # noqa: E402
-from arkit.tracking.video import full_poses, overlay_frame, read_views  # noqa: E402
+from arkit.tracking.initialise import _HUMAN_LIMBS, foreground_masks, initial_pose  # noqa: E402
+from arkit.tracking.video import _predicted_segments, full_poses, overlay_frame, read_views  # noqa: E402
+
+sys.path.insert(0, str(REPO / "benchmarks"))
+from _silhouette_eval import boxes_at, keep_mask, measure, off_person, write_small_png  # noqa: E402
+
+FRAMES = list(range(0, 100, 10)) + [99]
+PICTURES = (0, 40, 80, 99)
 
 DOFS = [("Hips", c) for c in ("Xposition", "Yposition", "Zposition", "Zrotation", "Xrotation", "Yrotation")] + [
     (j, c) for j in ("LeftArm", "RightArm", "LeftUpLeg", "RightUpLeg") for c in ("Zrotation", "Xrotation")] + [
@@ -58,32 +67,36 @@ def main() -> None:
     result = tracker.track(frames, found.pose, frame_rate=rate)
     print(f"tracked {len(frames[0])} frames x 4 views in {time.perf_counter() - t:.1f} s")
     poses = full_poses(found.body, found.pose, None, result)
-    rows = []
+    rows, shares = [], {}
     out = REPO / "docs" / "img"
-    for frame in (0, 40, 80):
-        line = []
+    segments = sorted({found.body.dof_segments(d)[0] for d in dofs})
+    backgrounds = [np.median(clip[np.linspace(0, len(clip) - 1, 31).astype(int)], axis=0) for clip in frames]
+    for frame in FRAMES:
+        line, shares[frame] = [], {}
         for k, (cam, clip) in enumerate(zip(cams, frames)):
             name = cam.name
-            fg = foreground_masks(clip, index=frame) > 0
-            ignore = np.zeros_like(fg)
-            for x0, y0, x1, y1 in labels["boxes"][str(frame)][name]:
-                ignore[y0:y1, x0:x1] = True
-            model, _, _ = _draw_model(found.body, poses.iloc[frame].to_numpy(), cam, fg.shape)
-            keep = ~ignore
-            iou = np.count_nonzero(model & fg & keep) / max(np.count_nonzero((model | fg) & keep), 1)
+            fg = foreground_masks(clip, index=frame, background=backgrounds[k]) > 0
+            keep = keep_mask(fg.shape, boxes_at({f: b[name] for f, b in labels["boxes"].items()}, frame))
+            iou, per = measure(found.body, poses.iloc[frame].to_numpy(), cam, fg, keep, segments)
             line.append(iou)
-            image = overlay_frame(clip[frame], found.body, poses.iloc[frame], cam)
-            image[ignore & fg] = (0.6 * image[ignore & fg] + [0, 0, 100]).astype(np.uint8)
-            small = cv2.resize(image, (136, 240), interpolation=cv2.INTER_AREA)
-            if len(sys.argv) == 1:  # the documented run
-                cv2.imwrite(str(out / f"pose2sim_{name}_{frame:03d}.png"), small)
+            for seg, value in per.items():
+                shares[frame].setdefault(seg, []).append(value)
+            if frame in PICTURES and len(sys.argv) == 1:  # the documented run
+                image = overlay_frame(clip[frame], found.body, poses.iloc[frame], cam, _predicted_segments(found.body, result, frame))
+                image[~keep & fg] = (0.6 * image[~keep & fg] + [100, 0, 0]).astype(np.uint8)  # the people not measured: blue
+                small = cv2.resize(image, (136, 240), interpolation=cv2.INTER_AREA)
+                write_small_png(out / f"tracker_pose2sim_{name}_{frame:03d}.png", small)
         rows.append((frame, line))
     print("silhouette IoU of the man (projected body vs foreground, outside the other people's boxes)")
     print("frame  " + "  ".join(c.name for c in cams))
     for frame, line in rows:
         print(f"{frame:5d}  " + "  ".join(f"{v:5.2f}" for v in line))
+    print("mean   " + "  ".join(f"{v:5.2f}" for v in np.mean([line for _, line in rows], axis=0)))
     status = result.status
     print("status counts:", {s: int((status == s).to_numpy().sum()) for s in np.unique(status.to_numpy())})
+    counts = off_person(status, found.body, shares)
+    print("DOF-frames on the measured frames whose segment is mostly off the man's foreground, by status:",
+          {s: f"{off} of {n}" for s, (n, off) in sorted(counts.items())})
 
 
 if __name__ == "__main__":

@@ -5,7 +5,9 @@ The video has no calibration: the camera is the hand-made one of datasets/sports
 (the init file's hand-fitted pose is reported beside it); the tracker then follows the root's
 in-plane position and the init file's six sagittal DOFs. The walker's silhouette IoU is measured
 against the foreground (median background) outside hand-drawn boxes around the person in the
-background (tests/fixtures/video/sports2d_ignore_boxes.json). Writes overlays to docs/img/.
+background (tests/fixtures/video/sports2d_ignore_boxes.json, labelled on frames 60, 90, 120 and 150; frames
+between use the union of the boxes on either side), every 10th frame and the last. It also counts the
+DOF-frames whose segment is mostly off her foreground, by status. Writes overlays to docs/img/.
 
     PYTHONPATH=. python benchmarks/eval_sports2d.py
 """
@@ -25,7 +27,12 @@ sys.path.insert(0, str(REPO))
 
 from arkit.tracking import Body, GradientTracker, read_init  # noqa: E402
 from arkit.tracking.initialise import _draw_model, foreground_masks, initial_pose  # noqa: E402
-from arkit.tracking.video import full_poses, overlay_frame, read_views  # noqa: E402
+from arkit.tracking.video import _predicted_segments, full_poses, overlay_frame, read_views  # noqa: E402
+
+sys.path.insert(0, str(REPO / "benchmarks"))
+from _silhouette_eval import boxes_at, keep_mask, measure, off_person, write_small_png  # noqa: E402
+
+PICTURES = (60, 90, 120, 150)
 
 
 def iou(body, q, cam, fg, boxes) -> float:
@@ -54,16 +61,27 @@ def main() -> None:
     result = tracker.track(frames, found.pose, frame_rate=rate)
     print(f"tracked {len(frames)} frames in {time.perf_counter() - t:.1f} s")
     poses = full_poses(found.body, found.pose, None, result)
+    background = np.median(frames[np.linspace(0, len(frames) - 1, 31).astype(int)], axis=0)
+    segments = sorted({found.body.dof_segments(d)[0] for d in dofs})
+    shares, lines = {}, []
+    for frame in list(range(init.start, init.stop, 10)) + [init.stop - 1]:
+        i = frame - init.start
+        fg = foreground_masks(frames, index=i, background=background) > 0
+        keep = keep_mask(fg.shape, boxes_at(labels, frame))
+        value, per = measure(found.body, poses.iloc[i].to_numpy(), cam, fg, keep, segments)
+        shares[i] = {seg: [v] for seg, v in per.items()}
+        lines.append(f"{frame:5d}  {value:.2f}")
+        if frame in PICTURES:
+            image = overlay_frame(frames[i], found.body, poses.iloc[i], cam, _predicted_segments(found.body, result, i))
+            write_small_png(REPO / "docs" / "img" / f"tracker_sports2d_{frame:03d}.png",
+                            cv2.resize(image, (320, 180), interpolation=cv2.INTER_AREA))
     print("frame  IoU")
-    for key, boxes in labels.items():
-        i = int(key) - init.start
-        fg = foreground_masks(frames, index=i) > 0
-        print(f"{int(key):5d}  {iou(found.body, poses.iloc[i].to_numpy(), cam, fg, boxes):.2f}")
-        image = overlay_frame(frames[i], found.body, poses.iloc[i], cam)
-        cv2.imwrite(str(REPO / "docs" / "img" / f"sports2d_init_{int(key):03d}.png"),
-                    cv2.resize(image, (320, 180), interpolation=cv2.INTER_AREA))
+    print("\n".join(lines))
     status = result.status
     print("status counts:", {s: int((status == s).to_numpy().sum()) for s in np.unique(status.to_numpy())})
+    counts = off_person(status, found.body, shares)
+    print("DOF-frames on the measured frames whose segment is mostly off her foreground, by status:",
+          {s: f"{off} of {n}" for s, (n, off) in sorted(counts.items())})
 
 
 if __name__ == "__main__":

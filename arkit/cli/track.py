@@ -9,10 +9,10 @@ pose initialiser (:func:`arkit.tracking.initial_pose`) finds the first pose and
 
 * ``angles.csv``: a ``time`` column (seconds, on the video's clock) and one column per
   tracked DOF (``joint/channel``, degrees); ``arkit.io.read_angles_csv`` reads it;
-* ``status.csv``: ``tracked`` or ``predicted`` per frame and DOF;
+* ``status.csv``: ``tracked``, ``predicted``, ``lost`` or ``unobservable`` per frame and DOF;
 * ``variance.csv``: the variance of each value (degrees squared);
 * ``overlay/frame_NNNN.png`` every ``--every`` frames, or ``overlay.mp4``: the model drawn
-  over the video (green: tracked, red: predicted).
+  over the video (green: tracked, red: predicted, lost or unobservable).
 
 Everything is written to a staging folder first and moved into ``--out`` at the
 end, so a failed run leaves no partial output.

@@ -24,6 +24,7 @@ from .light import LightModel
 from .background import BackgroundModel, BackgroundSteps
 from .capture import CaptureSteps
 from .regain import RegainSteps
+from .silhouette_fit import SilhouetteSteps
 from .support import SupportSteps
 from .render import segment_map
 from .result import STATES, TrackResult
@@ -38,7 +39,7 @@ log = logging.getLogger(__name__)
 TRACKED, PREDICTED, LOST, UNOBSERVABLE = range(4)
 
 
-class FrameLoop(CaptureSteps, BackgroundSteps, SupportSteps, RegainSteps):
+class FrameLoop(CaptureSteps, BackgroundSteps, SilhouetteSteps, SupportSteps, RegainSteps):
     """The state of one :meth:`GradientTracker.track` call; runs the frames on construction.
 
     Parameters
@@ -190,6 +191,8 @@ class FrameLoop(CaptureSteps, BackgroundSteps, SupportSteps, RegainSteps):
         if len(starts) > 1 and tracked:
             guess = self._best_start(guess, starts, tracked, visible, hidden, pyramids, memory)
         q, result, sup, cnt = self._solve(guess, tracked, visible, hidden, pyramids, memory)
+        if tracked:  # the pose pulled into the frame's foreground silhouette (static cameras)
+            q = self._fit_silhouette(q, tracked, visible, hidden, result)
         if opt.shading and result is not None and t % 2 == 1:
             self._update_light(q, visible, hidden)
         # groups that are lost now: too little support, or the image there is the background

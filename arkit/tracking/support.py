@@ -22,20 +22,57 @@ class SupportSteps:
     A part of :class:`arkit.tracking.loop.FrameLoop` (it works on the loop's state).
     """
 
+    #: a group whose points are less than this share on the foreground ...
+    soft_foreground = 0.5
+    #: ... for this many frames in a row is lost (from the first of them on)
+    soft_frames = 3
+
     def _judge(self, t: int, q: np.ndarray, result, sup: np.ndarray, cnt: np.ndarray) -> list[int]:
-        """Declare the tracked groups that are lost in frame ``t`` (too little support, or the
-        image at their points is the background); returns their indices."""
+        """Declare the tracked groups that are lost or occluded in frame ``t``; returns their indices.
+
+        A group is occluded (``predicted``) when too few of its points are inliers, and
+        lost when the background explains the image at its points
+        (:meth:`~arkit.tracking.background.BackgroundSteps._on_background`: under 30% of its
+        points on the foreground, or the image correlates with the background better than
+        with the limb). Hysteresis: a group that stays mostly off the foreground (under
+        ``soft_foreground`` of its points) for ``soft_frames`` frames in a row is lost too,
+        and those earlier frames are relabelled ``lost`` (a slow slide off the person is
+        never reported as tracked). A group regained in the last frame is on probation
+        the same way: lost again within ``soft_frames``, its frames since the regain are
+        relabelled too.
+        """
         opt = self.opt
         on_bg = self._on_background(q, result) if result is not None else np.zeros(self.n_seg)
         self._on_bg = on_bg
+        share = getattr(self, "_fg_share", np.full(self.n_seg, np.nan))
+        since = self.__dict__.setdefault("_off_since", np.full(len(self.groups), -1))  # first frame mostly off
+        probation = self.__dict__.setdefault("_probation", np.full(len(self.groups), -1))  # frame regained
         lost = []
-        for g in np.flatnonzero(~self.occluded):
-            segs = self.groups[g][0]
+        for g in range(len(self.groups)):
+            segs, ks = self.groups[g]
+            if self.occluded[g]:
+                since[g] = probation[g] = -1
+                continue
+            known = np.isfinite(share[segs])
+            if known.any():  # no verdict where the background is unknown: the run goes on
+                mostly_off = float(np.mean(share[segs][known])) < self.soft_foreground
+                since[g] = (t if since[g] < 0 else since[g]) if mostly_off else -1
+            if t > 1 and self.status[t - 2, ks[0]] != TRACKED:
+                probation[g] = t - 1  # regained in the last frame
+            elif t - probation[g] > self.soft_frames:
+                probation[g] = -1
+            run = t - since[g] + 1 if since[g] >= 0 else 0
             bad = all(cnt[s] < opt.min_points or not sup[s] >= opt.lose_support for s in segs)
-            off = any(on_bg[s] > opt.background_share for s in segs)
+            off = any(on_bg[s] > opt.background_share for s in segs) or run >= self.soft_frames
             if bad or off:
                 lost.append(g)
                 self._set_state(g, LOST if off or self._looks_like_background(segs, on_bg) else PREDICTED)
+                first = min((f for f in (since[g], probation[g]) if f >= 0), default=t)
+                if self.state[g] == LOST and first < t:
+                    earlier = self.status[first:t][:, ks]
+                    earlier[earlier == TRACKED] = LOST
+                    self.status[first:t, ks] = earlier
+                since[g] = probation[g] = -1
         return lost
 
     def _support(self, result, views):

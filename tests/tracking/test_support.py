@@ -1,0 +1,100 @@
+"""The support test on a person who walks out of the model: nothing off the person is tracked (issue 11)."""
+
+import numpy as np
+import pytest
+
+from arkit.tracking import Camera, GradientTracker, render_motion
+from arkit.tracking.background import BackgroundModel
+from arkit.tracking.render import segment_map
+from arkit.tracking.silhouette_fit import distance_to_foreground
+
+LEG = [("RightUpLeg", "Xrotation"), ("RightLeg", "Xrotation")]
+
+
+@pytest.fixture(scope="module")
+def walking_away(walk_body, walk_angles):
+    """The CMU walk moved forward 0.6 units a frame, and the same walk held where it started."""
+    truth = walk_angles.iloc[:36].copy()
+    truth[("Hips", "Zposition")] += 0.6 * np.arange(len(truth))
+    stuck = truth.copy()
+    stuck[("Hips", "Zposition")] = truth[("Hips", "Zposition")].iloc[0]
+    camera = Camera.side_view(walk_body, (320, 240), pose=truth)
+    return truth, stuck, camera, render_motion(walk_body, truth, camera)
+
+
+def _overlap(body, camera, truth, model, segment) -> float:
+    """The share of the model segment's pixels on the true person (from the renderer's geometry)."""
+    s = body.segments.index(segment)
+    a = segment_map(body, body.vector(model), camera, camera.size) == s
+    b = segment_map(body, body.vector(truth), camera, camera.size) >= 0
+    return np.count_nonzero(a & b) / max(np.count_nonzero(a), 1)
+
+
+def test_a_model_the_person_walked_out_of_is_never_tracked(walk_body, walking_away):
+    truth, stuck, camera, video = walking_away
+    result = GradientTracker(walk_body, camera, dofs=LEG).track(video, truth.iloc[0], known=stuck)
+    model = stuck.copy()
+    model[LEG] = result.angles[LEG].to_numpy()  # the tracker's pose: its legs on the stuck root
+    checked = 0
+    for dof in LEG:
+        status = result.status[dof].to_numpy()
+        off = np.array([_overlap(walk_body, camera, truth.iloc[t], model.iloc[t], dof[0]) < 0.2
+                        for t in range(len(truth))])
+        # the support test judges over a few frames (3): a segment off the person for 3 frames in a
+        # row or more is not tracked in any of them
+        for t in range(len(truth)):
+            run = off[max(t - 2, 0):t + 3]
+            if off[t] and any(run[i:i + 3].all() for i in range(len(run) - 2)):
+                checked += 1
+                assert status[t] != "tracked", (dof, t)
+    assert checked >= 20  # the person has left the model for most of the clip
+    assert (result.status.iloc[:3] == "tracked").all().all()  # and was tracked while there
+
+
+def test_the_person_in_the_model_stays_tracked_with_the_silhouette_step(walk_body, walking_away):
+    truth, _, camera, video = walking_away
+    result = GradientTracker(walk_body, camera, dofs=LEG).track(video, truth.iloc[0], known=truth)
+    err = result.angles[LEG].to_numpy() - truth[LEG].to_numpy()
+    assert np.sqrt(np.mean(err ** 2, axis=0)).max() < 1.5
+    assert (result.status == "tracked").to_numpy().mean() > 0.9
+
+
+def test_background_seed_keeps_only_what_the_clip_agrees_on():
+    clip = np.full((9, 6, 16), 60.0)  # columns 8-15: background only
+    clip[0, :, :2] = 200.0           # someone at the left who walks away after frame 0
+    clip[::2, :, 4] = 180.0          # a limb that swings over column 4 in 5 of 9 frames
+    clip[:, :, 6] = 120.0            # a person who stays put in column 6
+    labels = np.full((6, 16), -1)
+    labels[:, :2] = 0                # the model covers the walker ...
+    labels[:, 6] = 1                 # ... and the one who stays
+    bg = BackgroundModel((6, 16), margin=0)
+    bg.seed(clip, labels)
+    row = bg.image[0]
+    assert row[0] == 60.0 and row[3] == 60.0     # the walker's background, and free background
+    assert np.isnan(row[4]) and np.isnan(row[6])  # a half-covered pixel, and a person the clip never left
+    frame = clip[1].copy()
+    fg = bg.foreground(frame, spread=0)
+    assert np.isnan(fg[0, 4]) and fg[0, 0] == 0.0
+    frame[:, 1:4] = 200.0           # someone new, three columns wide (specks are removed)
+    assert bg.foreground(frame, spread=0)[2, 2] == 1.0
+
+
+def test_background_learns_the_foreground_slowly():
+    bg = BackgroundModel((4, 4), margin=0, rate=0.5, slow=0.01)
+    free = np.full((4, 4), -1)
+    bg.update(np.full((4, 4), 50.0), free)
+    frame = np.full((4, 4), 50.0)
+    frame[0, 0] = 250.0              # someone the model does not cover
+    frame[1, 1] = 52.0               # noise
+    bg.update(frame, free)
+    assert bg.image[0, 0] == pytest.approx(52.0)  # 50 + 0.01 * 200
+    assert bg.image[1, 1] == pytest.approx(51.0)  # 50 + 0.5 * 2
+
+
+def test_distance_to_foreground_counts_unknown_as_foreground():
+    fg = np.zeros((5, 9))
+    fg[:, 0] = 1.0
+    fg[:, 8] = np.nan
+    D = distance_to_foreground(fg)
+    assert D[2, 0, 0] == 0.0 and D[2, 8, 0] == 0.0
+    assert D[2, 4, 0] == pytest.approx(4.0, abs=0.1)
