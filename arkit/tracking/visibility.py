@@ -47,11 +47,9 @@ def visible_points(body: Body, q: np.ndarray, camera: Camera, shape: tuple[int, 
     (True, True)
     """
     h, w = shape
-    if labels is None:
-        labels = segment_map(body, q, camera, (w, h))
-    p_all, n_all = body.surface(q)
-    idx = np.arange(len(p_all)) if candidates is None else np.flatnonzero(candidates)
-    p, n = p_all[idx], n_all[idx]
+    n_all = len(body.local_points)
+    idx = np.arange(n_all) if candidates is None else np.flatnonzero(candidates)
+    p, n = body.surface(q) if candidates is None else body.surface_of(q, idx)
     view = camera.center - p
     facing = np.einsum("ij,ij->i", n, view) > min_facing * np.linalg.norm(view, axis=1)
     uv = camera.project(p)
@@ -59,8 +57,14 @@ def visible_points(body: Body, q: np.ndarray, camera: Camera, shape: tuple[int, 
     v = np.rint(uv[:, 1])
     inside = np.isfinite(u) & (u >= 0) & (u < w) & (v >= 0) & (v < h)
     lab = np.full(len(p), -2)
-    lab[inside] = labels[v[inside].astype(int), u[inside].astype(int)]
-    out = np.zeros(len(p_all), dtype=bool)
+    ui, vi = u[inside].astype(int), v[inside].astype(int)
+    if labels is None and ui.size:
+        # only the pixels the candidates fall on are needed: the segment map of their bounding box
+        window = (int(ui.min()), int(vi.min()), int(ui.max()) + 1, int(vi.max()) + 1)
+        lab[inside] = segment_map(body, q, camera, (w, h), window=window)[vi - window[1], ui - window[0]]
+    elif ui.size:
+        lab[inside] = labels[vi, ui]
+    out = np.zeros(n_all, dtype=bool)
     out[idx] = facing & inside & (lab == body.point_segment_index[idx])
     return out
 
