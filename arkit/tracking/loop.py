@@ -25,7 +25,7 @@ from .background import BackgroundModel, BackgroundSteps
 from .capture import CaptureSteps
 from .regain import RegainSteps
 from .silhouette_fit import SilhouetteSteps
-from .support import SupportSteps
+from .support import LOST, PREDICTED, TRACKED, UNOBSERVABLE, SupportSteps
 from .render import segment_map
 from .result import STATES, TrackResult
 from .starts import ARStart, start_hypotheses
@@ -35,8 +35,6 @@ __all__ = ["FrameLoop"]
 
 log = logging.getLogger(__name__)
 
-#: group states, indices into STATES
-TRACKED, PREDICTED, LOST, UNOBSERVABLE = range(4)
 
 
 class FrameLoop(CaptureSteps, BackgroundSteps, SilhouetteSteps, SupportSteps, RegainSteps):

@@ -28,7 +28,7 @@ def distance_to_foreground(foreground: np.ndarray) -> np.ndarray:
     """Per pixel, the distance to the nearest foreground pixel, and its x and y derivatives: (H, W, 3).
 
     ``foreground`` is 1 on the foreground, 0 on the background and NaN where
-    unknown (counted as foreground).
+    unknown (counted as foreground); holes inside a foreground blob count as foreground.
 
     Examples
     --------
@@ -39,8 +39,13 @@ def distance_to_foreground(foreground: np.ndarray) -> np.ndarray:
     """
     import cv2  # noqa: PLC0415
 
-    off = (np.nan_to_num(foreground, nan=1.0) < 0.5).astype(np.uint8)
-    D = cv2.distanceTransform(off, cv2.DIST_L2, 5).astype(np.float32)
+    on = (np.nan_to_num(foreground, nan=0.0) >= 0.5).astype(np.uint8)
+    # a person's silhouette has no holes: fill those of every foreground blob (a limb whose grey
+    # level happens to match the background there); then the unknown pixels
+    contours, _ = cv2.findContours(on, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE)
+    cv2.drawContours(on, contours, -1, 1, thickness=-1)
+    on[np.isnan(foreground)] = 1
+    D = cv2.distanceTransform(1 - on, cv2.DIST_L2, 5).astype(np.float32)
     dx = cv2.Sobel(D, cv2.CV_32F, 1, 0, ksize=3, scale=1.0 / 8.0, borderType=cv2.BORDER_REPLICATE)
     dy = cv2.Sobel(D, cv2.CV_32F, 0, 1, ksize=3, scale=1.0 / 8.0, borderType=cv2.BORDER_REPLICATE)
     return np.dstack([D, dx, dy])
@@ -58,7 +63,7 @@ class SilhouetteSteps:
     #: Gauss-Newton steps per frame
     silhouette_steps = 2
     #: share of points off the foreground above which the photometric fit is not trusted
-    silhouette_gate = 0.1
+    silhouette_gate = 0.25
     #: the silhouette residual's standard deviation (pixels)
     silhouette_sigma = 2.0
 

@@ -10,10 +10,12 @@ from __future__ import annotations
 
 import numpy as np
 
+from .result import STATES
+
 __all__ = ["SupportSteps"]
 
-#: group states, indices into arkit.tracking.result.STATES
-TRACKED, PREDICTED, LOST, UNOBSERVABLE = range(4)
+#: group states, indices into arkit.tracking.result.STATES (the frame loop's status codes)
+TRACKED, PREDICTED, LOST, UNOBSERVABLE = (STATES.index(s) for s in ("tracked", "predicted", "lost", "unobservable"))
 
 
 class SupportSteps:
