@@ -37,6 +37,10 @@ __all__ = ["Pyramid", "build_pyramid", "level_cameras", "sample", "robust_weight
            "gauss_newton", "LOSSES"]
 
 LOSSES = ("huber", "tukey", "l2")
+#: Reach (pixels of a level) of one row's image footprint: the bilinear sample (1 px), the 3x3
+#: Scharr gradient (1 px) and the pyramid's blur (about 1 px of the level). A point closer than
+#: this to an edge where one segment covers another mixes the two limbs on that level.
+COVER_MARGIN = 3.0
 
 
 @dataclass(frozen=True, eq=False)
@@ -182,7 +186,7 @@ class ViewTerms:
     edge_distance : (N_points,) array, optional
         Distance (level-0 pixels) from each point to the nearest edge where one
         segment covers another. On a level ``L > 0`` a point closer than
-        ``1.5 * 2**L`` gives no rows: blurred, the near limb's edge would pull the far one.
+        ``COVER_MARGIN * 2**L`` gives no rows: blurred, the near limb's edge would pull the far one.
 
     A solve keeps, per view, what does not depend on the pose (the points' local
     coordinates, the templates per level, the masks): replace a field rather than
@@ -297,11 +301,15 @@ def gauss_newton(body: Body, q0: np.ndarray, channel_ids, views: list[ViewTerms]
 def _view_cache(view: ViewTerms, body: Body) -> dict:
     """What a view's points need at every iteration and does not depend on the pose (built once)."""
     cache = view._cache
-    signature = (id(view.points), id(view.templates), *map(id, view.templates), id(view.start_level),
-                 id(view.edge_distance))
-    if cache.get("signature") != signature:  # a new view, or fields replaced since the last solve
+    # the objects themselves, compared by identity (an id can be reused once its array is freed),
+    # and the weights by value: a new view, a new body, or a field replaced since the last solve
+    fields = (body, view.points, view.templates, *view.templates, view.start_level, view.edge_distance)
+    weights = tuple(float(w) for w in view.template_weights)
+    old = cache.get("signature")
+    if (old is None or old[1] != weights or len(old[0]) != len(fields)
+            or any(a is not b for a, b in zip(old[0], fields))):
         cache.clear()
-        cache["signature"] = signature
+        cache["signature"] = (fields, weights)
         idx = view.points
         cache["joint"] = body.point_joint[idx]
         cache["local"] = body.local_points[idx]
@@ -316,7 +324,7 @@ def _level_mask(view: ViewTerms, level: int, cache: dict) -> np.ndarray | None:
         if view.start_level is not None:
             ok = level <= view.start_level
         if level > 0 and view.edge_distance is not None:
-            far = view.edge_distance >= 1.5 * 2.0 ** level
+            far = view.edge_distance >= COVER_MARGIN * 2.0 ** level
             ok = far if ok is None else ok & far
         cache[key] = ok
     return cache[key]
