@@ -73,7 +73,7 @@ def test_a_cubic_is_filled_by_the_spline_candidate():
     other = np.sin(t / 5)
     Y = np.column_stack([y, other])
     Y[90:105, 0] = np.nan
-    mean, var, fit = fill_channel(Y, 0, [1])
+    mean, var, fit = fill_channel(Y, 0, [1], candidates=("velocity", "AR", "spline"))
     assert isinstance(fit, OfflineFit) and fit.pseudo_gaps > 0 and fit.weights.get("spline", 0) > 0.9
     np.testing.assert_allclose(mean[90:105], y[90:105], atol=0.05)
     assert np.all(var[90:105] > 0) and np.all(var[:90] == 0)
@@ -110,16 +110,20 @@ def test_models_are_listed_per_gap_like_the_causal_path():
 
 
 def test_intervals_cover_on_a_correctly_specified_process():
-    # an AR(2) hidden in 12 gaps of 15 frames: the stacked 95% intervals cover 90-99% of them
-    y = ARModel([1.2, -0.5], 1.0).simulate(3000, seed=7)
-    Y = np.column_stack([y, ARModel([0.5], 1.0).simulate(3000, seed=8)])
-    hidden = np.zeros(3000, bool)
-    for a in range(200, 2800, 220):
-        hidden[a:a + 15] = True
-    Y[hidden, 0] = np.nan
-    mean, var, fit = fill_channel(Y, 0, [1])
-    cover = np.mean(np.abs(mean[hidden] - y[hidden]) <= 1.96 * np.sqrt(var[hidden]))
-    assert 0.90 <= cover <= 0.99, (cover, fit)
+    # AR(2) series hidden in 12 gaps of 15 frames: over four series the stacked 95% intervals
+    # cover 90-98% (the issue's target); one series' 8 pseudo-gaps make a noisy scale, so average
+    covers = []
+    for seed in range(4):
+        y = ARModel([1.2, -0.5], 1.0).simulate(3000, seed=seed)
+        Y = np.column_stack([y, ARModel([0.5], 1.0).simulate(3000, seed=seed + 100)])
+        hidden = np.zeros(3000, bool)
+        for a in range(200, 2800, 220):
+            hidden[a:a + 15] = True
+        Y[hidden, 0] = np.nan
+        mean, var, fit = fill_channel(Y, 0, [1])
+        assert fit.scale >= 1
+        covers.append(np.mean(np.abs(mean[hidden] - y[hidden]) <= 1.96 * np.sqrt(var[hidden])))
+    assert 0.90 <= np.mean(covers) <= 0.98, covers
 
 
 def test_candidates_are_checked():
@@ -129,3 +133,38 @@ def test_candidates_are_checked():
 
     with pytest.raises(UnknownOptionError, match="candidates"):
         fill_offline(frame, candidates=("kriging",))
+
+
+@pytest.mark.parametrize("bad", [(), ("spline",)])
+def test_candidates_without_a_model_are_refused_up_front(bad):
+    from arkit.errors import ArkitValueError
+    from arkit.evaluate.fillers import VARSmoother
+    from arkit.gaps.offline import fill_offline
+
+    frame = pd.DataFrame({"a": np.sin(np.arange(120) / 7.0), "b": np.cos(np.arange(120) / 7.0)})
+    frame.iloc[50:60, 0] = np.nan
+    with pytest.raises(ArkitValueError, match="candidates"):
+        fill_offline(frame, candidates=bad)
+    with pytest.raises(ArkitValueError, match="candidates"):
+        VARSmoother(candidates=bad)
+
+
+def test_the_variance_is_weighted_frame_by_frame_as_the_mean():
+    """Two model candidates weighted 0.6 / 0.4; where the first cannot fill a frame the mean is the
+    second's alone, and so must the variance be (not 0.4 times it)."""
+    from arkit.gaps.offline import _combine
+
+    n = 6
+    a_mean = np.array([np.nan, np.nan, 1.0, 1.0, 1.0, 1.0])
+    found = {"velocity": (a_mean, np.full(n, 4.0), {}), "AR": (np.full(n, 3.0), np.full(n, 9.0), {}),
+             "spline": (np.full(n, 2.0), None, {})}
+    mean, var = _combine(found, {"velocity": 0.6, "AR": 0.4})
+    np.testing.assert_allclose(mean, [3.0, 3.0, 1.8, 1.8, 1.8, 1.8])
+    np.testing.assert_allclose(var, [9.0, 9.0, 6.0, 6.0, 6.0, 6.0])
+    # the spline with weight: the models' variances under their own (renormalised) weights
+    mean, var = _combine(found, {"spline": 0.5, "AR": 0.5})
+    np.testing.assert_allclose(mean, 2.5)
+    np.testing.assert_allclose(var, 9.0)
+    # the spline alone: the models it beat count equally (frame by frame)
+    mean, var = _combine(found, {"spline": 1.0})
+    np.testing.assert_allclose(var, [9.0, 9.0, 6.5, 6.5, 6.5, 6.5])
