@@ -50,21 +50,32 @@ def information_criteria(sigma2: np.ndarray, nobs: int) -> dict[str, np.ndarray]
     return _criteria(v, float(check_order(nobs, "nobs", minimum=1)))
 
 
-def _criteria(v: np.ndarray, n: float) -> dict[str, np.ndarray]:
-    """:func:`information_criteria` without the input checks (``v`` positive and finite)."""
+def _criteria(v: np.ndarray, n: float, log_scale2: float = 0.0) -> dict[str, np.ndarray]:
+    """:func:`information_criteria` without the input checks (``v`` positive and finite).
+
+    ``v`` may be in the units of data divided by a scale ``s`` (``log_scale2 = log s^2``): the
+    criteria are then those of the data's own units, without forming ``v s^2``, which can
+    underflow to 0 for tiny data (the order chosen does not depend on ``s``)."""
     k = np.arange(v.shape[-1], dtype=float)
-    logv = np.log(v)
+    logv = np.log(v) + log_scale2
     aic = n * logv + 2.0 * k
     with np.errstate(divide="ignore"):
-        fpe = np.where(n - k > 0, v * (n + k) / np.maximum(n - k, 1e-300), np.inf)
+        fpe = np.where(n - k > 0, v * (n + k) / np.maximum(n - k, 1e-300), np.inf) * np.exp(log_scale2)
         aicc = np.where(n - k - 1 > 0, aic + 2.0 * k * (k + 1) / np.maximum(n - k - 1, 1e-300), np.inf)
     return {"aic": aic, "bic": n * logv + k * np.log(n), "fpe": fpe, "aicc": aicc}
 
 
-def criteria_table(sigma2: np.ndarray, nobs: int) -> pd.DataFrame:
-    """The per-order table of ``ARFit.criteria``: ``sigma2, aic, bic, fpe, aicc``."""
-    crit = information_criteria(sigma2, nobs)
-    table = pd.DataFrame({"sigma2": np.asarray(sigma2, dtype=float), **crit})
+def criteria_table(sigma2: np.ndarray, nobs: int, scale: float = 1.0) -> pd.DataFrame:
+    """The per-order table of ``ARFit.criteria``: ``sigma2, aic, bic, fpe, aicc``.
+
+    ``sigma2`` are the innovation variances of the data divided by ``scale`` (the fit's
+    internal units); the table is in the data's units. A variance that is 0 in those units (an
+    exact fit) is taken as the smallest positive double, so that every criterion stays finite.
+    """
+    v = np.maximum(np.asarray(sigma2, dtype=float), np.finfo(float).tiny)
+    check_finite(v, "sigma2")
+    crit = _criteria(v, float(check_order(nobs, "nobs", minimum=1)), 2.0 * float(np.log(scale)))
+    table = pd.DataFrame({"sigma2": v * scale**2, **crit})
     table.index.name = "order"
     return table
 

@@ -135,8 +135,10 @@ def fit_ar(y, order: int | None = None, *, method: str = "burg", max_order: int 
     xs, scale = _scaled(x - mu, lo - mu, hi - mu) if method == "levinson" else unit_scale(x - mu, "y")
     acov = acovf(xs, M) if method == "levinson" else None
     path = _path(xs, method, M, var_method, acov)
-    path_sigma2 = path.sigma2 * scale**2
-    p = order if order is not None else select(_criteria(path_sigma2, float(path.nobs))[criterion])
+    # the order by the criteria of the scaled path (the same order as in the data's units, where
+    # the variances of tiny data can underflow to 0)
+    path_scaled = np.maximum(path.sigma2, np.finfo(float).tiny)
+    p = order if order is not None else select(_criteria(path_scaled, float(path.nobs))[criterion])
     if method == "lsq":
         coef, sigma2, _ = lsq_fit(xs, p)
     else:
@@ -147,7 +149,7 @@ def fit_ar(y, order: int | None = None, *, method: str = "burg", max_order: int 
     log.debug("fit_ar: method=%s order=%d sigma2=%g", method, p, sigma2)
     return ARFit(order=p, coef=model.coef, sigma2=sigma2, mean=mu, method=method,
                  reflection=path.reflection[:p].copy(), criterion=None if order is not None else criterion,
-                 nobs=path.nobs, model=model, _path_sigma2=path_sigma2, _scaled=_frozen(xs), _scale=scale,
+                 nobs=path.nobs, model=model, _path_sigma2=path_scaled, _scaled=_frozen(xs), _scale=scale,
                  _index=None if series is None else series.index, _name=None if series is None else series.name)
 
 

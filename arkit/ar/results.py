@@ -62,7 +62,7 @@ class ARFit:
     criterion: str | None
     nobs: int
     model: ARModel
-    _path_sigma2: np.ndarray = field(repr=False)
+    _path_sigma2: np.ndarray = field(repr=False)  # orders 0..M, in units of the data / _scale
     _scaled: np.ndarray = field(repr=False)    # (y - mean) / _scale, read-only
     _scale: float = field(default=1.0, repr=False)
     _index: pd.Index | None = field(default=None, repr=False)
@@ -76,7 +76,7 @@ class ARFit:
     @cached_property
     def criteria(self) -> pd.DataFrame:
         """Every order's ``sigma2, aic, bic, fpe, aicc`` (index ``order``, 0..max_order)."""
-        return criteria_table(self._path_sigma2, self.nobs)
+        return criteria_table(self._path_sigma2, self.nobs, self._scale)
 
     @cached_property
     def resid(self) -> np.ndarray | pd.Series:
@@ -115,7 +115,8 @@ class ARFit:
     def hqic(self) -> float:
         """Hannan-Quinn: ``n log v_p + 2p log log n`` (same constants dropped as the AIC)."""
         n = float(self.nobs)
-        return float(n * np.log(self._path_sigma2[self.order]) + 2.0 * self.order * np.log(np.log(n)))
+        logv = np.log(self._path_sigma2[self.order]) + 2.0 * np.log(self._scale)
+        return float(n * logv + 2.0 * self.order * np.log(np.log(n)))
 
     @property
     def param_names(self) -> list[str]:

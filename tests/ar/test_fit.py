@@ -213,3 +213,21 @@ class TestSelectOrder:
     def test_bad_method(self, hip):
         with pytest.raises(UnknownOptionError):
             select_order(hip, methods=("burg", "nope"))
+
+
+@pytest.mark.parametrize("method", ["levinson", "lsq", "burg"])
+def test_criteria_of_tiny_data_are_the_scaled_datas_shifted(method):
+    """AIC is n log v_p + 2p, so data scaled by s have the same order and the AIC moved by
+    2 n log s -- also when v_p * s^2 underflows (s = 1e-150; found by hypothesis:
+    an exact-looking fit of five values near 7e-150 made fit.criteria raise)."""
+    y = np.sin(np.arange(120) / 5.0) + 0.1 * np.random.default_rng(0).standard_normal(120)
+    big, tiny = fit_ar(y, method=method), fit_ar(1e-150 * y, method=method)
+    assert tiny.order == big.order
+    shift = 2.0 * tiny.nobs * np.log(1e-150)
+    for col in ("aic", "bic", "aicc"):
+        np.testing.assert_allclose(tiny.criteria[col] - shift, big.criteria[col], rtol=1e-9, atol=1e-6)
+    assert tiny.hqic - shift == pytest.approx(big.hqic, rel=1e-9)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        odd = fit_ar(np.array([0.0, 1e-150, 1e-150, 1e-150, 1e-150]), method=method)
+    assert np.isfinite(odd.criteria[["aic", "bic", "fpe"]].to_numpy()).all()
