@@ -72,8 +72,13 @@ def criteria_table(sigma2: np.ndarray, nobs: int, scale: float = 1.0) -> pd.Data
     internal units); the table is in the data's units. A variance that is 0 in those units (an
     exact fit) is taken as the smallest positive double, so that every criterion stays finite.
     """
-    v = np.maximum(np.asarray(sigma2, dtype=float), np.finfo(float).tiny)
+    v = _numeric_array(sigma2, "sigma2")
+    if v.ndim not in (1, 2) or v.shape[-1] == 0:
+        raise ShapeError(f"sigma2 must hold the variances of orders 0..M (1-D, or 2-D per channel), got shape {v.shape}")
     check_finite(v, "sigma2")
+    if np.any(v < 0):
+        raise ArkitValueError("sigma2 must be >= 0 (innovation variances); got a negative value")
+    v = np.maximum(v, np.finfo(float).tiny)
     crit = _criteria(v, float(check_order(nobs, "nobs", minimum=1)), 2.0 * float(np.log(scale)))
     table = pd.DataFrame({"sigma2": v * scale**2, **crit})
     table.index.name = "order"
