@@ -3,10 +3,10 @@
 import sys
 
 if __name__ == "__main__":
-    try:  # main() handles Ctrl-C itself; this covers the instants before its first statement
-        from .cli import main
+    try:  # run() handles Ctrl-C itself; this covers the instants before its first statement
+        from .cli import run
 
-        code = main()
+        code = run()
     except KeyboardInterrupt:
         sys.stderr.write("arkit: interrupted\n")
         code = 130

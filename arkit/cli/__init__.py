@@ -17,7 +17,7 @@ import sys
 # staging folder: one line, exit 130. No handler is installed here, so that importing arkit.cli
 # (in Jupyter, in tests) leaves the host's Ctrl-C alone.
 
-__all__ = ["COMMANDS", "build_parser", "main"]
+__all__ = ["COMMANDS", "build_parser", "main", "run"]
 
 #: each command, its module and its one-line help (the module is imported only when it runs)
 COMMANDS = {
@@ -70,6 +70,29 @@ def _interrupted(exc: BaseException) -> bool:
         seen.add(id(exc))
         exc = exc.__cause__ or exc.__context__
     return False
+
+
+def run() -> int:
+    """The ``arkit`` process (the console script and ``python -m arkit``): :func:`main`, and after
+    a Ctrl-C, exit 130 without the interpreter's shutdown.
+
+    A Ctrl-C that lands while a C extension is imported (scipy's, matplotlib's) can make CPython's
+    shutdown end the process by SIGINT (status -2), or abort it, although :func:`main` handled the
+    interrupt and printed its line. So once the streams are flushed the process leaves through
+    ``os._exit(130)`` -- unless it started worker processes (``arkit batch``), whose clean-up needs
+    the normal exit. In-process callers use :func:`main`, which only returns the code.
+    """
+    code = main()
+    if code == 130 and "multiprocessing" not in sys.modules:
+        import os
+
+        for stream in (sys.stdout, sys.stderr):
+            try:
+                stream.flush()
+            except (OSError, ValueError):
+                pass
+        os._exit(130)
+    return code
 
 
 def main(argv: list[str] | None = None) -> int:

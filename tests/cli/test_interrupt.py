@@ -39,7 +39,10 @@ def _interrupt(args, cwd, *, after: float | None = None, on_output: str | None =
 
 def _check(code, err, command):
     err = "\n".join(line for line in err.splitlines() if not line.startswith("import time:"))
-    assert code == 130, err
+    # 130; or, only where worker processes keep the normal exit (arkit.cli.run), the process ended
+    # by SIGINT itself, which a shell reports as 130 too (CPython's shutdown after a Ctrl-C that
+    # landed in a C extension's import)
+    assert code in (130, -signal.SIGINT), err
     assert "Traceback" not in err and "KeyboardInterrupt" not in err, err
     assert err.strip().splitlines()[-1] in (f"arkit {command}: interrupted", "arkit: interrupted")
     assert len([line for line in err.splitlines() if "interrupted" in line]) == 1
