@@ -41,13 +41,22 @@ def information_criteria(sigma2: np.ndarray, nobs: int) -> dict[str, np.ndarray]
     >>> int(np.argmin(c["aic"]))
     1
     """
+    v = _variances(sigma2, allow_zero=False)
+    return _criteria(v, float(check_order(nobs, "nobs", minimum=1)))
+
+
+def _variances(sigma2, *, allow_zero: bool) -> np.ndarray:
+    """``sigma2`` checked as the innovation variances of orders 0..M: numeric, 1-D (or 2-D per
+    channel), finite, and positive (or, with ``allow_zero``, non-negative)."""
     v = _numeric_array(sigma2, "sigma2")
     if v.ndim not in (1, 2) or v.shape[-1] == 0:
         raise ShapeError(f"sigma2 must hold the variances of orders 0..M (1-D, or 2-D per channel), got shape {v.shape}")
     check_finite(v, "sigma2")
-    if np.any(v <= 0):
+    if allow_zero and np.any(v < 0):
+        raise ArkitValueError("sigma2 must be >= 0 (innovation variances); got a negative value")
+    if not allow_zero and np.any(v <= 0):
         raise ArkitValueError("sigma2 must be positive (innovation variances); got a value <= 0")
-    return _criteria(v, float(check_order(nobs, "nobs", minimum=1)))
+    return v
 
 
 def _criteria(v: np.ndarray, n: float, log_scale2: float = 0.0) -> dict[str, np.ndarray]:
@@ -72,13 +81,7 @@ def criteria_table(sigma2: np.ndarray, nobs: int, scale: float = 1.0) -> pd.Data
     internal units); the table is in the data's units. A variance that is 0 in those units (an
     exact fit) is taken as the smallest positive double, so that every criterion stays finite.
     """
-    v = _numeric_array(sigma2, "sigma2")
-    if v.ndim not in (1, 2) or v.shape[-1] == 0:
-        raise ShapeError(f"sigma2 must hold the variances of orders 0..M (1-D, or 2-D per channel), got shape {v.shape}")
-    check_finite(v, "sigma2")
-    if np.any(v < 0):
-        raise ArkitValueError("sigma2 must be >= 0 (innovation variances); got a negative value")
-    v = np.maximum(v, np.finfo(float).tiny)
+    v = np.maximum(_variances(sigma2, allow_zero=True), np.finfo(float).tiny)
     crit = _criteria(v, float(check_order(nobs, "nobs", minimum=1)), 2.0 * float(np.log(scale)))
     table = pd.DataFrame({"sigma2": v * scale**2, **crit})
     table.index.name = "order"
