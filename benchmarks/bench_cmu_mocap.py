@@ -36,10 +36,12 @@ import pandas as pd
 
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
+from arkit.evaluate.cmu_combination import HorizonWeighted  # noqa: E402
 from arkit.evaluate.cmu_learned import PerJointDirect  # noqa: E402
 from arkit.evaluate.cmu_mocap import (LTD_PUBLISHED, ARSeed, Averaged, PopulationDirect,  # noqa: E402
                                       cmu_benchmark, cmu_table, load_cmu_sequence, zero_velocity)
 from arkit.evaluate.cmu_neighbours import NearestNeighbours  # noqa: E402
+from arkit.evaluate.cmu_residual import ResidualNeighbours  # noqa: E402
 
 
 class Shared:
@@ -52,6 +54,11 @@ class Shared:
 
     def __repr__(self) -> str:
         return repr(self.predictor)
+
+    def __getattr__(self, name):             # e.g. PerJointDirect.forecast_windows, not memoised
+        if name == "predictor":
+            raise AttributeError(name)
+        return getattr(self.predictor, name)
 
     def fit(self, sequences) -> "Shared":
         if not hasattr(self.predictor, "fit"):
@@ -105,11 +112,19 @@ def main() -> None:
     ap.add_argument("--test", type=Path, help="folder of the standard test split, scored once")
     ap.add_argument("--errors", type=Path, help="write the per-window errors here (CSV)")
     ap.add_argument("--population", action="store_true", help="add the (slow) PopulationDirect model")
+    ap.add_argument("--weighted", action="store_true",
+                    help="add the (slow: members refitted on 5 inner folds) horizon-weighted combination")
     args = ap.parse_args()
     train = load(shared_train())
     ar, pjd, nn = Shared(ARSeed("burg")), Shared(PerJointDirect()), Shared(NearestNeighbours())
+    rn = Shared(ResidualNeighbours(pjd))
     preds = {"zero velocity": zero_velocity, "AR burg (seed only)": ar, "per-joint direct ridge": pjd,
-             "nearest neighbours": nn, "mean of AR, per-joint and neighbours": Averaged(ar, pjd, nn)}
+             "nearest neighbours": nn, "per-joint ridge + neighbours' errors": rn,
+             "mean of AR, per-joint and neighbours": Averaged(ar, pjd, nn),
+             "mean of AR, ridge + errors and neighbours": Averaged(ar, rn, nn)}
+    if args.weighted:
+        preds["horizon-weighted ZV, AR, per-joint, neighbours"] = HorizonWeighted(
+            {"zero velocity": zero_velocity, "AR": ar, "per-joint": pjd, "neighbours": nn})
     if args.population:
         preds["population direct ridge"] = PopulationDirect()
     t0 = time.perf_counter()

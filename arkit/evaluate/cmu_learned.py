@@ -126,6 +126,7 @@ class PerJointDirect:
                 designs = [joint_design(s[:, ch], L, self.horizon) for s in seqs]
                 cv = group_cv_scores([d[0] for d in designs], [d[1] for d in designs], PENALTIES,
                                      intercept=True, folds=min(self.folds, len(seqs)))
+                cv = np.where(np.isfinite(cv), cv, np.inf)   # an ill-conditioned fold's overflow is no score
                 k = int(np.argmin(cv))
                 if best is None or cv[k] < best[0]:
                     best = (cv[k], L, PENALTIES[k], designs)
@@ -133,6 +134,47 @@ class PerJointDirect:
             coef = ridge_solve(np.concatenate([d[0] for d in designs]), np.concatenate([d[1] for d in designs]),
                                lam, intercept=True)
             out.joints.append((ch, L, float(lam), coef))
+        return out
+
+    def forecast_windows(self, x: np.ndarray, last: np.ndarray, steps: int) -> np.ndarray:
+        """The forecasts of many windows of one sequence at once: for each index ``t`` of ``last``,
+        the forecast from the seed ``x[..t]`` (the same as calling the model on that seed).
+
+        Parameters
+        ----------
+        x : array, shape (frames, 117)
+        last : array of int
+            Last seed frames, each at least the longest input window minus one.
+        steps : int
+
+        Returns
+        -------
+        ndarray, shape (len(last), steps, 117)
+
+        Examples
+        --------
+        >>> t = np.arange(300)
+        >>> s = np.zeros((300, 117)); s[:, 6] = np.sin(t / 9)
+        >>> model = PerJointDirect(frames=(4,)).fit([s, np.roll(s, 5, axis=0)])
+        >>> many = model.forecast_windows(s, np.array([49, 120]), 25)
+        >>> bool(np.allclose(many[1], model(s[71:121], 25)))
+        True
+        """
+        if not self.joints:
+            raise ArkitValueError("PerJointDirect must be fitted first (fit(sequences))")
+        x = np.asarray(x, dtype=float)
+        last = np.asarray(last, dtype=int)
+        need = max(L for _, L, _, _ in self.joints)
+        if x.ndim != 2 or x.shape[1] != len(self.used):
+            raise ShapeError(f"x must be (frames, {len(self.used)}), got {x.shape}")
+        if last.ndim != 1 or (len(last) and (last.min() < need - 1 or last.max() >= len(x))):
+            raise ArkitValueError(f"last must be indices in {need - 1}..{len(x) - 1}")
+        if not 1 <= steps <= self.horizon:
+            raise ArkitValueError(f"steps must be in 1..{self.horizon}, got {steps}")
+        out = np.repeat(x[last][:, None, :], steps, axis=1)
+        for ch, L, _, coef in self.joints:
+            d = (_features(x[:, ch], last, L) @ coef).reshape(len(last), self.horizon, len(ch))
+            out[:, :, ch] = x[last][:, None, ch] + d[:, :steps]
         return out
 
     def __call__(self, seed: np.ndarray, steps: int) -> np.ndarray:

@@ -219,3 +219,20 @@ def test_neighbour_count_minimises_the_grouped_cv_mean_norm():
             total += np.linalg.norm(futs[tr][near].mean(axis=1) - futs[va], axis=2).sum()
         score.append(total)
     assert len(set(np.round(score, 9))) == 3 and model.k == ks[int(np.argmin(score))]
+
+
+def test_forecast_windows_equals_one_call_per_window():
+    seqs = _corpus()
+    model = PerJointDirect(frames=(3, 6), folds=2).fit(seqs)
+    s = seqs[2]
+    last = np.array([5, 17, 90, 134])
+    many = model.forecast_windows(s, last, 25)
+    for row, t in zip(many, last):
+        np.testing.assert_allclose(row, model(s[t - 5:t + 1], 25), atol=1e-12)
+    np.testing.assert_allclose(model.forecast_windows(s, last, 4), many[:, :4])
+    with pytest.raises(ArkitValueError):
+        model.forecast_windows(s, np.array([4]), 25)      # a 6-frame window needs t >= 5
+    with pytest.raises(ShapeError):
+        model.forecast_windows(s[:, :100], last, 25)
+    with pytest.raises(ArkitValueError, match="fitted first"):
+        PerJointDirect().forecast_windows(s, last, 25)
