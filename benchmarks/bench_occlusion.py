@@ -73,10 +73,10 @@ ARKIT_DEFAULT = "stacked smoother"
 KEYS = ["sequence", "group", "window"]
 
 
-def causal_predictors(everything: bool) -> dict:
-    preds = default_predictors()
-    chosen = preds if everything else {k: preds[k] for k in CAUSAL if k in preds}
-    return {**chosen, PLAIN_AR: ARKalman("burg")}
+def causal_predictors(everything: bool, only=None) -> dict:
+    preds = {**default_predictors(), PLAIN_AR: ARKalman("burg")}
+    chosen = preds if everything else {k: preds[k] for k in CAUSAL + (PLAIN_AR,) if k in preds}
+    return {k: p for k, p in chosen.items() if not only or k in only}
 
 
 def offline_predictors(only=None) -> dict:
@@ -86,7 +86,7 @@ def offline_predictors(only=None) -> dict:
 
 def _task(args):
     name, frame, groups, mode, history, everything, only = args
-    preds = causal_predictors(everything) if mode == "causal" else offline_predictors(only)
+    preds = causal_predictors(everything, only) if mode == "causal" else offline_predictors(only)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         res = occlusion_benchmark([frame], groups, gaps=P.gaps, seed_frames=P.seed_frames, history=history,
@@ -239,6 +239,17 @@ def causal_acceptance(errors: pd.DataFrame, history: str) -> None:
               f"{1000 * sec[PLAIN_AR]:.1f} ms = {ratio:.2f}x (target <= 3): {'met' if ratio <= 3 else 'NOT met'}")
 
 
+def reused(errors: pd.DataFrame, path, mode: str, history: str) -> pd.DataFrame:
+    """``errors`` with the rows of an earlier ``--errors`` CSV (``path``; None: unchanged) for the
+    predictors of this mode and history that were not rerun."""
+    if not path:
+        return errors
+    old = pd.read_csv(path)
+    old = old[(old["mode"] == mode) & (old["history"] == history) & ~old["predictor"].isin(errors["predictor"])]
+    print(f"reused from {path} ({mode}, history={history!r}): {', '.join(dict.fromkeys(old['predictor'])) or 'nothing'}")
+    return pd.concat([old[errors.columns], errors], ignore_index=True)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--jobs", type=int, default=2, help="worker processes (default 2)")
@@ -246,8 +257,9 @@ def main() -> None:
     parser.add_argument("--causal-all", action="store_true", help="every predictor of default_predictors()")
     parser.add_argument("--skip-causal", action="store_true", help="offline only")
     parser.add_argument("--fillers", nargs="+", help="only these offline fillers (the others from --reuse)")
+    parser.add_argument("--predictors", nargs="+", help="only these causal predictors (the others from --reuse)")
     parser.add_argument("--reuse", type=Path, help="an --errors CSV of an earlier run: its rows of the fillers "
-                        "not rerun are reused (the same code for those fillers)")
+                        "and causal predictors not rerun are reused (the same code and windows for those)")
     parser.add_argument("--skip-offline", action="store_true", help="causal only")
     parser.add_argument("--activities", nargs="+", help="only these activity groups (development runs)")
     parser.add_argument("--shared", type=Path, default=SHARED, help=f"the mocap folder (default {SHARED})")
@@ -275,7 +287,8 @@ def main() -> None:
     if not args.skip_causal:
         for history in P.histories:
             t0 = time.perf_counter()
-            errors = run(data, "causal", history, args.jobs, args.causal_all)
+            errors = reused(run(data, "causal", history, args.jobs, args.causal_all, args.predictors),
+                            args.reuse, "causal", history)
             results.append(errors)
             order = list(dict.fromkeys(errors["predictor"]))
             print_pooled(pooled(errors, order), f"=== CAUSAL, history={history!r} (pooled over every activity) ===")
@@ -285,12 +298,7 @@ def main() -> None:
             print(f"(causal, history={history!r}: {time.perf_counter() - t0:.0f} s)")
     for history in () if args.skip_offline else P.offline_histories:
         t0 = time.perf_counter()
-        errors = run(data, "offline", history, args.jobs, False, args.fillers)
-        if args.reuse:
-            old = pd.read_csv(args.reuse)
-            old = old[(old["mode"] == "offline") & (old["history"] == history) & ~old["predictor"].isin(errors["predictor"])]
-            errors = pd.concat([old[errors.columns], errors], ignore_index=True)
-            print(f"reused from {args.reuse}: {', '.join(dict.fromkeys(old['predictor']))}")
+        errors = reused(run(data, "offline", history, args.jobs, False, args.fillers), args.reuse, "offline", history)
         results.append(errors)
         order = [p for p in PRACTITIONERS + ARKIT_OFFLINE if p in set(errors["predictor"])]
         print_pooled(pooled(errors, order), f"=== OFFLINE, history={history!r} (pooled over every activity) ===")
