@@ -332,13 +332,37 @@ def _level_mask(view: ViewTerms, level: int, cache: dict) -> np.ndarray | None:
 
 
 def _targets(view: ViewTerms, level: int, cache: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The templates' grey levels on ``level`` (N, T; 0 where unknown), where they are known, their weights."""
+    """The templates' grey levels on ``level`` (N, T; 0 where unknown), where they are known, their weights:
+    for the level's points (:func:`_level_points`)."""
     key = ("targets", level)
     if key not in cache:
         n = min(len(view.templates), len(view.template_weights))  # paired as by zip
         target = np.column_stack([t[:, level] for t in view.templates[:n]]) if n else np.zeros((len(view.points), 0))
+        sel = _level_points(view, level, cache)["sel"]
+        if sel is not None:
+            target = target[sel]
         known = np.isfinite(target)
         cache[key] = (np.where(known, target, 0.0), known, np.asarray(view.template_weights[:n], dtype=float))
+    return cache[key]
+
+
+def _level_points(view: ViewTerms, level: int, cache: dict) -> dict:
+    """The view's points that may give rows on ``level`` whatever the pose, with what they need.
+
+    The points the start level or a cover edge rules out on a level are left out of its
+    projection and rows altogether (they would give none); ``sel`` indexes the kept ones
+    in ``view.points`` (None: all of them)."""
+    key = ("points", level)
+    if key not in cache:
+        static = _level_mask(view, level, cache)
+        sel = None if static is None or static.all() else np.flatnonzero(static)
+
+        def take(a):
+            return a if a is None or sel is None else a[sel]
+
+        cache[key] = {"sel": sel, "points": take(view.points), "joint": take(cache["joint"]),
+                      "local": take(cache["local"]), "radius": take(view.radius),
+                      "capture": take(view.capture_level)}
     return cache[key]
 
 
@@ -354,13 +378,25 @@ def _project_rows(body: Body, q: np.ndarray, ids: np.ndarray, view: ViewTerms, l
     distorted projection and ``d(u, v)/dX`` chains the distortion's Jacobian.
     """
     cache = _view_cache(view, body)
+    pts = {"sel": None, "points": view.points, "joint": cache["joint"], "local": cache["local"],
+           "radius": view.radius, "capture": view.capture_level}
+    vals, ok, G = _rows(body, q, ids, view.pyramid, level, pts, need_rows, min_radius)
+    static = _level_mask(view, level, cache)
+    if static is not None:
+        ok &= static
+    return vals, ok, G
+
+
+def _rows(body: Body, q: np.ndarray, ids: np.ndarray, pyramid: Pyramid, level: int, pts: dict, need_rows: bool,
+          min_radius: float):
+    """:func:`_project_rows` for the points ``pts`` (a :func:`_level_points` set), the static masks left out."""
     Rg, pg, axes = body.kinematics(q)
-    cam = view.pyramid.cameras[level]
+    cam = pyramid.cameras[level]
     R = cam.R
     Rc = R @ Rg  # the joint frames in camera coordinates (J small)
     tc = pg @ R.T + cam.t
-    pj = cache["joint"]
-    Xc = tc[pj] + np.einsum("nij,nj->ni", Rc[pj], cache["local"])
+    pj = pts["joint"]
+    Xc = tc[pj] + np.einsum("nij,nj->ni", Rc[pj], pts["local"])
     z = Xc[:, 2]
     front = z > 1e-9
     zs = np.where(front, z, 1.0)
@@ -371,17 +407,17 @@ def _project_rows(body: Body, q: np.ndarray, ids: np.ndarray, view: ViewTerms, l
         xd, yd = cam._distort(x, y)
     else:
         xd, yd = x, y
-    uv = np.column_stack([cam.f * xd + cam.cx, cam.fy * yd + cam.cy])
-    vals, inside = sample(view.pyramid.images[level], uv)
+    uv = np.empty((len(z), 2))
+    uv[:, 0] = cam.f * xd + cam.cx
+    uv[:, 1] = cam.fy * yd + cam.cy
+    vals, inside = sample(pyramid.images[level], uv)
     ok = inside & front
-    if min_radius > 0 and view.radius is not None:
-        wide = cam.f * view.radius >= min_radius * np.where(front, z, np.inf)
-        if view.capture_level is not None:
-            wide |= level <= view.capture_level
+    radius = pts["radius"]
+    if min_radius > 0 and radius is not None:
+        wide = cam.f * radius >= min_radius * np.where(front, z, np.inf)
+        if pts["capture"] is not None:
+            wide |= level <= pts["capture"]
         ok &= wide
-    static = _level_mask(view, level, cache)
-    if static is not None:
-        ok &= static
     if not need_rows:
         return vals, ok, None
     # eq. (1): the row of a point is w . v with v = J q_dot (eq. (3)) and, in camera coordinates,
@@ -397,7 +433,10 @@ def _project_rows(body: Body, q: np.ndarray, ids: np.ndarray, view: ViewTerms, l
     w[:, 0] = a / zs
     w[:, 1] = b / zs
     w[:, 2] = -(x * w[:, 0] + y * w[:, 1])
-    G = body.jacobian_rows(w, Xc, view.points, tc, axes @ R.T, ids)
+    key = ("moved", ids.tobytes())  # which of the DOFs move which point (pose-free, kept with the points)
+    if key not in pts:
+        pts[key] = body.descendants[body.channel_joint[ids]][:, body.point_joint[pts["points"]]].T
+    G = body.jacobian_rows(w, Xc, pts["points"], tc, axes @ R.T, ids, moved=pts[key])
     return vals, ok, G
 
 
@@ -419,8 +458,12 @@ def _normal_equations(body, q, ids, views, level, loss, min_scale, min_radius, m
     for view in views:
         if view.points.size == 0:
             continue
-        vals, ok, G = _project_rows(body, q, ids, view, level, True, min_radius)
-        target, known, weights = _targets(view, level, view._cache)
+        cache = _view_cache(view, body)
+        pts = _level_points(view, level, cache)
+        if pts["points"].size == 0:  # no point gives rows on this level
+            continue
+        vals, ok, G = _rows(body, q, ids, view.pyramid, level, pts, True, min_radius)
+        target, known, weights = _targets(view, level, cache)
         use = known & ok[:, None]
         if use.any():
             r = np.where(use, vals[:, :1] - target, 0.0)

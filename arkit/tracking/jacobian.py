@@ -69,10 +69,13 @@ class Jacobian:
         (from :meth:`kinematics`): eq. (2) for a few points."""
         return self._points(Rg, pg, subset)
 
-    def jacobian_rows(self, w: np.ndarray, p: np.ndarray, subset: np.ndarray, pg, axes, channel_ids) -> np.ndarray:
+    def jacobian_rows(self, w: np.ndarray, p: np.ndarray, subset: np.ndarray, pg, axes, channel_ids, *,
+                      moved: np.ndarray | None = None) -> np.ndarray:
         """``w_i . J_i`` for row vectors ``w`` (N, 3) at points ``p``: an (N, K) array, without forming J.
 
-        For a rotation channel, ``w . (a x (p - o)) = a . (p x w) - w . (a x o)``.
+        For a rotation channel, ``w . (a x (p - o)) = a . (p x w) - w . (a x o)``. ``moved`` is the
+        (N, K) bool mask of which channel moves which point of ``subset``, if the caller keeps it
+        (``descendants[channel_joint[channel_ids]][:, point_joint[subset]].T``).
         """
         ids = np.asarray(channel_ids, dtype=int)
         cj = self.channel_joint[ids]
@@ -81,12 +84,15 @@ class Jacobian:
         # one product: [p x w, w] (N, 6) times the (6, K) columns [a; -(a x o)] (rotations, per degree)
         # or [0; a] (positions)
         B = np.empty((6, len(ids)))
-        B[:3] = np.where(rot, A.T * (np.pi / 180.0), 0.0)
-        B[3:] = np.where(rot, -_cross(A, pg[cj]).T * (np.pi / 180.0), A.T)
+        B[:3] = A.T * (np.pi / 180.0)
+        B[3:] = -_cross(A, pg[cj]).T * (np.pi / 180.0)
+        if not rot.all():
+            B[:3, ~rot] = 0.0
+            B[3:, ~rot] = A[~rot].T
         pw = np.empty((len(w), 6))
-        pw[:, :3] = _cross(p, w)
+        _cross(p, w, out=pw[:, :3])
         pw[:, 3:] = w
-        return (pw @ B) * self._point_dof_mask(subset, ids)
+        return (pw @ B) * (self._point_dof_mask(subset, ids) if moved is None else moved)
 
     def _point_dof_mask(self, subset: np.ndarray, ids: np.ndarray) -> np.ndarray:
         key = (subset.tobytes(), ids.tobytes())
@@ -98,9 +104,10 @@ class Jacobian:
         return memo[1]
 
 
-def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Row-wise cross product of (n, 3) arrays (``np.cross`` without its axis handling)."""
-    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
+def _cross(a: np.ndarray, b: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+    """Row-wise cross product of (n, 3) arrays (``np.cross`` without its axis handling), into ``out``."""
+    if out is None:
+        out = np.empty(np.broadcast_shapes(a.shape, b.shape))
     out[:, 0] = a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1]
     out[:, 1] = a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2]
     out[:, 2] = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]

@@ -65,6 +65,14 @@ class Kinematics:
         self._slots = remap[slots]  # into M, whose last entry is the identity
         self._M = np.zeros((nr + 1, 3, 3))
         self._M[-1] = np.eye(3)
+        self._M[:-1] = self._P0  # the fixed axis; cos and sin go into the flat positions below
+        cos_at, sin_at, msin_at = [], [], []
+        for r, i in enumerate(self._rot_ids):
+            a, b = [(1, 2), (2, 0), (0, 1)][self.channel_axis[i]]
+            cos_at += [(r * 3 + a) * 3 + a, (r * 3 + b) * 3 + b]
+            sin_at.append((r * 3 + b) * 3 + a)
+            msin_at.append((r * 3 + a) * 3 + b)
+        self._cos_at, self._sin_at, self._msin_at = (np.array(x, dtype=int) for x in (cos_at, sin_at, msin_at))
         self._fk_cache: dict = {}
         self._surface_cache: dict = {}
         self._mask_memo = None
@@ -87,6 +95,11 @@ class Kinematics:
         self._eyes = np.broadcast_to(np.eye(3), (J, 3, 3))
         self._axis_slot = np.maximum(self._slot_of, 0)
         self._axis_parent = np.where(self.parents < 0, J, self.parents)[self.channel_joint]  # J: identity
+        # column `axis` of the slot's prefix rotation of each channel's joint, as flat positions
+        # into the stacked (3, J, 3, 3) prefixes [identity, first, first second]
+        rows = np.arange(3)
+        self._prefix_at = (((self._axis_slot[:, None] * J + self.channel_joint[:, None]) * 3 + rows) * 3
+                           + self.channel_axis[:, None])
         desc = np.eye(J, dtype=bool)
         for j in range(J - 1, 0, -1):
             desc[self.parents[j]] |= desc[j]
@@ -108,7 +121,12 @@ class Kinematics:
             return hit
         theta = np.deg2rad(q[self._rot_ids])
         M = self._M.copy()  # scratch buffers are copied: no state shared between calls
-        M[:-1] = self._P0 + np.cos(theta)[:, None, None] * self._Pc + np.sin(theta)[:, None, None] * self._Ps
+        # M = P0 + cos Pc + sin Ps, entry by entry (the same values; 0 - sin keeps a zero's sign)
+        c, sn = np.cos(theta), np.sin(theta)
+        flat = M.reshape(-1)
+        flat[self._cos_at] = np.repeat(c, 2)
+        flat[self._sin_at] = sn
+        flat[self._msin_at] = 0.0 - sn
         S = self._slots
         pre1 = M[S[:, 0]]
         pre2 = pre1 @ M[S[:, 1]]
@@ -126,7 +144,7 @@ class Kinematics:
         Rg, pg = G[:J, :3, :3], G[:J, :3, 3]
         # world axis of each channel: the parent's rotation times the rotations listed before it
         # (slot 0, the identity, for a position channel), applied to the channel's own axis
-        prefix = np.stack([self._eyes, pre1, pre2])[self._axis_slot, self.channel_joint, :, self.channel_axis]
+        prefix = np.concatenate([self._eyes.reshape(-1), pre1.reshape(-1), pre2.reshape(-1)])[self._prefix_at]
         axes = np.einsum("nij,nj->ni", G[self._axis_parent, :3, :3], prefix)
         Rg, pg = np.ascontiguousarray(Rg), np.ascontiguousarray(pg)
         for a in (Rg, pg, axes):  # memoised and handed out again: read-only, as documented

@@ -367,21 +367,27 @@ def segment_map(body: Body, q: np.ndarray, camera: Camera, size, *,
     >>> bool((segment_map(body, q, cam, (160, 120), window=(40, 30, 90, 100)) == full[30:100, 40:90]).all())
     True
     """
+    w, h = check_size(size)
+    Rg, pg = body.transforms(q)
+    return _segment_map(body, Rg, pg, camera, w, h, None if window is None else _window(window))
+
+
+def _segment_map(body: Body, Rg: np.ndarray, pg: np.ndarray, camera: Camera, w: int, h: int,
+                 window: tuple[int, int, int, int] | None) -> np.ndarray:
+    """:func:`segment_map` for checked arguments: the joint frames ``Rg, pg``, the image size, four ints or None."""
     import cv2  # noqa: PLC0415
 
-    w, h = check_size(size)
     if window is None:
         u0, v0, u1, v1 = a0, b0, a1, b1 = 0, 0, w, h  # the window, and the part drawn
     else:
-        u0, v0, u1, v1 = _window(window)
+        u0, v0, u1, v1 = window
         u0, v0 = min(max(u0, 0), w), min(max(v0, 0), h)
         u1, v1 = min(max(u1, u0), w), min(max(v1, v0), h)
         # OpenCV clips a polygon at the image's edge a pixel differently: draw 8 pixels more
         a0, b0, a1, b1 = max(u0 - 8, 0), max(v0 - 8, 0), min(u1 + 8, w), min(v1 + 8, h)
-    Rg, pg = body.transforms(q)
     centres, E = _world_ellipsoids(body, Rg, pg)
     x0, S, valid = ellipse_params(camera, centres, E)
-    depth = camera.to_camera(centres)[:, 2]
+    depth = (centres @ camera.R.T + camera.t)[:, 2]  # camera.to_camera, of checked centres
     labels = np.full((b1 - b0, a1 - a0), -1, dtype=np.int16)
     lam, vec = np.linalg.eigh(S)
     axes_all = np.sqrt(np.clip(lam, 0, None))

@@ -13,7 +13,7 @@ import numpy as np
 
 from .body import Body
 from .camera import Camera
-from .render import segment_map
+from .render import _segment_map
 
 __all__ = ["visible_points", "segment_orientations", "cover_edges"]
 
@@ -61,7 +61,8 @@ def visible_points(body: Body, q: np.ndarray, camera: Camera, shape: tuple[int, 
     if labels is None and ui.size:
         # only the pixels the candidates fall on are needed: the segment map of their bounding box
         window = (int(ui.min()), int(vi.min()), int(ui.max()) + 1, int(vi.max()) + 1)
-        lab[inside] = segment_map(body, q, camera, (w, h), window=window)[vi - window[1], ui - window[0]]
+        Rg, pg, _ = body.kinematics(q)
+        lab[inside] = _segment_map(body, Rg, pg, camera, int(w), int(h), window)[vi - window[1], ui - window[0]]
     elif ui.size:
         lab[inside] = labels[vi, ui]
     out = np.zeros(n_all, dtype=bool)

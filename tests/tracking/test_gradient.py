@@ -192,3 +192,50 @@ def test_a_replaced_field_of_a_solved_view_is_used():
     fresh = gauss_newton(body, qa, [k], [fresh_view])
     np.testing.assert_allclose(again.q, fresh.q, rtol=0, atol=1e-12)
     assert abs(again.q[k] - first.q[k]) > 1e-6  # the weights did change the solve
+
+
+def test_points_ruled_out_on_a_level_give_no_rows_there():
+    """A level's normal equations over a view whose start levels (or cover edges) rule out some
+    points equal those of a view that holds only the other points: the ruled-out points are
+    left out of that level's projection, and every other point's rows are the same."""
+    from arkit.tracking.gradient import _normal_equations
+
+    body = Body.human()
+    cam = Camera.side_view(body, (240, 180))
+    video, qa, _ = two_frames(body, cam, ("RightLeg", "Xrotation"), 6.0, (240, 180))
+    view = views_for(body, [cam], [video], qa)[0]
+    n = len(view.points)
+    start = np.where(np.arange(n) % 3 == 0, 0, 2)  # a third of the points only on level 0
+    edge = np.where(np.arange(n) % 5 == 0, 1.0, 50.0)  # a fifth next to a cover edge
+    masked = ViewTerms(view.pyramid, view.points, view.templates, view.template_weights, radius=view.radius,
+                       start_level=start, edge_distance=edge)
+    ids = body.channel_ids([("RightLeg", "Xrotation"), ("RightUpLeg", "Xrotation"), ("Hips", "Zposition")])
+    for level in (0, 1, 2):
+        keep = (level <= start) & ((level == 0) | (edge >= 1.5 * 2.0 ** level))
+        alone = ViewTerms(view.pyramid, view.points[keep], [t[keep] for t in view.templates],
+                          view.template_weights, radius=view.radius[keep])
+        H, g, s = _normal_equations(body, qa, ids, [masked], level, "huber", 1.0, 2.0)
+        H2, g2, s2 = _normal_equations(body, qa, ids, [alone], level, "huber", 1.0, 2.0)
+        assert 0 < keep.sum() < n or (level == 0 and keep.all())
+        np.testing.assert_array_equal(H, H2)
+        np.testing.assert_array_equal(g, g2)
+        assert s == s2
+    none = ViewTerms(view.pyramid, view.points, view.templates, view.template_weights, start_level=np.zeros(n, int))
+    assert _normal_equations(body, qa, ids, [none], 1, "huber", 1.0, 2.0)[0] is None  # no point on level 1
+
+
+def test_jacobian_rows_with_a_kept_mask():
+    """``jacobian_rows(..., moved=)`` with the caller's mask gives the rows it computes itself."""
+    body = Body.human()
+    q = body.vector(body.rest_pose())
+    q[body.channel_index(("RightLeg", "Xrotation"))] = 30.0
+    Rg, pg, axes = body.kinematics(q)
+    idx = np.arange(0, len(body.local_points), 7)
+    p = body.point_positions(Rg, pg, idx)
+    w = np.random.default_rng(3).normal(size=(len(idx), 3))
+    ids = body.channel_ids([("RightLeg", "Xrotation"), ("Hips", "Xposition"), ("LeftArm", "Zrotation")])
+    moved = body.descendants[body.channel_joint[ids]][:, body.point_joint[idx]].T
+    rows = body.jacobian_rows(w, p, idx, pg, axes, ids, moved=moved)
+    np.testing.assert_array_equal(rows, body.jacobian_rows(w, p, idx, pg, axes, ids))
+    J = body.jacobian(q, dofs=[body.channels[i] for i in ids])[idx]  # (n, 3, K), eq. (3)
+    np.testing.assert_allclose(rows, np.einsum("ni,nik->nk", w, J), atol=1e-12)
