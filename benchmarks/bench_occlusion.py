@@ -51,6 +51,7 @@ import pandas as pd  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
+from arkit.errors import ArkitWarning  # noqa: E402
 from arkit.evaluate import PROTOCOL_V2, load_protocol, occlusion_benchmark  # noqa: E402
 from arkit.evaluate.fillers import offline_fillers  # noqa: E402
 from arkit.evaluate.predictors import ARKalman, default_predictors  # noqa: E402
@@ -87,8 +88,8 @@ def offline_predictors(only=None) -> dict:
 def _task(args):
     name, frame, groups, mode, history, everything, only = args
     preds = causal_predictors(everything) if mode == "causal" else offline_predictors(only)
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
+    with warnings.catch_warnings():  # arkit's own notes on fits and fills (the benchmark scores them);
+        warnings.filterwarnings("ignore", category=ArkitWarning)  # anything else is shown
         res = occlusion_benchmark([frame], groups, gaps=P.gaps, seed_frames=P.seed_frames, history=history,
                                   step=P.step, predictors=preds, names=[name], n_boot=1, seed=0, mode=mode)
     return res.errors.assign(mode=mode, history=history)
@@ -288,7 +289,8 @@ def main() -> None:
         errors = run(data, "offline", history, args.jobs, False, args.fillers)
         if args.reuse:
             old = pd.read_csv(args.reuse)
-            old = old[(old["mode"] == "offline") & (old["history"] == history) & ~old["predictor"].isin(errors["predictor"])]
+            old = old[(old["mode"] == "offline") & (old["history"] == history) & old["sequence"].isin(data.names)
+                      & ~old["predictor"].isin(errors["predictor"])]
             errors = pd.concat([old[errors.columns], errors], ignore_index=True)
             print(f"reused from {args.reuse}: {', '.join(dict.fromkeys(old['predictor']))}")
         results.append(errors)

@@ -20,10 +20,14 @@ nearest to the neighbouring observed frames.
 
 from __future__ import annotations
 
+import warnings
+from dataclasses import dataclass, field
+
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-__all__ = ["detect_flips", "joint_triples", "to_rotation_vectors", "from_rotation_vectors"]
+__all__ = ["detect_flips", "joint_triples", "to_rotation_vectors", "from_rotation_vectors", "FlipPlan",
+           "prepare_flips", "restore_flips"]
 
 
 def detect_flips(values: np.ndarray, threshold: float = 90.0) -> list[tuple[int, int, float]]:
@@ -122,9 +126,141 @@ def from_rotation_vectors(rotvec: np.ndarray, order: str, reference: np.ndarray,
     """
     R = Rotation.from_euler(order, reference, degrees=True) * Rotation.from_rotvec(rotvec)
     with np.errstate(all="ignore"):
-        import warnings
-
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")  # gimbal lock: scipy still returns one valid triple
             euler = R.as_euler(order, degrees=True)
     return euler + 360.0 * np.round((near - euler) / 360.0)
+
+
+@dataclass
+class FlipPlan:
+    """What :func:`prepare_flips` did to a frame, for :func:`restore_flips` to undo.
+
+    Attributes
+    ----------
+    work : (n, k) ndarray
+        The values to fill: whole turns unwrapped, joints with branch changes as rotation vectors
+        (degrees).
+    report : dict
+        ``whole_turns`` (channel -> turns removed), ``branch_changes`` (joint -> frames) and
+        ``filled_as_rotation`` (joints), as ``values.attrs["flips"]`` reports it.
+    rotation : dict
+        joint -> (its columns, its axis order, the reference triple).
+    """
+
+    work: np.ndarray
+    report: dict = field(default_factory=lambda: {"whole_turns": {}, "branch_changes": {}, "filled_as_rotation": []})
+    rotation: dict = field(default_factory=dict)
+
+
+def prepare_flips(arr: np.ndarray, names: list, threshold: float = 90.0, triples: bool = True) -> FlipPlan:
+    """Unwrap whole turns of every angle channel and turn the three-angle joints whose angles
+    still jump by ``threshold`` or more (and are hidden together) into rotation vectors.
+
+    Parameters
+    ----------
+    arr : (n, k)
+        Angles in degrees, NaN where hidden.
+    names : list
+        The column names (positions, named ``...position``, are left alone).
+    threshold : float
+    triples : bool
+        Look for branch changes (needs names of the ``joint/Zrotation`` kind).
+
+    Returns
+    -------
+    FlipPlan
+
+    Examples
+    --------
+    >>> plan = prepare_flips(np.array([[170.0], [np.nan], [-170.0]]), ["hip/Yrotation"])
+    >>> plan.work[:, 0].tolist(), plan.report["whole_turns"]
+    ([170.0, nan, 190.0], {'hip/Yrotation': 1})
+    """
+    observed = np.isfinite(arr)
+    plan = FlipPlan(arr.copy())
+    work, report = plan.work, plan.report
+    for j in [j for j, c in enumerate(names) if not _is_position(c)]:  # whole turns: unwrap (exact)
+        rows = np.flatnonzero(observed[:, j])
+        turns = int(np.sum(np.abs(np.diff(arr[rows, j])) > 180.0))
+        if turns:
+            work[rows, j] = np.unwrap(arr[rows, j], period=360.0)
+            report["whole_turns"][names[j]] = turns
+    for joint, (cols, order) in (joint_triples(names) if triples else {}).items():
+        idx = [names.index(c) for c in cols]
+        jumps = detect_flips(work[:, idx], threshold)
+        together = all(np.array_equal(observed[:, idx[0]], observed[:, i]) for i in idx[1:])
+        if jumps and together and not observed[:, idx[0]].all():
+            report["branch_changes"][joint] = len({row for row, _, _ in jumps})
+            ok = np.flatnonzero(observed[:, idx[0]])
+            reference = work[ok[len(ok) // 2], idx]
+            plan.rotation[joint] = (idx, order, reference)
+            work[:, idx] = np.degrees(to_rotation_vectors(work[:, idx], order, reference))
+            report["filled_as_rotation"].append(joint)
+    return plan
+
+
+def restore_flips(plan: FlipPlan, values: np.ndarray, var: np.ndarray, mask: np.ndarray, arr: np.ndarray,
+                  names: list) -> None:
+    """Bring filled ``values`` (in the plan's ``work`` space) back to the data's convention, in place.
+
+    Rotation vectors become Euler triples on the data's branch and nearest whole turn (a frame
+    where only some of a vector's components were filled is left unfilled: a rotation needs all
+    three); unwrapped channels are wrapped back into +-180 when all their observed values lie
+    there, else moved by whole turns to lie nearest the nearest observed value.
+
+    Parameters
+    ----------
+    plan : FlipPlan
+    values, var, mask : (n, k)
+        The fill, its variance and where it was made (updated in place).
+    arr : (n, k)
+        The original data.
+    names : list
+
+    Returns
+    -------
+    None
+
+    Examples
+    --------
+    >>> arr = np.array([[170.0], [np.nan], [-170.0]])
+    >>> plan = prepare_flips(arr, ["hip/Yrotation"])
+    >>> values, mask = np.array([[170.0], [180.0], [190.0]]), np.array([[False], [True], [False]])
+    >>> restore_flips(plan, values, np.zeros((3, 1)), mask, arr, ["hip/Yrotation"])
+    >>> float(values[1, 0])
+    -180.0
+    """
+    observed = np.isfinite(arr)
+    for idx, order, reference in plan.rotation.values():
+        whole = mask[:, idx].all(axis=1)
+        partial = np.flatnonzero(mask[:, idx].any(axis=1) & ~whole)
+        for j in idx:
+            mask[partial, j] = False
+            values[partial, j] = np.nan
+            var[partial, j] = 0.0
+        rows = np.flatnonzero(whole)
+        if rows.size:
+            near = arr[np.ix_(_nearest(observed[:, idx[0]], rows), idx)]
+            values[np.ix_(rows, idx)] = from_rotation_vectors(np.radians(values[np.ix_(rows, idx)]), order,
+                                                             reference, near)
+    in_rotation = {j for idx, _, _ in plan.rotation.values() for j in idx}
+    for j, name in enumerate(names):
+        if name in plan.report["whole_turns"] and j not in in_rotation:
+            fill = np.flatnonzero(mask[:, j])
+            if np.all(np.abs(arr[observed[:, j], j]) <= 180.0):
+                values[fill, j] = (values[fill, j] + 180.0) % 360.0 - 180.0
+            else:
+                ref = arr[_nearest(observed[:, j], fill), j]
+                values[fill, j] += 360.0 * np.round((ref - values[fill, j]) / 360.0)
+
+
+def _is_position(label) -> bool:
+    last = label[-1] if isinstance(label, tuple) else str(label).rsplit("/", 1)[-1]
+    return isinstance(last, str) and "position" in last.lower()
+
+
+def _nearest(observed: np.ndarray, rows: np.ndarray) -> np.ndarray:
+    """For each of ``rows``, the nearest observed row."""
+    ok = np.flatnonzero(observed)
+    return ok[np.abs(ok[None, :] - rows[:, None]).argmin(axis=1)]

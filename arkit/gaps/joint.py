@@ -23,7 +23,7 @@ import numpy as np
 from .._validate import as_frame_2d, check_flag, check_option, check_order
 from .._wrap import Labels
 from ..ar.fit import METHODS
-from ..errors import ArkitError, GapWarning, InsufficientDataError
+from ..errors import ArkitError, ArkitValueError, GapWarning, InsufficientDataError
 from ..kalman import KalmanFilter
 from ..var import fit_var, max_var_order
 from .guard import MIN_HISTORY, check_min_history, step_variance, warn_short
@@ -70,15 +70,19 @@ def _hold_episode(arr, finite, a, b, s, e):
 
 def predict_gaps_var(frame, *, method: str = "burg", order: int | None = None, max_order: int | None = None,
                      criterion: str = "aic", shrinkage: float = 0.0, min_history: int | None = None,
-                     causal: bool = True, max_donors: int = 1, flips: str = "auto") -> GapPrediction:
+                     causal: bool = True, max_donors: int = 1, flips: str = "auto",
+                     candidates=None) -> GapPrediction:
     """Predict the hidden entries of several channels with one vector AR model and the Kalman filter.
 
     ``causal=False`` fills the gaps offline instead, as when cleaning a recording: each hidden
     channel gets candidate fills, each a Rauch-Tung-Striebel smoother that uses the frames before
     and after each gap and the donors in it (an integrated VAR of its velocities alone and with up
     to ``max_donors`` visible channels, order by AICc, at most ``max_order``, default 8; the
-    stationary AR of its angles; and a cubic spline), combined by their score on pseudo-gaps
-    hidden in its own observed frames, with intervals scaled on them (:mod:`arkit.gaps.offline`). With ``flips="auto"``
+    stationary AR of its angles), combined by their score on pseudo-gaps hidden in the observed
+    frames, with one set of weights for the channels hidden together and intervals scaled on the
+    pseudo-gaps (:mod:`arkit.gaps.offline`); ``candidates`` names the families to stack (default
+    ``("velocity", "AR")``; ``("velocity",)`` is the velocity models alone, ``"spline"`` adds a
+    cubic spline; causally it must be None). With ``flips="auto"``
     Euler-angle flips are detected and handled: whole turns are unwrapped and the fill wrapped
     back; a three-angle joint whose angles still jump by ``>= 90`` degrees (a branch change) is
     filled as rotation vectors and converted back (:mod:`arkit.gaps.flips`). What was done is in
@@ -103,6 +107,11 @@ def predict_gaps_var(frame, *, method: str = "burg", order: int | None = None, m
         gets its own AR model (:func:`arkit.predict_gaps`) when the run has at least
         ``min(20, min_history)`` frames; below that, each hidden entry is held at its
         channel's last value with a random-walk variance.
+    causal : bool
+        True: predict each gap from its past (a live tracker). False: fill offline (above).
+    max_donors, flips, candidates :
+        Offline only: the most visible donors per hidden channel, the Euler-flip handling
+        (``"auto"`` or ``"off"``) and the candidate families to stack.
 
     Returns
     -------
@@ -137,8 +146,12 @@ def predict_gaps_var(frame, *, method: str = "burg", order: int | None = None, m
     if not check_flag(causal, "causal"):
         from .offline import fill_offline
 
+        from .offline import DEFAULT_CANDIDATES
+
         return fill_offline(frame, max_order=8 if max_order is None else max_order, max_donors=max_donors,
-                            flips=flips)
+                            flips=flips, candidates=DEFAULT_CANDIDATES if candidates is None else candidates)
+    if candidates is not None:
+        raise ArkitValueError("candidates= chooses the offline fill's families; it needs causal=False")
     method = check_option(method, "method", METHODS)
     order = check_order(order, "order", allow_none=True)
     max_order = check_order(max_order, "max_order", allow_none=True)

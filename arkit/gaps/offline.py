@@ -15,13 +15,15 @@ and after the gap and the visible channels in it:
   channel's observed frames, the curvature-minimising bridge; it needs no model, and it blows up
   inside long gaps in a way the pseudo-gaps elsewhere do not see.
 
-Which to trust is decided inside the data, per channel, never by a benchmark: gaps as long as
-the channel's longest are hidden in its own observed frames (:func:`pseudo_gaps`), every
-candidate is refitted without them and fills them, and the fill is the convex combination of the
-candidates with the least squared error there (:func:`stack_weights`, stacking in Breiman's
-sense: non-negative least squares, normalised). Its variance is the weighted variance of the
-model candidates, scaled so that the 95% intervals cover 95% of the pseudo-gaps' frames (never
-narrowed: :func:`interval_scale`).
+Which to trust is decided inside the data, never by a benchmark (:mod:`arkit.gaps.stacking`):
+gaps as long as the channel's longest are hidden in its own observed frames, every candidate is
+refitted without them and fills them, and the fill is the convex combination of the candidates
+with the least squared error there (stacking in Breiman's sense). The channels hidden together (a
+limb: :func:`fill_offline` groups the channels whose hidden frames are the same) share one set of
+weights, fitted on all their pseudo-gaps, and the weights are shrunk toward equal weights when the
+pseudo-gaps are few (:func:`~arkit.gaps.stacking.pooled_weights`). The fill's variance is the
+model candidates' variance under the same weights, scaled so that the 95% intervals cover 95% of
+the pseudo-gaps' frames (never narrowed: :func:`~arkit.gaps.stacking.interval_scale`).
 """
 
 from __future__ import annotations
@@ -32,17 +34,19 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
-from .._validate import as_frame_2d, check_option, check_order, check_positive, two_sided_z
-from ..errors import ArkitValueError, GapWarning, InsufficientDataError
+from .._validate import as_frame_2d, check_option, check_order, check_positive
+from ..errors import ArkitValueError, GapWarning, InsufficientDataError, UnknownNameError
 from . import flips as fl
 from .result import GapPrediction
 from .smoother import fit_stationary_ar, fit_velocity_var, levels_coef, runs, smooth_exact, smooth_integrated
+from .stacking import PRIOR_GAPS, interval_scale, pooled_weights, pseudo_gaps, stack_weights
 
+# the names of arkit.gaps.smoother and arkit.gaps.stacking stay importable from here (they lived here)
 __all__ = ["runs", "fit_velocity_var", "levels_coef", "smooth_integrated", "rank_donors", "pseudo_gaps",
-           "stack_weights", "interval_scale", "OfflineFit", "fill_channel", "check_candidates", "CANDIDATES",
-           "DEFAULT_CANDIDATES"]
+           "stack_weights", "pooled_weights", "interval_scale", "OfflineFit", "fill_channels", "fill_channel",
+           "fill_offline", "check_candidates", "CANDIDATES", "DEFAULT_CANDIDATES"]
 
-#: The candidate families of :func:`fill_channel` (the velocity family with 0 to ``max_donors`` donors).
+#: The candidate families of :func:`fill_channels` (the velocity family with 0 to ``max_donors`` donors).
 CANDIDATES = ("velocity", "AR", "spline")
 #: The default: the two model families. The spline is left out because its failure, blowing up
 #: inside a long gap whose ends curve, is local to that gap and the pseudo-gaps elsewhere do not
@@ -70,6 +74,14 @@ class OfflineFit:
         How many pseudo-gaps were scored.
     scale : float
         The factor applied to the standard deviation (>= 1).
+    group : list
+        The channels that share the weights and the scale (this one among them).
+
+    Examples
+    --------
+    >>> fit = OfflineFit({"velocity": 0.25, "AR": 0.75}, pseudo_gaps=8, scale=1.3)
+    >>> max(fit.weights, key=fit.weights.get), fit.scale
+    ('AR', 1.3)
     """
 
     weights: dict
@@ -79,6 +91,7 @@ class OfflineFit:
     ar_order: int | None = None
     pseudo_gaps: int = 0
     scale: float = 1.0
+    group: list = field(default_factory=list)
 
 
 class _Fits(list):
@@ -91,13 +104,37 @@ class _Fits(list):
             warnings.warn(f"models[channel][{key!r}] is deprecated: models[channel] lists (start, stop, "
                           f"OfflineFit) like the causal path; use models[channel][0][2].{self._OLD[key]}",
                           DeprecationWarning, stacklevel=2)
+            if not len(self):  # the old dict had no entry for a channel without gaps
+                raise UnknownNameError(f"models[channel][{key!r}]: the channel has no gap, so no offline fit")
             return getattr(super().__getitem__(0)[2], self._OLD[key])
         return super().__getitem__(key)
 
 
 def rank_donors(Y: np.ndarray, target: int, candidates: list[int]) -> list[int]:
     """Candidates ordered by the absolute correlation of their velocities with the target's,
-    over the frames where both are observed (ties keep the given order)."""
+    over the frames where both are observed (ties keep the given order).
+
+    Parameters
+    ----------
+    Y : (n, k)
+        The channels, NaN where hidden.
+    target : int
+        The column to find donors for.
+    candidates : list of int
+        The columns that may donate.
+
+    Returns
+    -------
+    list of int
+        ``candidates``, best first.
+
+    Examples
+    --------
+    >>> t = np.arange(50.0)
+    >>> Y = np.column_stack([np.sin(t / 4), np.cos(t), np.sin(t / 4) * 3 + 1])
+    >>> rank_donors(Y, 0, [1, 2])
+    [2, 1]
+    """
     dv = np.diff(Y, axis=0)
     ok = np.isfinite(dv[:, target])
     scores = []
@@ -108,68 +145,6 @@ def rank_donors(Y: np.ndarray, target: int, candidates: list[int]) -> list[int]:
         scores.append(abs(float(np.mean((x - x.mean()) * (y - y.mean())) / (sx * sy))) if both.sum() > 2 and sx * sy > 0 else 0.0)
     order = np.argsort(-np.asarray(scores), kind="stable")
     return [candidates[i] for i in order]
-
-
-def pseudo_gaps(observed: np.ndarray, length: int, guard: int, count: int) -> list[tuple[int, int]]:
-    """Up to ``count`` gaps of ``length`` frames inside the observed frames, each with ``guard``
-    observed frames on either side, spread evenly over the places where one fits.
-
-    Examples
-    --------
-    >>> pseudo_gaps(np.r_[np.ones(30, bool), np.zeros(5, bool), np.ones(30, bool)], 4, 3, 2)
-    [(3, 7), (58, 62)]
-    """
-    fits = []
-    for a, b in runs(observed):
-        fits += list(range(a + guard, b - guard - length + 1))
-    if not fits:
-        return []
-    picks = np.unique(np.linspace(0, len(fits) - 1, count).round().astype(int))
-    out, last = [], -np.inf
-    for i in picks:  # keep them apart: a pseudo-gap's guard never overlaps another
-        if fits[i] >= last:
-            out.append((fits[i], fits[i] + length))
-            last = fits[i] + length + 2 * guard
-    return out
-
-
-def stack_weights(fills: np.ndarray, truth: np.ndarray) -> np.ndarray:
-    """Convex weights of candidate fills (columns of ``fills``) with the least squared error
-    against ``truth``: non-negative least squares, normalised to sum to 1 (Breiman's stacking).
-
-    Examples
-    --------
-    >>> t = np.linspace(0, 1, 20)
-    >>> stack_weights(np.column_stack([t, t ** 2, np.ones(20)]), 0.3 * t + 0.7 * t ** 2).round(6).tolist()
-    [0.3, 0.7, 0.0]
-    """
-    from scipy.optimize import nnls
-
-    w, _ = nnls(fills, truth)
-    if w.sum() <= 0:  # no positive combination helps: the best single candidate
-        w = np.zeros(fills.shape[1])
-        w[int(np.argmin(((fills - truth[:, None]) ** 2).mean(axis=0)))] = 1.0
-    return w / w.sum()
-
-
-def interval_scale(errors: np.ndarray, variances: np.ndarray, alpha: float = 0.05) -> float:
-    """The factor (>= 1) on the standard deviation that makes the ``1 - alpha`` Gaussian interval
-    cover ``1 - alpha`` of ``errors``: the conformal quantile of the standardised errors (on
-    pseudo-gaps that also chose the stacking weights, so not a split-conformal guarantee).
-
-    Examples
-    --------
-    >>> e = np.random.default_rng(0).normal(0, 2, 4000)  # errors twice the stated deviation
-    >>> round(interval_scale(e, np.ones(4000)), 1)
-    2.0
-    """
-    ok = variances > 0
-    if not ok.any():
-        return 1.0
-    z = np.abs(errors[ok]) / np.sqrt(variances[ok])
-    n = z.size
-    q = np.quantile(z, min(1.0, np.ceil((n + 1) * (1 - alpha)) / n), method="higher")
-    return float(max(1.0, q / two_sided_z(alpha)))
 
 
 def _candidates(Y: np.ndarray, target: int, ranked: list[int], max_order: int, max_donors: int):
@@ -202,31 +177,19 @@ def _candidates(Y: np.ndarray, target: int, ranked: list[int], max_order: int, m
     return out
 
 
-def fill_channel(Y: np.ndarray, target: int, donors: list[int], *, max_order: int = 8, max_donors: int = 1,
-                 n_pseudo: int = 8, candidates=DEFAULT_CANDIDATES, alpha: float = 0.05
-                 ) -> tuple[np.ndarray, np.ndarray, OfflineFit]:
-    """Fill the hidden frames of one channel with the stacked offline candidates (module docstring).
+@dataclass
+class _Channel:
+    """One target's candidates: on all frames (``full``) and refitted without its pseudo-gaps."""
 
-    Parameters
-    ----------
-    Y : (n, k)
-        The channels, NaN where hidden; column ``target`` is filled.
-    donors : list of int
-        Columns observed wherever the target is hidden (ranked by :func:`rank_donors`).
-    max_order, max_donors : int
-        The largest velocity-VAR order and number of donors.
-    n_pseudo : int
-        Pseudo-gaps to score the candidates on.
-    candidates : sequence of {"velocity", "AR", "spline"}
-        The families to stack (default :data:`DEFAULT_CANDIDATES`). Without room for a pseudo-gap the fill is the velocity model
-        with ``min(1, max_donors)`` donors (or the first candidate that fits).
+    target: int
+    full: dict
+    cv: list
+    hide: np.ndarray | None = None
+    trial: dict = field(default_factory=dict)
+    ranked: list = field(default_factory=list)
 
-    Returns
-    -------
-    mean, var : (n,)
-        The target's values with its gaps filled, and the fill's variance (0 where observed).
-    fit : OfflineFit
-    """
+
+def _prepare(Y, target, donors, max_order, max_donors, n_pseudo, candidates) -> _Channel:
     observed = np.isfinite(Y[:, target])
     length = max((b - a for a, b in runs(~observed)), default=0)
     ranked = rank_donors(Y, target, donors)[:max_donors]
@@ -235,34 +198,170 @@ def fill_channel(Y: np.ndarray, target: int, donors: list[int], *, max_order: in
     if not full:
         raise InsufficientDataError("no candidate fill could be fitted")
     cv = pseudo_gaps(observed, length, max_order + 2, n_pseudo) if length else []
+    ch = _Channel(target, full, cv, ranked=ranked)
+    if cv:
+        ch.hide = np.zeros(len(Y), bool)
+        for a, b in cv:
+            ch.hide[a:b] = True
+        Ycv = Y.copy()
+        Ycv[ch.hide, target] = np.nan
+        ch.trial = {n: c for n, c in keep(_candidates(Ycv, target, ranked, max_order, max_donors)).items()
+                    if n in full and np.all(np.isfinite(c[0][ch.hide]))}
+    return ch
+
+
+def fill_channels(Y: np.ndarray, targets: list[int], donors: list[int], *, max_order: int = 8,
+                  max_donors: int = 1, n_pseudo: int = 8, candidates=DEFAULT_CANDIDATES, alpha: float = 0.05,
+                  prior: float = PRIOR_GAPS) -> list[tuple[np.ndarray, np.ndarray, OfflineFit]]:
+    """Fill the hidden frames of several channels with one set of stacking weights (module docstring).
+
+    Each target gets its candidate fills and its own pseudo-gaps; the weights are those of the
+    whole group (:func:`~arkit.gaps.stacking.pooled_weights` over every target's pseudo-gap
+    frames, shrunk toward equal weights by ``prior`` pseudo-gaps), and so is the interval scale.
+    Give the channels hidden together (one limb): they share the motion, so their pseudo-gaps are
+    evidence about the same choice. A single target is stacked alone.
+
+    Parameters
+    ----------
+    Y : (n, k)
+        The channels, NaN where hidden; the columns ``targets`` are filled.
+    targets : list of int
+        The columns to fill, stacked together.
+    donors : list of int
+        Columns observed wherever the targets are hidden (ranked per target by :func:`rank_donors`).
+    max_order, max_donors : int
+        The largest velocity-VAR order and number of donors.
+    n_pseudo : int
+        Pseudo-gaps per target to score the candidates on.
+    candidates : sequence of {"velocity", "AR", "spline"}
+        The families to stack (default :data:`DEFAULT_CANDIDATES`).
+    alpha : float
+        The intervals' level that the scale is fitted for (``1 - alpha`` coverage).
+    prior : float
+        The equal-weight prior's strength in pseudo-gaps (:data:`~arkit.gaps.stacking.PRIOR_GAPS`);
+        without room for any pseudo-gap the weights are equal.
+
+    Returns
+    -------
+    list of (mean, var, OfflineFit), one per target
+        ``mean`` and ``var`` (n,): the target's values with its gaps filled, and the fill's
+        variance (0 where observed).
+
+    Examples
+    --------
+    Two channels hidden together, with a visible third as donor: one set of weights, and
+    variances only where a value was filled:
+
+    >>> rng = np.random.default_rng(0)
+    >>> Y = rng.standard_normal((300, 3)).cumsum(axis=0)
+    >>> Y[150:165, :2] = np.nan
+    >>> (m0, v0, fit0), (m1, v1, fit1) = fill_channels(Y, [0, 1], [2])
+    >>> fit0.weights == fit1.weights, fit0.group, fit0.pseudo_gaps
+    (True, [0, 1], 4)
+    >>> bool(np.all(v0[150:165] > 0) and np.all(v0[:150] == 0))
+    True
+    """
+    targets = list(targets)
+    if not targets:
+        raise ArkitValueError("targets is empty: name at least one column to fill")
+    chans = [_prepare(Y, j, donors, max_order, max_donors, n_pseudo, candidates) for j in targets]
+    names = [n for n in chans[0].trial if all(n in c.trial for c in chans)] if all(c.trial for c in chans) else []
+    if names:
+        groups = [chans]
+    else:  # nothing every target can be scored on: each is stacked on its own
+        groups = [[c] for c in chans]
+    out = {}
+    for group in groups:
+        out.update(_stack(Y, group, names or None, alpha, prior))
+    return [out[j] for j in targets]
+
+
+def _stack(Y, group: list, names, alpha: float, prior: float) -> dict:
+    """Fill every channel of ``group`` with the weights of their pooled pseudo-gaps."""
+    if names is None:  # one channel alone
+        names = list(group[0].trial)
     scores, weights, scale = {}, {}, 1.0
+    if names:
+        P = np.concatenate([np.column_stack([c.trial[n][0][c.hide] for n in names]) for c in group])
+        truth = np.concatenate([Y[c.hide, c.target] for c in group])
+        n_gaps = len({g for c in group for g in c.cv})
+        w = pooled_weights(P, truth, n_gaps, prior)
+        weights = {n: float(wi) for n, wi in zip(names, w) if wi > 0}
+        v_cv = np.concatenate([_stacked_variance(c.trial, weights, c.hide) for c in group])
+        scale = interval_scale(P @ w - truth, v_cv, alpha)
+        for c in group:
+            scores[c.target] = {n: float(np.mean((c.trial[n][0][c.hide] - Y[c.hide, c.target]) ** 2)) for n in names}
+    else:  # no pseudo-gap anywhere: equal weights over what every channel has
+        common = [n for n in group[0].full if all(n in c.full for c in group)]
+        weights = {n: 1.0 / len(common) for n in common} if common else {}
+    out = {}
+    members = [c.target for c in group]
+    for c in group:
+        w = weights if weights and all(n in c.full for n in weights) else {n: 1.0 / len(c.full) for n in c.full}
+        mean, var = _combine(c.full, w)
+        used = max((n for n in w if n.startswith("velocity")), key=lambda n: len(c.full[n][2]["donors"]),
+                   default=None)
+        info = c.full[used][2] if used else {}
+        fit = OfflineFit(dict(w), scores.get(c.target, {}), info.get("donors", []), info.get("velocity_order"),
+                         c.full["AR"][2]["ar_order"] if "AR" in w else None, len(c.cv), scale, members)
+        out[c.target] = (mean, scale**2 * var, fit)
+    return out
+
+
+def fill_channel(Y: np.ndarray, target: int, donors: list[int], *, max_order: int = 8, max_donors: int = 2,
+                 n_pseudo: int = 8) -> tuple[np.ndarray, np.ndarray, dict]:
+    """Deprecated: the integrated-VAR fill of one channel as the first offline filler made it.
+
+    The model is the target with its ``d`` best donors (:func:`rank_donors`), ``d`` from 0 to
+    ``max_donors`` chosen by the least squared error on pseudo-gaps (``d = 1``, or 0 without
+    donors, where none fits). Use :func:`fill_channels` (stacked candidates, an
+    :class:`OfflineFit` per channel; ``candidates=("velocity",)`` for the velocity family alone).
+
+    Returns
+    -------
+    mean, var : (n,)
+        The target's values with its gaps filled, and the fill's variance (0 where observed).
+    info : dict
+        ``donors`` (positions used), ``order``, ``scores`` (pseudo-gap MSE per ``d``) and
+        ``pseudo_gaps`` (how many).
+
+    Examples
+    --------
+    >>> y = np.r_[np.arange(10.0), np.nan, np.nan, np.arange(12.0, 30.0)]
+    >>> with warnings.catch_warnings():
+    ...     warnings.simplefilter("ignore", DeprecationWarning)
+    ...     mean, var, info = fill_channel(y[:, None], 0, [])
+    >>> mean[10:12].round(6).tolist(), info["donors"]
+    ([10.0, 11.0], [])
+    """
+    warnings.warn("fill_channel is deprecated and will be removed in the next release: use "
+                  "fill_channels(Y, [target], donors) (stacked candidates, an OfflineFit per channel; "
+                  "candidates=('velocity',) for the velocity models alone)", DeprecationWarning, stacklevel=2)
+    observed = np.isfinite(Y[:, target])
+    length = max((b - a for a, b in runs(~observed)), default=0)
+    ranked = rank_donors(Y, target, donors)[:max_donors]
+    scores = {}
+    cv = pseudo_gaps(observed, length, max_order + 2, n_pseudo) if length and ranked else []
     if cv:
         hide = np.zeros(len(Y), bool)
         for a, b in cv:
             hide[a:b] = True
-        Ycv = Y.copy()
-        Ycv[hide, target] = np.nan
-        trial = {n: c for n, c in keep(_candidates(Ycv, target, ranked, max_order, max_donors)).items()
-                 if n in full and np.all(np.isfinite(c[0][hide]))}
-        if trial:
-            names = list(trial)
-            truth = Y[hide, target]
-            P = np.column_stack([trial[n][0][hide] for n in names])
-            scores = {n: float(np.mean((P[:, i] - truth) ** 2)) for i, n in enumerate(names)}
-            w = stack_weights(P, truth)
-            weights = {n: float(wi) for n, wi in zip(names, w) if wi > 0}
-            v_cv = _stacked_variance(trial, weights, hide)
-            scale = interval_scale(P @ w - truth, v_cv, alpha)
-    if not weights:
-        default = "velocity" + (" + 1 donor" if ranked and max_donors else "")
-        weights = {default if default in full else next(iter(full)): 1.0}
-    mean, var = _combine(full, weights)
-    var = scale**2 * var
-    used = max((n for n in weights if n.startswith("velocity")), key=lambda n: len(full[n][2]["donors"]), default=None)
-    fit = OfflineFit(weights, scores, full[used][2]["donors"] if used else [],
-                     full[used][2]["velocity_order"] if used else None,
-                     full["AR"][2]["ar_order"] if "AR" in weights else None, len(cv), scale)
-    return mean, var, fit
+        for d in range(len(ranked) + 1):
+            Ycv = Y[:, [target] + ranked[:d]].copy()
+            Ycv[hide, 0] = np.nan
+            try:
+                A, sigma, mu = fit_velocity_var(Ycv, max_order)
+            except InsufficientDataError:
+                continue
+            err = smooth_integrated(Ycv, A, sigma, mu)[0][hide, 0] - Y[hide, target]
+            if np.all(np.isfinite(err)):
+                scores[d] = float(np.mean(err**2))
+    d = min(scores, key=scores.get) if scores else min(1, len(ranked))
+    cols = [target] + ranked[:d]
+    A, sigma, mu = fit_velocity_var(Y[:, cols], max_order)
+    mean, var = smooth_integrated(Y[:, cols], A, sigma, mu)
+    return mean[:, 0], var[:, 0], {"donors": ranked[:d], "order": A.shape[0], "scores": scores,
+                                   "pseudo_gaps": len(cv)}
 
 
 def _stacked_variance(found: dict, weights: dict, rows) -> np.ndarray:
@@ -325,13 +424,32 @@ def check_candidates(candidates) -> tuple[str, ...]:
 
 
 def fill_offline(frame, *, max_order: int = 8, max_donors: int = 1, flips: str = "auto",
-                 threshold: float = 90.0, candidates=DEFAULT_CANDIDATES):
-    """The work of ``predict_gaps_var(frame, causal=False)``: see its docstring."""
+                 threshold: float = 90.0, candidates=DEFAULT_CANDIDATES, prior: float = PRIOR_GAPS
+                 ) -> GapPrediction:
+    """The work of ``predict_gaps_var(frame, causal=False)``: see its docstring.
+
+    The channels whose hidden frames are the same (a hidden limb) are filled together by
+    :func:`fill_channels`, with one set of stacking weights; ``prior`` is the strength of its
+    equal-weight prior in pseudo-gaps.
+
+    Examples
+    --------
+    >>> t = np.arange(300.0)
+    >>> frame = pd.DataFrame({"elbow": 20 * np.sin(t / 9), "wrist": 10 * np.cos(t / 9),
+    ...                       "knee": 15 * np.sin(t / 9 + 1)})
+    >>> frame.iloc[120:140, :2] = np.nan
+    >>> gp = fill_offline(frame)
+    >>> gp.models["elbow"][0][2].group
+    ['elbow', 'wrist']
+    >>> bool(gp.mask["elbow"].iloc[120:140].all())
+    True
+    """
     max_order = check_order(max_order, "max_order")
     max_donors = check_order(max_donors, "max_donors")
     candidates = check_candidates(candidates)
     flips = check_option(flips, "flips", ("auto", "off"))
     threshold = check_positive(threshold, "threshold", strict=True)
+    prior = check_positive(prior, "prior")
     arr, df = as_frame_2d(frame, "frame", allow_nan=True)
     n, k = arr.shape
     names = list(df.columns) if df is not None else list(range(k))
@@ -339,106 +457,49 @@ def fill_offline(frame, *, max_order: int = 8, max_donors: int = 1, flips: str =
     empty = ~observed.any(axis=0)
     if empty.any():
         raise InsufficientDataError(f"channel {names[int(np.argmax(empty))]!r} has no observed values")
-    report = {"whole_turns": {}, "branch_changes": {}, "filled_as_rotation": []}
-    work = arr.copy()
-    angle = [j for j, c in enumerate(names) if not _is_position(c)]
-    if flips == "auto":
-        for j in angle:  # whole turns: unwrap the observed samples (exact)
-            rows = np.flatnonzero(observed[:, j])
-            turns = int(np.sum(np.abs(np.diff(arr[rows, j])) > 180.0))
-            if turns:
-                work[rows, j] = np.unwrap(arr[rows, j], period=360.0)
-                report["whole_turns"][names[j]] = turns
-    # joints whose triples still jump after unwrapping are filled as rotation vectors
-    triples = fl.joint_triples(names) if flips == "auto" and df is not None else {}
-    rotation = {}
-    for joint, (cols, order) in triples.items():
-        idx = [names.index(c) for c in cols]
-        jumps = [f for f in fl.detect_flips(work[:, idx], threshold)]
-        hidden_together = np.array_equal(observed[:, idx[0]], observed[:, idx[1]]) and \
-            np.array_equal(observed[:, idx[0]], observed[:, idx[2]])
-        if jumps and hidden_together and not observed[:, idx[0]].all():
-            report["branch_changes"][joint] = len({row for row, _, _ in jumps})
-            ok = np.flatnonzero(observed[:, idx[0]])
-            reference = work[ok[len(ok) // 2], idx]
-            rotation[joint] = (idx, order, reference)
-            work[:, idx] = np.degrees(fl.to_rotation_vectors(work[:, idx], order, reference))
-            report["filled_as_rotation"].append(joint)
+    prep = fl.prepare_flips(arr, names, threshold, triples=flips == "auto" and df is not None) \
+        if flips == "auto" else fl.FlipPlan(arr.copy())
+    work = prep.work
     values, var, mask = work.copy(), np.zeros_like(work), np.zeros(work.shape, dtype=bool)
     models = {name: _Fits() for name in names}
-    for j in range(k):
-        miss = ~observed[:, j]
-        if not miss.any():
-            continue
-        donors = [c for c in range(k) if c != j and observed[miss, c].all()]
+    groups: dict[bytes, list[int]] = {}
+    for j in range(k):  # the channels hidden on the same frames are stacked together
+        if not observed[:, j].all():
+            groups.setdefault(np.packbits(~observed[:, j]).tobytes(), []).append(j)
+    for group in groups.values():
+        miss = ~observed[:, group[0]]
+        donors = [c for c in range(k) if c not in group and observed[miss, c].all()]
+        options = dict(max_order=max_order, max_donors=max_donors, candidates=candidates, prior=prior)
         try:
-            m, v, fit = fill_channel(work, j, donors, max_order=max_order, max_donors=max_donors,
-                                     candidates=candidates)
-        except InsufficientDataError as exc:
-            warnings.warn(f"channel {names[j]!r} was not filled: {exc}", GapWarning, stacklevel=3)
-            continue
-        done = miss & np.isfinite(m)
-        if (miss & ~done).any():
-            warnings.warn(f"channel {names[j]!r}: {int((miss & ~done).sum())} hidden frame(s) before its first "
-                          "observed frames (too near the start for its models) were not filled", GapWarning,
-                          stacklevel=3)
-        values[done, j], var[done, j], mask[done, j] = m[done], v[done], True
-        fit = OfflineFit(**{**fit.__dict__, "donors": [names[c] for c in fit.donors]})
-        models[names[j]] = _Fits((a, b, fit) for a, b in runs(done))
-    for joint, (idx, order, reference) in rotation.items():
-        whole = mask[:, idx].all(axis=1)  # a rotation needs all three of its vector's components
-        partial = np.flatnonzero(mask[:, idx].any(axis=1) & ~whole)
-        for j in idx:
-            mask[partial, j] = False
-            values[partial, j] = np.nan
-            var[partial, j] = 0.0
-        rows = np.flatnonzero(whole)
-        if rows.size:
-            near = _nearest_triples(arr, observed[:, idx[0]], idx, rows)
-            values[np.ix_(rows, idx)] = fl.from_rotation_vectors(np.radians(values[np.ix_(rows, idx)]), order,
-                                                                reference, near)
-    # back to the data's own convention: observed entries exactly as given; a channel whose
-    # observed values all lie within +-180 gets its filled values wrapped there too
-    in_rotation = {j for idx, _, _ in rotation.values() for j in idx}
-    for j in angle:
-        if names[j] in report["whole_turns"] and j not in in_rotation:
-            fill = mask[:, j]
-            if np.all(np.abs(arr[observed[:, j], j]) <= 180.0):
-                values[fill, j] = (values[fill, j] + 180.0) % 360.0 - 180.0
-            else:
-                values[fill, j] = _nearest_turn(values[:, j], arr[:, j], observed[:, j], fill)
+            filled = dict(zip(group, fill_channels(work, group, donors, **options)))
+        except InsufficientDataError:  # a channel no candidate fits: the others stacked without it
+            filled = {}
+            for j in group:
+                try:
+                    filled[j] = fill_channels(work, [j], donors, **options)[0]
+                except InsufficientDataError as exc:
+                    warnings.warn(f"channel {names[j]!r} was not filled: {exc}", GapWarning, stacklevel=3)
+        for j, (m, v, fit) in filled.items():
+            done = miss & np.isfinite(m)
+            if (miss & ~done).any():
+                warnings.warn(f"channel {names[j]!r}: {int((miss & ~done).sum())} hidden frame(s) before its "
+                              "first observed frames (too near the start for its models) were not filled",
+                              GapWarning, stacklevel=3)
+            values[done, j], var[done, j], mask[done, j] = m[done], v[done], True
+            fit = OfflineFit(**{**fit.__dict__, "donors": [names[c] for c in fit.donors],
+                                "group": [names[c] for c in fit.group]})
+            models[names[j]] = _Fits((a, b, fit) for a, b in runs(done))
+    fl.restore_flips(prep, values, var, mask, arr, names)
     values[observed] = arr[observed]
+    report = prep.report
     if report["whole_turns"] or report["branch_changes"]:
         warnings.warn(f"Euler-angle flips: whole turns unwrapped in {sorted(map(str, report['whole_turns']))}; "
                       f"branch changes in {sorted(map(str, report['branch_changes']))}, filled as rotation "
                       f"vectors and converted back; see values.attrs['flips']", GapWarning, stacklevel=3)
     if df is None:
-        out = GapPrediction(values, var, mask, models)
-    else:
-        wrap = lambda x: pd.DataFrame(x, index=df.index, columns=df.columns)  # noqa: E731
-        out = GapPrediction(wrap(values), wrap(var), wrap(mask), models)
-        out.values.attrs.update(df.attrs)
-    if df is not None:
-        out.values.attrs["flips"] = report
+        return GapPrediction(values, var, mask, models)
+    wrap = lambda x: pd.DataFrame(x, index=df.index, columns=df.columns)  # noqa: E731
+    out = GapPrediction(wrap(values), wrap(var), wrap(mask), models)
+    out.values.attrs.update(df.attrs)
+    out.values.attrs["flips"] = report
     return out
-
-
-def _is_position(label) -> bool:
-    last = label[-1] if isinstance(label, tuple) else str(label).rsplit("/", 1)[-1]
-    return isinstance(last, str) and "position" in last.lower()
-
-
-def _nearest_turn(filled: np.ndarray, original: np.ndarray, observed: np.ndarray, rows: np.ndarray) -> np.ndarray:
-    """Filled values moved by whole turns to lie nearest the nearest observed original value."""
-    ok = np.flatnonzero(observed)
-    where = np.flatnonzero(rows)
-    nearest = ok[np.abs(ok[None, :] - where[:, None]).argmin(axis=1)]
-    ref = original[nearest]
-    return filled[where] + 360.0 * np.round((ref - filled[where]) / 360.0)
-
-
-def _nearest_triples(arr: np.ndarray, observed: np.ndarray, idx: list, rows: np.ndarray) -> np.ndarray:
-    """For each filled row, the original triple of the nearest observed frame (the whole turns to keep)."""
-    ok = np.flatnonzero(observed)
-    nearest = ok[np.abs(ok[None, :] - rows[:, None]).argmin(axis=1)]
-    return arr[np.ix_(nearest, idx)]

@@ -9,7 +9,7 @@ import pytest
 from statsmodels.tsa.arima_process import arma_acovf
 
 from arkit import ARModel, predict_gaps_var
-from arkit.gaps.offline import OfflineFit, fill_channel, interval_scale, stack_weights
+from arkit.gaps.offline import OfflineFit, fill_channels, interval_scale, stack_weights
 from arkit.gaps.smoother import fit_stationary_ar, smooth_exact
 
 
@@ -73,9 +73,12 @@ def test_a_cubic_is_filled_by_the_spline_candidate():
     other = np.sin(t / 5)
     Y = np.column_stack([y, other])
     Y[90:105, 0] = np.nan
-    mean, var, fit = fill_channel(Y, 0, [1], candidates=("velocity", "AR", "spline"))
-    assert isinstance(fit, OfflineFit) and fit.pseudo_gaps > 0 and fit.weights.get("spline", 0) > 0.9
-    np.testing.assert_allclose(mean[90:105], y[90:105], atol=0.05)
+    mean, var, fit = fill_channels(Y, [0], [1], candidates=("velocity", "AR", "spline"))[0]
+    # the spline is exact on every pseudo-gap, so it has all of the data's weight, and the
+    # equal-weight prior of one pseudo-gap its share: (m + 1/3) / (m + 1) for m pseudo-gaps
+    m = fit.pseudo_gaps
+    assert isinstance(fit, OfflineFit) and m > 0 and np.isclose(fit.weights["spline"], (m + 1 / 3) / (m + 1))
+    np.testing.assert_allclose(mean[90:105], y[90:105], atol=0.1)
     assert np.all(var[90:105] > 0) and np.all(var[:90] == 0)
 
 
@@ -86,7 +89,7 @@ def test_a_stationary_oscillation_leans_on_the_ar_candidate():
     Y = np.column_stack([y, np.random.default_rng(1).standard_normal(1500).cumsum()])
     truth = y[700:730].copy()
     Y[700:730, 0] = np.nan
-    mean, _, fit = fill_channel(Y, 0, [1])
+    mean, _, fit = fill_channels(Y, [0], [1])[0]
     assert fit.weights.get("AR", 0) > 0.5
     line = np.linspace(y[699], y[730], 32)[1:-1]
     assert np.sqrt(np.mean((mean[700:730] - truth) ** 2)) < 0.8 * np.sqrt(np.mean((line - truth) ** 2))
@@ -120,7 +123,7 @@ def test_intervals_cover_on_a_correctly_specified_process():
         for a in range(200, 2800, 220):
             hidden[a:a + 15] = True
         Y[hidden, 0] = np.nan
-        mean, var, fit = fill_channel(Y, 0, [1])
+        mean, var, fit = fill_channels(Y, [0], [1])[0]
         assert fit.scale >= 1
         covers.append(np.mean(np.abs(mean[hidden] - y[hidden]) <= 1.96 * np.sqrt(var[hidden])))
     assert 0.90 <= np.mean(covers) <= 0.98, covers
