@@ -51,6 +51,7 @@ import pandas as pd  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
+from arkit.errors import ArkitWarning  # noqa: E402
 from arkit.evaluate import PROTOCOL_V2, load_protocol, occlusion_benchmark  # noqa: E402
 from arkit.evaluate.fillers import offline_fillers  # noqa: E402
 from arkit.evaluate.predictors import ARKalman, default_predictors  # noqa: E402
@@ -87,8 +88,8 @@ def offline_predictors(only=None) -> dict:
 def _task(args):
     name, frame, groups, mode, history, everything, only = args
     preds = causal_predictors(everything, only) if mode == "causal" else offline_predictors(only)
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
+    with warnings.catch_warnings():  # arkit's own notes on fits and fills (the benchmark scores them);
+        warnings.filterwarnings("ignore", category=ArkitWarning)  # anything else is shown
         res = occlusion_benchmark([frame], groups, gaps=P.gaps, seed_frames=P.seed_frames, history=history,
                                   step=P.step, predictors=preds, names=[name], n_boot=1, seed=0, mode=mode)
     return res.errors.assign(mode=mode, history=history)
@@ -239,13 +240,14 @@ def causal_acceptance(errors: pd.DataFrame, history: str) -> None:
               f"{1000 * sec[PLAIN_AR]:.1f} ms = {ratio:.2f}x (target <= 3): {'met' if ratio <= 3 else 'NOT met'}")
 
 
-def reused(errors: pd.DataFrame, path, mode: str, history: str) -> pd.DataFrame:
+def reused(errors: pd.DataFrame, path, mode: str, history: str, names) -> pd.DataFrame:
     """``errors`` with the rows of an earlier ``--errors`` CSV (``path``; None: unchanged) for the
-    predictors of this mode and history that were not rerun."""
+    predictors of this mode and history that were not rerun, on the sequences ``names``."""
     if not path:
         return errors
     old = pd.read_csv(path)
-    old = old[(old["mode"] == mode) & (old["history"] == history) & ~old["predictor"].isin(errors["predictor"])]
+    old = old[(old["mode"] == mode) & (old["history"] == history) & old["sequence"].isin(names)
+              & ~old["predictor"].isin(errors["predictor"])]
     print(f"reused from {path} ({mode}, history={history!r}): {', '.join(dict.fromkeys(old['predictor'])) or 'nothing'}")
     return pd.concat([old[errors.columns], errors], ignore_index=True)
 
@@ -288,7 +290,7 @@ def main() -> None:
         for history in P.histories:
             t0 = time.perf_counter()
             errors = reused(run(data, "causal", history, args.jobs, args.causal_all, args.predictors),
-                            args.reuse, "causal", history)
+                            args.reuse, "causal", history, data.names)
             results.append(errors)
             order = list(dict.fromkeys(errors["predictor"]))
             print_pooled(pooled(errors, order), f"=== CAUSAL, history={history!r} (pooled over every activity) ===")
@@ -298,7 +300,8 @@ def main() -> None:
             print(f"(causal, history={history!r}: {time.perf_counter() - t0:.0f} s)")
     for history in () if args.skip_offline else P.offline_histories:
         t0 = time.perf_counter()
-        errors = reused(run(data, "offline", history, args.jobs, False, args.fillers), args.reuse, "offline", history)
+        errors = reused(run(data, "offline", history, args.jobs, False, args.fillers), args.reuse, "offline", history,
+                        data.names)
         results.append(errors)
         order = [p for p in PRACTITIONERS + ARKIT_OFFLINE if p in set(errors["predictor"])]
         print_pooled(pooled(errors, order), f"=== OFFLINE, history={history!r} (pooled over every activity) ===")
