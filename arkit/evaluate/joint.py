@@ -117,7 +117,7 @@ def integrated_variance(a: np.ndarray, sigma2, steps: int, gamma: np.ndarray | N
 def _levels_var(A: np.ndarray, gamma: np.ndarray) -> np.ndarray:
     """The angles' VAR(p + 1) coefficients ``Phi`` (p + 1, k, k) of the error-correction form
     ``dy_t = gamma y_{t-1} + sum_i A_i dy_{t-i}``."""
-    p, k = A.shape[0], gamma.shape[0]
+    k = gamma.shape[0]
     Ap = np.concatenate([A, np.zeros((1, k, k))])
     Phi = Ap - np.concatenate([np.zeros((1, k, k)), A])
     Phi[0] += np.eye(k) + gamma
@@ -221,7 +221,7 @@ def _explosive(A: np.ndarray, gamma: np.ndarray | None = None) -> bool:
     (on it, the angle drifts without bound). With ``gamma``: whether the angles' recursion has one
     outside it by more than :data:`_ROOT_TOLERANCE` (a persistent oscillation, roots on the circle,
     stays bounded)."""
-    p, k, _ = A.shape
+    p = A.shape[0]
     if gamma is not None:
         return _companion_radius(_levels_var(A, gamma)) > 1.0 + _ROOT_TOLERANCE
     return bool(p and _companion_radius(A) >= 1.0)

@@ -269,7 +269,7 @@ def test_arx_design_and_pickle():
     assert X.shape == (3, 3)
     fit = pickle.loads(pickle.dumps(RidgeARX(order=1).fit(np.ones((30, 1)) + np.arange(30.0)[:, None] % 3,
                                                          np.arange(30.0)[:, None] % 2)))
-    A, C, sigma = fit
+    A, _, _ = fit
     assert A.shape == (1, 1, 1) and fit.gamma is None and fit.prior in ("zero", "own")
 
 
