@@ -1,6 +1,6 @@
 """The CMU-Mocap short-term protocol of Li et al. (CVPR 2018), as reused by LTD (ICCV 2019).
 
-    python benchmarks/bench_cmu_mocap.py [--test DIR] [--errors CSV] [--population]
+    python benchmarks/bench_cmu_mocap.py [--test DIR] [--errors CSV] [--weighted] [--population]
 
 Protocol: :mod:`arkit.evaluate.cmu_mocap` (50 seed frames, 8 fixed-seed windows per file,
 every second frame, the Euler-angle error in radians at 80/160/320/400/560/1000 ms).
@@ -12,12 +12,17 @@ every second frame, the Euler-angle error in radians at 80/160/320/400/560/1000 
   with models fitted on every training file. Not used for any choice.
 
 Predictors: zero velocity (the protocol's baseline); univariate AR (Burg, AIC) fitted on each
-window's seed, no training (the paper's model); two models learned on the training files: the
+window's seed, no training (the paper's model); three models learned on the training files: the
 per-joint direct ridge model on densely sampled windows
-(:class:`arkit.evaluate.cmu_learned.PerJointDirect`, linear) and the mean future of the nearest
+(:class:`arkit.evaluate.cmu_learned.PerJointDirect`, linear), the mean future of the nearest
 training windows (:class:`arkit.evaluate.cmu_neighbours.NearestNeighbours`, the method of
-analogues); and the equal-weight mean of the AR and the two learned models
-(:class:`~arkit.evaluate.cmu_mocap.Averaged`). ``--population`` adds the earlier population
+analogues) and the ridge model corrected by its out-of-fold errors on the nearest training windows
+(:class:`arkit.evaluate.cmu_residual.ResidualNeighbours`); and two equal-weight means
+(:class:`~arkit.evaluate.cmu_mocap.Averaged`): of the AR, the ridge model and the analogues, and of
+the AR, the corrected ridge model and the analogues. ``--weighted`` adds per-step weights over zero
+velocity, the AR, the ridge model and the analogues chosen by nested grouped cross-validation
+(:class:`arkit.evaluate.cmu_combination.HorizonWeighted`; its members are refitted on 5 inner
+folds, about an hour more on a loaded machine). ``--population`` adds the earlier population
 direct ridge model of all channels' velocities
 (:class:`arkit.evaluate.cmu_mocap.PopulationDirect`; about 10 minutes more on a loaded machine).
 Each member's forecasts are computed once per fold and shared by the means.
