@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["BackgroundModel", "BackgroundSteps"]
+__all__ = ["BackgroundModel", "BackgroundSteps", "fill_holes", "remove_specks"]
 
 
 class BackgroundModel:
@@ -74,9 +74,12 @@ class BackgroundModel:
 
         A pixel's median is kept where at least ``agree`` of the samples are within the
         noise of it (the pixel shows the same thing most of the time: a limb that swings
-        over it half the time makes it unknown), and where the model covers the
-        current frame only if the median shows something else there (the person moved
-        away over the clip).
+        over it half the time makes it unknown). Where the model covers the current frame,
+        it is kept if the median does not show the person: if most of the model's pixels
+        (in that connected part of the model) differ from the median (the person moved over the clip, so the median is the
+        background there, also where the model overhangs the person), or at a pixel
+        where the median shows something else. Otherwise (a person who stayed in his
+        place is in the median) the model's pixels that look as the median are unknown.
 
         Examples
         --------
@@ -94,8 +97,17 @@ class BackgroundModel:
         self.image = median.copy()
         thr = self.threshold(frame)
         stable = (np.abs(stack - median) <= thr).mean(axis=0) >= agree
+        import cv2  # noqa: PLC0415
+
         covered = ~self._free(labels)
-        unknown = ~stable | (covered & (np.abs(frame - median) <= thr))  # the model's pixels look as usual
+        usual = np.abs(frame - median) <= thr  # pixels that look as the median
+        # per connected part of the model: does the median show the person there?
+        n, part = cv2.connectedComponents(covered.astype(np.uint8))
+        body = (labels >= 0).ravel()
+        seen = np.bincount(part.ravel()[body], minlength=n)
+        same = np.bincount(part.ravel()[body & usual.ravel()], minlength=n)
+        in_median = same > 0.5 * seen
+        unknown = ~stable | (covered & usual & in_median[part])
         self.image[unknown] = np.nan
         self.median = median
 
@@ -132,10 +144,44 @@ class BackgroundModel:
         frame = np.asarray(frame, dtype=np.float32)
         known = np.isfinite(self.image)
         mask = (known & (np.abs(frame - np.where(known, self.image, 0)) > self.threshold(frame))).astype(np.uint8)
-        mask = cv2.morphologyEx(mask, cv2.MORPH_OPEN, np.ones((2, 2), np.uint8))
+        mask = remove_specks(mask)
         if spread > 0:
             mask = cv2.dilate(mask, np.ones((2 * spread + 1,) * 2, np.uint8))
         return np.where(known, mask.astype(np.float32), np.nan)
+
+    def silhouette(self, frame: np.ndarray, close: int = 2) -> np.ndarray:
+        """Where the person is in ``frame``: 1 on the silhouette, 0 off it, NaN where the background is
+        unknown (and not inside a silhouette).
+
+        The pixels that differ from the background by more than :meth:`threshold`, gaps of a
+        few pixels joined first (a closing with a disc of radius ``close``: a textured limb
+        differs from the background only at some of its pixels, and an opening first would
+        erase it), then specks removed (an opening) and the holes of every blob filled
+        (:func:`fill_holes`). Not widened: the share of a limb's points on it is the share
+        of the limb on the person. (A wider closing joins the legs, and hole filling then
+        fills the space between them.)
+
+        Examples
+        --------
+        >>> bg = BackgroundModel((12, 12), margin=0)
+        >>> bg.update(np.full((12, 12), 50.0), np.full((12, 12), -1))
+        >>> frame = np.full((12, 12), 50.0); frame[3:9, 3:9:2] = 120.0   # a striped limb
+        >>> out = bg.silhouette(frame, close=1)
+        >>> float(out[5, 4]), float(out[0, 0])
+        (1.0, 0.0)
+        """
+        import cv2  # noqa: PLC0415
+
+        frame = np.asarray(frame, dtype=np.float32)
+        known = np.isfinite(self.image)
+        # unknown pixels join in as foreground (they are mostly the person's), so that the
+        # opening does not erode the person's pixels next to them; they stay unknown after
+        mask = (~known | (np.abs(frame - np.where(known, self.image, 0)) > self.threshold(frame))).astype(np.uint8)
+        if close > 0:
+            disc = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * int(close) + 1,) * 2)
+            mask = cv2.morphologyEx(mask, cv2.MORPH_CLOSE, disc)
+        mask = remove_specks(mask)
+        return fill_holes(np.where(known, mask.astype(np.float32), np.nan))
 
     def at(self, uv: np.ndarray, image: np.ndarray | None = None) -> np.ndarray:
         """The background (or ``image``) at pixel positions ``uv`` (N, 2), nearest pixel; NaN where
@@ -156,15 +202,13 @@ class BackgroundSteps:
     A part of :class:`arkit.tracking.loop.FrameLoop` (it works on the loop's state).
     """
 
-    #: the share of a segment's points whose background must be known for the foreground test
-    known_share = 0.25
-
     # -- the background test -----------------------------------------------------------------
     def _learn_background(self, t: int, labels: list[np.ndarray]) -> None:
         """Learn the background where the model (at the frame's starting pose, its outline widened)
         shows no body; frame 0 seeds it from the clip's median (:meth:`BackgroundModel.seed`)."""
         self._bg_frame = t + 1  # the frame the next support tests judge
         self._fg_masks: dict[int, np.ndarray] = {}
+        self._person_masks: dict[tuple[int, int], np.ndarray] = {}
         if not self.opt.static_cameras:
             return
         for v, bg in enumerate(self.background):
@@ -178,25 +222,68 @@ class BackgroundSteps:
             self._fg_masks[v] = self.background[v].foreground(self.videos[v][self._bg_frame])
         return self._fg_masks[v]
 
-    def _foreground_share(self, p: np.ndarray, views) -> tuple[np.ndarray, np.ndarray]:
-        """Per segment, the share of its visible points (surface ``p``) on the foreground (NaN where
-        the background is known at fewer than ``min_points`` or ``known_share`` of them), and how
-        many points had a known background."""
+    def _person_mask(self, v: int, t: int | None = None) -> np.ndarray:
+        """Where the person is in view ``v`` in frame ``t`` (default: the frame being judged):
+        :meth:`BackgroundModel.silhouette`."""
+        t = self._bg_frame if t is None else t
+        if (v, t) not in self._person_masks:
+            self._person_masks[(v, t)] = self.background[v].silhouette(self.videos[v][t])
+        return self._person_masks[(v, t)]
+
+    def _shares(self, p: np.ndarray, points: list, mask) -> tuple[np.ndarray, np.ndarray]:
+        """Per segment, the share of the points ``points[v]`` (indices into the surface ``p``) on
+        ``mask(v)`` (NaN where the background is known at fewer than ``min_points`` or
+        ``known_share`` of them), and how many points had a known background."""
         n_seg, seg_index = self.n_seg, self.body.point_segment_index
         hits, known, seen = np.zeros(n_seg), np.zeros(n_seg), np.zeros(n_seg)
-        for v, view in enumerate(views):
-            if view.points.size == 0:
+        for v, idx in enumerate(points):
+            if idx.size == 0:
                 continue
-            fg = self.background[v].at(self.tr.cameras[v].project(p[view.points]), self._foreground_mask(v))
+            fg = self.background[v].at(self.tr.cameras[v].project(p[idx]), mask(v))
             ok = np.isfinite(fg)
-            seg = seg_index[view.points]
+            seg = seg_index[idx]
             seen += np.bincount(seg, minlength=n_seg)
             known += np.bincount(seg[ok], minlength=n_seg)
             hits += np.bincount(seg[ok], weights=fg[ok], minlength=n_seg)
         # no verdict where the background is known at too few of the segment's points
-        enough = (known >= self.opt.min_points) & (known >= self.known_share * seen)
+        enough = (known >= self.opt.min_points) & (known >= self.opt.known_share * seen)
         with np.errstate(invalid="ignore", divide="ignore"):
             return np.where(enough, hits / np.maximum(known, 1), np.nan), known
+
+    def _foreground_share(self, p: np.ndarray, views) -> tuple[np.ndarray, np.ndarray]:
+        """Per segment, the share of its visible points (surface ``p``, the points of ``views``) on
+        the foreground (widened by 2 px), and how many points had a known background (:meth:`_shares`)."""
+        return self._shares(p, [view.points for view in views], self._foreground_mask)
+
+    def _person_share(self, q: np.ndarray, visible: list, t: int | None = None, appearance=None) -> np.ndarray:
+        """Per segment, the share of its visible points (``visible[v]`` masks) at pose ``q`` that are
+        not seen on the background in frame ``t``: on the person's silhouette (:meth:`_person_mask`)
+        or where the background is unknown (no evidence that the limb is not there); NaN for a
+        segment with fewer than ``min_points`` points.
+
+        With ``appearance`` (per view, the points' remembered grey levels, NaN where none), a point
+        whose remembered grey level is within the noise of the background behind it is left out:
+        the limb would not differ from the background there, so the foreground cannot tell whether
+        it is there (a limb the colour of the wall it passes, or a rendered texture like the backdrop)."""
+        t = self._bg_frame if t is None else t
+        p = self.body.surface(q)[0]
+        n_seg, seg_index = self.n_seg, self.body.point_segment_index
+        off, seen = np.zeros(n_seg), np.zeros(n_seg)
+        for v, vis in enumerate(visible):
+            idx = np.flatnonzero(vis & self.tr.point_moves)
+            if idx.size == 0:
+                continue
+            bg = self.background[v]
+            uv = self.tr.cameras[v].project(p[idx])
+            if appearance is not None:
+                keep = ~(np.abs(appearance[v][idx] - bg.at(uv)) <= bg.threshold(self.videos[v][t]))  # NaN: kept
+                idx, uv = idx[keep], uv[keep]
+            fg = bg.at(uv, self._person_mask(v, t))
+            seg = seg_index[idx]
+            seen += np.bincount(seg, minlength=n_seg)
+            off += np.bincount(seg[fg == 0], minlength=n_seg)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            return np.where(seen >= self.opt.min_points, 1.0 - off / np.maximum(seen, 1), np.nan)
 
     def _on_background(self, q, result) -> np.ndarray:
         """Per segment, the evidence (0 to 1) that the image at its points is the background.
@@ -210,8 +297,8 @@ class BackgroundSteps:
         a model that slid off shows the background's texture itself (near 1).
         Segments whose background is known at too few points have no foreground score. A
         segment of a group that is lost or occluded scores as if its foreground share were
-        ``(1 - background_share) / soft_foreground`` times lower, so that a regain trial must put
-        ``soft_foreground`` (half) of its points back on the foreground (hysteresis).
+        ``(1 - background_share) / foreground_share`` times lower, so that a regain trial must put
+        ``foreground_share`` (half) of its points back on the foreground (hysteresis).
         """
         out = np.zeros(self.n_seg)
         self._fg_share = np.full(self.n_seg, np.nan)
@@ -232,17 +319,15 @@ class BackgroundSteps:
         if not I_all:
             return out
         I, B, A, seg = (np.concatenate(x) for x in (I_all, B_all, A_all, seg_all))
-        for s in np.unique(seg):
-            m = seg == s
-            bg = _ncc(I[m], B[m], self.opt.min_points)
-            app = _ncc(I[m], A[m], self.opt.min_points)
-            if bg > (app if np.isfinite(app) else -1.0):
-                out[s] = bg
+        bg = _ncc_by_segment(I, B, seg, self.n_seg, self.opt.min_points)
+        app = _ncc_by_segment(I, A, seg, self.n_seg, self.opt.min_points)
+        wins = np.isfinite(bg) & (bg > np.where(np.isfinite(app), app, -1.0))
+        out[wins] = bg[wins]
         # the foreground evidence; a segment of a group that is not tracked must be back on the
-        # foreground by soft_foreground (hysteresis), a tracked one is lost below 1 - background_share
+        # foreground by foreground_share (hysteresis), a tracked one is lost below 1 - background_share
         bar = np.full(self.n_seg, 1.0)
         for g in np.flatnonzero(self.occluded):
-            bar[self.groups[g][0]] = (1.0 - self.opt.background_share) / self.soft_foreground
+            bar[self.groups[g][0]] = (1.0 - self.opt.background_share) / self.opt.foreground_share
         enough = np.isfinite(share)
         out[enough] = np.maximum(out[enough], 1.0 - bar[enough] * share[enough])
         return out
@@ -251,11 +336,62 @@ class BackgroundSteps:
         return bool(any(on_bg[s] > 0.5 * self.opt.background_share for s in segs))
 
 
-def _ncc(a: np.ndarray, b: np.ndarray, min_points: int) -> float:
-    """Normalised correlation of two value sets over their common finite entries (NaN if too few)."""
+def remove_specks(mask: np.ndarray) -> np.ndarray:
+    """A binary (uint8) mask opened by a 2x2 square, in place: what no 2x2 square of it covers is removed.
+
+    (``cv2.morphologyEx(mask, MORPH_OPEN, ones((2, 2)))`` gives the same shape moved one
+    pixel down and right: an even kernel's erosion and dilation share their anchor there.)
+
+    Examples
+    --------
+    >>> m = np.zeros((6, 6), np.uint8); m[2:5, 2:5] = 1; m[0, 5] = 1
+    >>> np.argwhere(remove_specks(m)).min(axis=0).tolist(), np.argwhere(remove_specks(m)).max(axis=0).tolist()
+    ([2, 2], [4, 4])
+    """
+    import cv2  # noqa: PLC0415
+
+    k = np.ones((2, 2), np.uint8)
+    return cv2.dilate(cv2.erode(mask, k, anchor=(0, 0)), k, anchor=(1, 1))
+
+
+def fill_holes(foreground: np.ndarray) -> np.ndarray:
+    """The foreground (1, 0, NaN unknown) with the holes of every blob filled: a person's silhouette
+    has none (where a limb's grey level happens to match the background, the difference is small).
+    Unknown pixels stay NaN unless they fall inside a blob.
+
+    Examples
+    --------
+    >>> fg = np.zeros((5, 5)); fg[1:4, 1:4] = 1.0; fg[2, 2] = 0.0; fg[0, 4] = np.nan
+    >>> out = fill_holes(fg)
+    >>> float(out[2, 2]), float(out[0, 0]), bool(np.isnan(out[0, 4]))
+    (1.0, 0.0, True)
+    """
+    import cv2  # noqa: PLC0415
+
+    on = (np.nan_to_num(foreground, nan=0.0) >= 0.5).astype(np.uint8)
+    contours, _ = cv2.findContours(on, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE)
+    cv2.drawContours(on, contours, -1, 1, thickness=-1)
+    return np.where(on > 0, 1.0, foreground).astype(np.float32)
+
+
+def _ncc_by_segment(a: np.ndarray, b: np.ndarray, seg: np.ndarray, n_seg: int, min_points: int) -> np.ndarray:
+    """Per segment, the normalised correlation of two value sets over their common finite entries
+    (NaN where fewer than ``min_points`` or either set is constant there); ``seg`` labels the entries.
+
+    Examples
+    --------
+    >>> a = np.array([1.0, 2.0, 3.0, 1.0, 2.0, 3.0])
+    >>> b = np.array([2.0, 4.0, 6.0, 3.0, 2.0, 1.0])
+    >>> _ncc_by_segment(a, b, np.array([0, 0, 0, 1, 1, 1]), 3, 3).round(6).tolist()
+    [1.0, -1.0, nan]
+    """
     ok = np.isfinite(a) & np.isfinite(b)
-    if ok.sum() < min_points:
-        return np.nan
-    x, y = a[ok] - a[ok].mean(), b[ok] - b[ok].mean()
-    den = np.sqrt((x @ x) * (y @ y))
-    return float(x @ y / den) if den > 1e-9 else np.nan
+    a, b, seg = a[ok], b[ok], seg[ok]
+    n = np.bincount(seg, minlength=n_seg).astype(float)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        ma = np.bincount(seg, weights=a, minlength=n_seg) / n
+        mb = np.bincount(seg, weights=b, minlength=n_seg) / n
+        x, y = a - ma[seg], b - mb[seg]  # centred per segment (as exact as the textbook form)
+        xy = np.bincount(seg, weights=x * y, minlength=n_seg)
+        den = np.sqrt(np.bincount(seg, weights=x * x, minlength=n_seg) * np.bincount(seg, weights=y * y, minlength=n_seg))
+        return np.where((n >= min_points) & (den > 1e-9), xy / den, np.nan)

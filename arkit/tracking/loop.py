@@ -158,6 +158,7 @@ class FrameLoop(CaptureSteps, BackgroundSteps, SilhouetteSteps, SupportSteps, Re
                 self.status[0, ks] = UNOBSERVABLE
         self._remember(0, q, pyramids, visible)
         self._learn_background(0, self._labels(q))
+        self._check_on_person(0, q)
         self.angles[0] = q[self.ids]
 
     # -- one frame -------------------------------------------------------------------------
@@ -223,7 +224,8 @@ class FrameLoop(CaptureSteps, BackgroundSteps, SilhouetteSteps, SupportSteps, Re
             regained = False
             if g not in lost and observable[g] and budget > 0:
                 budget -= 1
-                regained = self._regain(t, q, chain, visible, pyramids, memory, sup, cnt)
+                regained = self._regain_silhouette(t, q, chain, visible, pyramids, memory, sup, cnt) \
+                    or self._regain(t, q, chain, visible, pyramids, memory, sup, cnt)
                 self.failed[g] = 0 if regained else self.failed[g] + 1
                 if not regained and searches > 0 and (self.state[g] == LOST or self.failed[g] >= opt.search_after) \
                         and (self.failed[g] - 1) % opt.search_after == 0:
@@ -247,6 +249,7 @@ class FrameLoop(CaptureSteps, BackgroundSteps, SilhouetteSteps, SupportSteps, Re
             if not self.occluded[g]:
                 for k in ks:
                     self.forecast.drop(k)
+        self._check_on_person(t, q, memory)  # a fit off the person's silhouette is not tracked in this frame
         self.support[t] = sup
         if log.isEnabledFor(logging.DEBUG):
             log.debug("frame %d scale %.1f support %s status %s", t, result.scale if result else -1,

@@ -63,6 +63,27 @@ class TrackerOptions:
         better than with the limb's remembered appearance.
     regain_budget : int
         At most this many occluded or lost groups are tried each frame (in turn).
+    foreground_share : float
+        With static cameras: a tracked segment with less than this share of its
+        visible points on the person's silhouette (the frame's foreground, holes
+        filled, not widened) is ``lost`` in that frame; one under it for
+        ``foreground_frames`` frames in a row is declared lost. A lost group is
+        regained only with this share back on the foreground
+        (:mod:`arkit.tracking.support`).
+    foreground_frames : int
+        See ``foreground_share``.
+    known_share : float
+        The foreground test judges a segment only where the background is known at
+        this share of its visible points or more (a person who never leaves his
+        place leaves the background behind him unknown).
+    silhouette_cap : float
+        The silhouette step pulls points up to this many pixels off the foreground
+        into it (farther ones give no pull; :mod:`arkit.tracking.silhouette_fit`).
+    silhouette_steps : int
+        Gauss-Newton steps of the silhouette step per frame (0: no silhouette step).
+    silhouette_gate : float
+        With more than this share of the points off the foreground the photometric
+        fit is not trusted and the silhouette alone moves the pose.
     search_step : float
         Grid step (degrees) of the re-acquisition search over a lost group's joint
         range (:mod:`arkit.tracking.reacquire`).
@@ -149,6 +170,12 @@ class TrackerOptions:
     regain_budget: int = 2
     search_step: float = 15.0
     search_after: int = 1
+    foreground_share: float = 0.5
+    foreground_frames: int = 3
+    known_share: float = 0.25
+    silhouette_cap: float = 12.0
+    silhouette_steps: int = 2
+    silhouette_gate: float = 0.25
 
     def __post_init__(self) -> None:
         put = object.__setattr__
@@ -169,14 +196,14 @@ class TrackerOptions:
             put(self, name, _fraction(getattr(self, name), name))
         for name, minimum in (("min_points", 1), ("keyframe_every", 1), ("keyframes", 2), ("min_history", 1),
                               ("min_levels", 1), ("regain_budget", 0),
-                              ("search_after", 1)):
+                              ("search_after", 1), ("foreground_frames", 1), ("silhouette_steps", 0)):
             put(self, name, check_order(getattr(self, name), name, minimum=minimum))
-        for name in ("inlier", "memory_slack", "basin", "search_step"):
+        for name in ("inlier", "memory_slack", "basin", "search_step", "silhouette_cap"):
             put(self, name, check_positive(getattr(self, name), name, strict=True))
         for name in ("min_inlier", "previous_weight", "memory_weight", "velocity", "sigma", "min_radius",
                      "min_facing", "regain_step", "light_memory"):
             put(self, name, check_positive(getattr(self, name), name))
-        for name in ("min_visible", "background_share"):
+        for name in ("min_visible", "background_share", "foreground_share", "known_share", "silhouette_gate"):
             put(self, name, _fraction(getattr(self, name), name))
         for name in ("shading", "hypotheses", "static_cameras"):
             put(self, name, check_flag(getattr(self, name), name))

@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import ShapeError
+from .background import remove_specks
 from .body import Body
 from .camera import Camera
 
@@ -64,7 +65,7 @@ def foreground_masks(frames, *, index: int = 0, samples: int = 31, threshold: fl
         threshold = max(10.0, 3.0 * 1.4826 * float(np.median(diff)))
     mask = (diff > threshold).astype(np.uint8) * 255
     k = max(1, int(round(min(mask.shape) / 60)))
-    mask = cv2.morphologyEx(mask, cv2.MORPH_OPEN, np.ones((2, 2), np.uint8))
+    mask = remove_specks(mask)  # not MORPH_OPEN with a 2x2 kernel: that moves the mask by a pixel
     mask = cv2.morphologyEx(mask, cv2.MORPH_CLOSE, cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * k + 1, 2 * k + 1)))
     # fill the holes inside each blob (a shirt the colour of the wall behind it)
     contours, _ = cv2.findContours(mask, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE)

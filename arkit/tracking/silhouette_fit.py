@@ -17,11 +17,20 @@ not drag the body; pixels whose background is unknown count as foreground.
 
 from __future__ import annotations
 
+import logging
+
 import numpy as np
 
+from .background import fill_holes
 from .gradient import sample
+from .reacquire import grid, grid_search
+from .render import segment_map
+from .support import LOST
+from .visibility import visible_points
 
 __all__ = ["SilhouetteSteps", "distance_to_foreground"]
+
+log = logging.getLogger(__name__)
 
 
 def distance_to_foreground(foreground: np.ndarray) -> np.ndarray:
@@ -39,12 +48,7 @@ def distance_to_foreground(foreground: np.ndarray) -> np.ndarray:
     """
     import cv2  # noqa: PLC0415
 
-    on = (np.nan_to_num(foreground, nan=0.0) >= 0.5).astype(np.uint8)
-    # a person's silhouette has no holes: fill those of every foreground blob (a limb whose grey
-    # level happens to match the background there); then the unknown pixels
-    contours, _ = cv2.findContours(on, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE)
-    cv2.drawContours(on, contours, -1, 1, thickness=-1)
-    on[np.isnan(foreground)] = 1
+    on = (np.nan_to_num(fill_holes(foreground), nan=1.0) >= 0.5).astype(np.uint8)
     D = cv2.distanceTransform(1 - on, cv2.DIST_L2, 5).astype(np.float32)
     dx = cv2.Sobel(D, cv2.CV_32F, 1, 0, ksize=3, scale=1.0 / 8.0, borderType=cv2.BORDER_REPLICATE)
     dy = cv2.Sobel(D, cv2.CV_32F, 0, 1, ksize=3, scale=1.0 / 8.0, borderType=cv2.BORDER_REPLICATE)
@@ -58,16 +62,21 @@ class SilhouetteSteps:
     the foreground masks are :class:`~arkit.tracking.background.BackgroundSteps`').
     """
 
-    #: pull of points up to this many pixels off the foreground (farther: none)
-    silhouette_cap = 12.0
-    #: Gauss-Newton steps per frame
-    silhouette_steps = 2
-    #: share of points off the foreground above which the photometric fit is not trusted
-    silhouette_gate = 0.25
     #: the silhouette residual's standard deviation (pixels)
     silhouette_sigma = 2.0
+    #: a lost limb re-fitted to the silhouette: the pull reaches this many times ``silhouette_cap``
+    refit_reach = 3.0
+    #: ... the Gauss-Newton steps of each refinement
+    refit_steps = 4
+    #: ... weight of a point that falls on the rest of the body's pixels (explains no new foreground)
+    refit_overlap = 0.5
+    #: ... the cost (0 = every point on foreground nothing else explains, 1 = all far off) it must reach
+    refit_accept = 0.2
+    #: ... and the cost by which it must beat a refined pose further than twice the grid step away
+    refit_margin = 0.1
 
-    def _fit_silhouette(self, q: np.ndarray, dofs, visible, hidden, result=None) -> np.ndarray:
+    def _fit_silhouette(self, q: np.ndarray, dofs, visible, hidden, result=None, cap: float | None = None,
+                        steps: int | None = None) -> np.ndarray:
         """``q`` moved (over the tracked ``dofs``, within the limits) so that the visible points of the
         segments not ``hidden`` fall inside the foreground; ``q`` itself where that does not help.
 
@@ -79,10 +88,11 @@ class SilhouetteSteps:
         cannot tell) and the silhouette alone decides."""
         if not self.opt.static_cameras or not dofs:
             return q
-        body, cap = self.body, self.silhouette_cap
+        body = self.body
+        cap = self.opt.silhouette_cap if cap is None else cap
         order = np.asarray(sorted(dofs))
         ids = self.ids[order]
-        maps = [distance_to_foreground(self._foreground_mask(v)) for v in range(len(self.tr.cameras))]
+        maps = self._distance_maps()
         points = [np.flatnonzero(vis & ~hidden[body.point_segment_index] & self.tr.point_moves) for vis in visible]
         if sum(p.size for p in points) < self.opt.min_points:
             return q
@@ -115,7 +125,7 @@ class SilhouetteSteps:
         # the photometric solve's information about the DOFs: its normal matrix over the squared scale
         P = np.zeros((len(order), len(order)))
         if result is not None and result.hessian.shape == P.shape and result.scale > 0 \
-                and np.mean(r > 0) < self.silhouette_gate:
+                and np.mean(r > 0) < self.opt.silhouette_gate:
             P = result.hessian / result.scale ** 2
         w = 1.0 / self.silhouette_sigma ** 2
 
@@ -127,7 +137,7 @@ class SilhouetteSteps:
         if self.limits is not None:
             low, high = self.limits[0][order], self.limits[1][order]
         q_best, cost = q, total(x0, r)
-        for _ in range(self.silhouette_steps):
+        for _ in range(self.opt.silhouette_steps if steps is None else steps):
             x = q_best[ids]
             H = w * (G.T @ G)
             damping = 0.1 * np.diag(H) + 1e-6 * (np.trace(H + P) / len(order) + 1e-12)  # Marquardt
@@ -143,3 +153,98 @@ class SilhouetteSteps:
                 break
             q_best, r, G, cost = q_try, r_try, G_try, c_try
         return q_best
+
+    def _distance_maps(self) -> list[np.ndarray]:
+        """Per camera, :func:`distance_to_foreground` of the frame being judged (made once a frame)."""
+        if self.__dict__.get("_maps_at") != self._bg_frame:
+            self._maps = [distance_to_foreground(self._foreground_mask(v)) for v in range(len(self.tr.cameras))]
+            self._maps_at = self._bg_frame
+        return self._maps
+
+    # -- lost limbs found again on the silhouette --------------------------------------------------
+    def _silhouette_cost(self, q: np.ndarray, on_seg: np.ndarray, rest: list, cap: float) -> tuple[float, int]:
+        """How badly the visible points ``on_seg`` at pose ``q`` fall on foreground that the rest of the
+        body (``rest``, per view) does not explain: per point ``min(D, cap) / cap`` off the foreground,
+        ``refit_overlap`` on the rest's pixels, 0 elsewhere; the mean, and the number of points."""
+        body, maps = self.body, self._distance_maps()
+        total, n = 0.0, 0
+        for v, cam in enumerate(self.tr.cameras):
+            idx = np.flatnonzero(visible_points(body, q, cam, self.videos[v].shape[1:3], candidates=on_seg,
+                                                min_facing=self.opt.min_facing))
+            if idx.size == 0:
+                continue
+            uv = cam.project(body.surface_of(q, idx)[0])
+            vals, inside = sample(maps[v], uv)
+            d = np.where(inside, np.minimum(vals[:, 0], cap) / cap, 1.0)
+            u = np.clip(np.rint(uv[:, 0]).astype(int), 0, rest[v].shape[1] - 1)
+            w = np.clip(np.rint(uv[:, 1]).astype(int), 0, rest[v].shape[0] - 1)
+            d = np.where((d <= 0) & rest[v][w, u], self.refit_overlap, d)
+            total += float(d.sum())
+            n += idx.size
+        return (total / n if n else 1.0), n
+
+    def _regain_silhouette(self, t, q, chain, visible, pyramids, memory, sup, cnt) -> bool:
+        """Find a lost group (with the occluded groups above it) again on the frame's foreground silhouette.
+
+        Candidates on a grid over the group's joint range (:func:`~arkit.tracking.reacquire.grid`) are
+        scored by :meth:`_silhouette_cost`; the best few are refined by Gauss-Newton on the silhouette
+        residuals (:meth:`_fit_silhouette`, pull up to ``refit_reach`` times ``silhouette_cap``) and
+        the winner must be clear (:func:`~arkit.tracking.reacquire.grid_search`: cost at most
+        ``refit_accept``, better by ``refit_margin`` than any refined pose elsewhere). Then it must be
+        supported: a photometric trial solve from it (:meth:`_trial`) with inlier support of at least
+        ``lose_support``, whose points are on the person (foreground share ``foreground_share``).
+        """
+        opt, ids, body = self.opt, self.ids, self.body
+        if not opt.static_cameras or self.state[chain[-1]] != LOST:
+            return False
+        segs, ks, only = self._chain(chain)
+        if len(ks) > 3:
+            return False
+        on_seg = only[body.point_segment_index] & self.tr.point_moves
+        labels = [segment_map(body, q, cam, (video.shape[2], video.shape[1]))
+                  for cam, video in zip(self.tr.cameras, self.videos)]
+        rest = [(lab >= 0) & ~np.isin(lab, segs) for lab in labels]
+        cap = self.refit_reach * opt.silhouette_cap
+        center = q[ids[ks]].copy()
+        inf = np.full(len(ks), np.inf)
+        low, high = (self.limits[0][ks], self.limits[1][ks]) if self.limits is not None else (-inf, inf)
+        step = opt.search_step * len(ks)
+
+        def pose(values):
+            q0 = q.copy()
+            q0[ids[ks]] = values
+            return q0
+
+        def score(values):
+            return -self._silhouette_cost(pose(values), on_seg, rest, cap)[0]
+
+        def refine(values):
+            q0 = pose(values)
+            vis = [visible_points(body, q0, cam, video.shape[1:3], candidates=on_seg, min_facing=opt.min_facing)
+                   for cam, video in zip(self.tr.cameras, self.videos)]
+            q1 = self._fit_silhouette(q0, list(ks), vis, ~only, cap=cap, steps=self.refit_steps)
+            cost, n = self._silhouette_cost(q1, on_seg, rest, cap)
+            return (1.0 - cost, q1) if n >= opt.min_points else (0.0, None)
+
+        candidates = np.vstack([center, grid(center, low, high, step, 90.0, most=32)])
+        found = grid_search(candidates, score, refine, accept=1.0 - self.refit_accept, margin=self.refit_margin,
+                            apart=2 * step)
+        names = [self.tr.dofs[k] for k in ks]
+        if found is None:
+            log.debug("frame %d silhouette regain %s: no clear winner", t, names)
+            return False
+        q1 = found[1]
+        visible = self._visible(q1)
+        support, solved = self._trial(q1, q1[ids[ks]], ks, segs, only, visible, pyramids, memory)
+        if solved is None or support < opt.lose_support:
+            log.debug("frame %d silhouette regain %s: silhouette cost %.2f, support %.2f too low", t, names,
+                      1.0 - found[0], support)
+            return False
+        share = self._person_share(solved[0], visible)[segs]
+        if not np.all(np.nan_to_num(share, nan=1.0) >= opt.foreground_share) or np.isnan(share).all():
+            log.debug("frame %d silhouette regain %s: off the person after the solve (%s)", t, names, share)
+            return False
+        log.debug("frame %d silhouette regain %s: regained (support %.2f)", t, names, support)
+        self._regained_q, self._regained_result, s1, c1 = solved
+        sup[segs], cnt[segs] = s1[segs], c1[segs]
+        return True

@@ -24,11 +24,6 @@ class SupportSteps:
     A part of :class:`arkit.tracking.loop.FrameLoop` (it works on the loop's state).
     """
 
-    #: a group whose points are less than this share on the foreground ...
-    soft_foreground = 0.5
-    #: ... for this many frames in a row is lost (from the first of them on)
-    soft_frames = 3
-
     def _judge(self, t: int, q: np.ndarray, result, sup: np.ndarray, cnt: np.ndarray) -> list[int]:
         """Declare the tracked groups that are lost or occluded in frame ``t``; returns their indices.
 
@@ -37,10 +32,10 @@ class SupportSteps:
         (:meth:`~arkit.tracking.background.BackgroundSteps._on_background`: under 30% of its
         points on the foreground, or the image correlates with the background better than
         with the limb). Hysteresis: a group that stays mostly off the foreground (under
-        ``soft_foreground`` of its points) for ``soft_frames`` frames in a row is lost too,
+        ``foreground_share`` of its points) for ``foreground_frames`` frames in a row is lost too,
         and those earlier frames are relabelled ``lost`` (a slow slide off the person is
         never reported as tracked). A group regained in the last frame is on probation
-        the same way: lost again within ``soft_frames``, its frames since the regain are
+        the same way: lost again within ``foreground_frames``, its frames since the regain are
         relabelled too.
         """
         opt = self.opt
@@ -57,15 +52,15 @@ class SupportSteps:
                 continue
             known = np.isfinite(share[segs])
             if known.any():  # no verdict where the background is unknown: the run goes on
-                mostly_off = float(np.mean(share[segs][known])) < self.soft_foreground
+                mostly_off = float(np.mean(share[segs][known])) < opt.foreground_share
                 since[g] = (t if since[g] < 0 else since[g]) if mostly_off else -1
             if t > 1 and self.status[t - 2, ks[0]] != TRACKED:
                 probation[g] = t - 1  # regained in the last frame
-            elif t - probation[g] > self.soft_frames:
+            elif t - probation[g] > opt.foreground_frames:
                 probation[g] = -1
             run = t - since[g] + 1 if since[g] >= 0 else 0
             bad = all(cnt[s] < opt.min_points or not sup[s] >= opt.lose_support for s in segs)
-            off = any(on_bg[s] > opt.background_share for s in segs) or run >= self.soft_frames
+            off = any(on_bg[s] > opt.background_share for s in segs) or run >= opt.foreground_frames
             if bad or off:
                 lost.append(g)
                 self._set_state(g, LOST if off or self._looks_like_background(segs, on_bg) else PREDICTED)
@@ -76,6 +71,22 @@ class SupportSteps:
                     self.status[first:t, ks] = earlier
                 since[g] = probation[g] = -1
         return lost
+
+    def _check_on_person(self, t: int, q: np.ndarray, memory=None) -> None:
+        """Frame ``t``'s status at its final pose ``q``: a tracked group one of whose segments has
+        less than ``foreground_share`` of its visible points on the person's silhouette
+        (:meth:`~arkit.tracking.background.BackgroundSteps._person_share`, over the points whose
+        remembered appearance, ``memory``, differs from the background behind them) is ``lost``
+        in this frame. Its track goes on (the next frame judges again), but a fit off the person
+        is not reported as tracked, not even for one frame."""
+        if not self.opt.static_cameras or not (~self.occluded).any():
+            return
+        appearance = None if memory is None else [m[:, 0] for m in memory]
+        share = self._person_share(q, self._visible(q), t, appearance)
+        for g in np.flatnonzero(~self.occluded):
+            segs, ks = self.groups[g]
+            if np.any(share[segs] < self.opt.foreground_share):  # NaN (no verdict) is not off
+                self.status[t, ks] = LOST
 
     def _support(self, result, views):
         """Per segment: the fraction of its visible points that are inliers, and their count.

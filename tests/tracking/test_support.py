@@ -49,8 +49,9 @@ def test_a_model_the_person_walked_out_of_is_never_tracked(walk_body, walking_aw
                 tracked += status[t] == "tracked"
     assert checked >= 20  # the person has left the model for most of the clip
     # not a guarantee: a shin that swings back over the person's legs (where the background is
-    # not known yet) can stay tracked for a few frames; measured 4 of 43 frames
-    assert tracked <= 0.15 * checked, (tracked, checked)
+    # not known yet) can stay tracked for a few frames; measured 0 of 38 frames with the per-frame
+    # silhouette test (4 of 43 before it)
+    assert tracked <= 0.05 * checked, (tracked, checked)
     assert (result.status.iloc[:3] == "tracked").all().all()  # and was tracked while there
 
 
@@ -101,3 +102,59 @@ def test_distance_to_foreground_counts_unknown_as_foreground():
     D = distance_to_foreground(fg)
     assert D[2, 0, 0] == 0.0 and D[2, 8, 0] == 0.0
     assert D[2, 4, 0] == pytest.approx(4.0, abs=0.1)
+
+
+def test_correlation_by_segment_matches_numpy():
+    from arkit.tracking.background import _ncc_by_segment
+
+    rng = np.random.default_rng(3)
+    seg = rng.integers(0, 5, 400)
+    a = rng.normal(100, 20, 400)
+    b = 0.5 * a + rng.normal(0, 10, 400)
+    a[rng.random(400) < 0.1] = np.nan
+    b[rng.random(400) < 0.1] = np.nan
+    b[seg == 3] = 7.0                 # a constant: no correlation
+    seg[:5] = 4                       # segment 4: fewer than min_points (below)
+    seg[5:][seg[5:] == 4] = 0
+    got = _ncc_by_segment(a, b, seg, 6, 10)
+    for s in (0, 1, 2):
+        ok = (seg == s) & np.isfinite(a) & np.isfinite(b)
+        assert got[s] == pytest.approx(np.corrcoef(a[ok], b[ok])[0, 1], abs=1e-12)
+    assert np.isnan(got[3]) and np.isnan(got[4]) and np.isnan(got[5])
+
+
+def test_background_seed_knows_where_the_model_overhangs_a_person_who_moved():
+    clip = np.full((9, 6, 12), 60.0)
+    clip[0, :, 2:5] = 200.0          # a walker in columns 2-4 in frame 0 only
+    labels = np.full((6, 12), -1)
+    labels[:, 2:7] = 0               # the model overhangs her by two columns (5, 6)
+    bg = BackgroundModel((6, 12), margin=0)
+    bg.seed(clip, labels)
+    assert bg.image[0, 5] == 60.0 and bg.image[0, 6] == 60.0  # the median is the background there
+    assert bg.image[0, 3] == 60.0                              # and where she was
+
+
+@pytest.mark.parametrize("name, bad", [("foreground_share", 1.5), ("known_share", -0.1), ("silhouette_gate", 2.0),
+                                       ("silhouette_cap", 0.0), ("silhouette_steps", -1), ("foreground_frames", 0)])
+def test_foreground_options_are_checked(name, bad):
+    from arkit.errors import ArkitValueError
+    from arkit.tracking import TrackerOptions
+
+    with pytest.raises(ArkitValueError, match=name):
+        TrackerOptions(**{name: bad})
+    assert TrackerOptions().replace(**{name: TrackerOptions().__getattribute__(name)}) == TrackerOptions()
+
+
+def test_person_silhouette_joins_a_speckled_limb_and_not_the_space_between_legs():
+    bg = BackgroundModel((40, 40), margin=0)
+    bg.update(np.full((40, 40), 50.0), np.full((40, 40), -1))
+    frame = np.full((40, 40), 50.0)
+    frame[5:35:2, 5:9] = 120.0         # a textured limb: every other row differs from the background
+    frame[5:35, 20:24] = 120.0         # two legs 8 px apart, joined at the top
+    frame[5:35, 32:36] = 120.0
+    frame[5:9, 20:36] = 120.0
+    frame[38, 2] = 200.0               # a speck
+    out = bg.silhouette(frame)
+    assert out[6:34, 6:9].all()        # the limb is whole (an opening first would erase every stripe)
+    assert not out[12:34, 25:31].any() # the space between the legs stays open
+    assert out[38, 2] == 0.0
