@@ -65,9 +65,17 @@ class BackgroundModel:
     def threshold(self, frame: np.ndarray) -> float:
         """The grey-level difference from the background that is foreground in ``frame``: three
         robust standard deviations of the difference over the known pixels (at least ``min_threshold``)."""
-        d = np.abs(np.asarray(frame, dtype=np.float32) - self.image)
+        frame = np.asarray(frame, dtype=np.float32)
+        # a frame is judged and then learnt from with the same background: one median, not two
+        key = (frame.shape, frame.tobytes(), self.image.tobytes(), self.min_threshold)
+        memo = getattr(self, "_threshold_memo", None)
+        if memo is not None and memo[0] == key:
+            return memo[1]
+        d = np.abs(frame - self.image)
         d = d[np.isfinite(d)]
-        return max(self.min_threshold, 3.0 * 1.4826 * float(np.median(d))) if d.size else self.min_threshold
+        value = max(self.min_threshold, 3.0 * 1.4826 * float(np.median(d))) if d.size else self.min_threshold
+        self._threshold_memo = (key, value)
+        return value
 
     def seed(self, clip: np.ndarray, labels: np.ndarray, samples: int = 31, agree: float = 0.75) -> None:
         """Start from the median of ``samples`` frames of the clip (``clip[0]`` is the current frame).

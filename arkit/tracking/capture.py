@@ -17,6 +17,7 @@ import numpy as np
 
 from .body import Body
 from .camera import Camera
+from .gradient import COVER_MARGIN
 from .visibility import cover_edges
 
 __all__ = ["segment_displacement", "start_levels", "CaptureSteps"]
@@ -116,7 +117,7 @@ class CaptureSteps:
             n_levels = max(n_levels, n)
             self._start_level.append(start[body.point_segment_index])
             self._need_level.append(need[body.point_segment_index])
-            self._edges.append(cover_edges(labels[v]))
+            self._edges.append(cover_edges(labels[v], reach=COVER_MARGIN * 2.0 ** opt.levels))  # the widest margin
         self._n_levels = n_levels
 
     def _iterations(self) -> tuple[int, ...]:

@@ -84,21 +84,38 @@ def segment_orientations(body: Body, q: np.ndarray, camera: Camera) -> np.ndarra
     return camera.R @ Rg[body.segment_joints]
 
 
-def cover_edges(labels: np.ndarray) -> np.ndarray:
+def cover_edges(labels: np.ndarray, *, reach: float | None = None) -> np.ndarray:
     """Distance (pixels) of every pixel to the nearest edge where one segment covers another.
 
     ``labels`` is a segment map (-1 for background). Edges between a segment and
     the background are not counted: only those between two segments, where a
-    blurred image mixes the near limb with the far one.
+    blurred image mixes the near limb with the far one. With ``reach``, only the
+    distances up to ``reach`` pixels are wanted: the transform runs on the bounding box
+    of the segments' pixels widened by ``reach``, at a fraction of the cost, and the
+    pixels outside it (all farther than ``reach`` from any edge) read inf. Its distances
+    are the exact square roots of whole squared distances (OpenCV's full transform is a
+    float32 step off them on some image sizes, not on 320x240).
 
     Examples
     --------
-    >>> lab = np.full((5, 8), -1); lab[:, 2:6] = 0; lab[:, 4:6] = 1
+    >>> lab = np.full((5, 11), -1); lab[:, 2:6] = 0; lab[:, 4:6] = 1
     >>> cover_edges(lab)[2].round(1).tolist()
-    [3.0, 2.0, 1.0, 0.0, 0.0, 1.0, 2.0, 3.0]
+    [3.0, 2.0, 1.0, 0.0, 0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0]
+    >>> cover_edges(lab, reach=1)[2].round(1).tolist()
+    [3.0, 2.0, 1.0, 0.0, 0.0, 1.0, 2.0, 3.0, inf, inf, inf]
     """
     import cv2  # noqa: PLC0415 (arkit.tracking needs OpenCV; imported where used)
 
+    labels = np.asarray(labels)
+    out = None
+    if reach is not None:
+        u, v, w, h = cv2.boundingRect((labels >= 0).astype(np.uint8))  # of the nonzero pixels
+        out = np.full(labels.shape, np.inf, dtype=np.float32)
+        if w == 0 or h == 0:
+            return out
+        pad = int(np.ceil(max(float(reach), 0.0))) + 1  # every segment-segment edge is in the box
+        box = (slice(max(v - pad, 0), v + h + pad), slice(max(u - pad, 0), u + w + pad))
+        labels = labels[box]
     edge = np.zeros(labels.shape, dtype=bool)
     a, b = labels[:, :-1], labels[:, 1:]
     e = (a != b) & (a >= 0) & (b >= 0)
@@ -109,5 +126,11 @@ def cover_edges(labels: np.ndarray) -> np.ndarray:
     edge[:-1] |= e
     edge[1:] |= e
     if not edge.any():
-        return np.full(labels.shape, np.inf, dtype=np.float32)
-    return cv2.distanceTransform((~edge).astype(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
+        return np.full(labels.shape, np.inf, dtype=np.float32) if out is None else out
+    dist = cv2.distanceTransform((~edge).astype(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
+    if out is None:
+        return dist
+    # the exact transform's values are square roots of whole squared distances; OpenCV rounds some a
+    # float32 step apart, depending on the image size: taken back to those whole numbers
+    out[box] = np.sqrt(np.rint(dist.astype(np.float64) ** 2)).astype(np.float32)
+    return out

@@ -137,6 +137,36 @@ def test_segment_map_window_and_visibility_match_the_full_map():
                                       visible_points(body, q, cam, (240, 320), candidates=some, labels=full))
 
 
+def test_cover_edges_in_the_box_are_the_full_transform():
+    """cover_edges(reach=) gives the full map's distances wherever they are up to ``reach`` (inf
+    only where they are larger), the exact Euclidean ones (brute force; OpenCV's full transform is
+    a float32 step off them on some image sizes)."""
+    from arkit.tracking.render import segment_map
+    from arkit.tracking.visibility import cover_edges
+
+    body = Body.human()
+    rng = np.random.default_rng(11)
+    rot = body.channel_is_rotation.copy()
+    rot[:3] = False
+    for size in ((320, 240), (161, 97)):
+        cam = Camera.side_view(body, size)
+        for _ in range(8):
+            q = body.vector(body.rest_pose())
+            q[rot] += rng.normal(scale=30.0, size=rot.sum())
+            lab = segment_map(body, q, cam, size)
+            reach = rng.choice([0.0, 3.0, 12.0])
+            full, box = cover_edges(lab), cover_edges(lab, reach=reach)
+            inside = np.isfinite(box)
+            assert (lab[~inside] < 0).all() and inside[lab >= 0].all() and (full[~inside] > reach).all()
+            np.testing.assert_allclose(box[inside], full[inside], rtol=2e-7, atol=0)
+            ey, ex = np.nonzero(full == 0)
+            yy, xx = np.nonzero(inside)
+            pick = rng.choice(len(yy), 200)
+            brute = np.sqrt(((yy[pick, None] - ey) ** 2 + (xx[pick, None] - ex) ** 2).min(axis=1))
+            np.testing.assert_array_equal(box[yy[pick], xx[pick]], brute.astype(np.float32))
+    assert np.isinf(cover_edges(np.full((4, 5), -1), reach=2.0)).all()
+
+
 @pytest.mark.parametrize("window, error", [((1, 2, 3), ShapeError), ("abcd", ArkitTypeError),
                                            ((0, 0, 10.5, 10), ArkitValueError),
                                            ((0, 0, np.nan, 10), ArkitValueError)])
