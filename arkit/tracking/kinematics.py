@@ -19,6 +19,9 @@ from ..errors import ShapeError
 
 ROTATIONS = {"Xrotation": 0, "Yrotation": 1, "Zrotation": 2}
 POSITIONS = {"Xposition": 0, "Yposition": 1, "Zposition": 2}
+#: poses whose forward kinematics are kept (least recently used dropped): a frame's solves, starts,
+#: regain trials and searches come back to a few of them
+FK_MEMO = 16
 
 
 class Kinematics:
@@ -109,15 +112,16 @@ class Kinematics:
     def _forward(self, q: np.ndarray):
         """Global rotations (J,3,3), joint positions (J,3) and world axes of every channel (n,3).
 
-        The last few results are memoised: a frame asks for the same poses several
-        times (points, normals, Jacobian, keyframe lookup).
+        The last ``FK_MEMO`` poses' results are memoised: a frame asks for the same poses
+        several times (points, normals, Jacobian, keyframe lookup).
         """
         if q.shape != (self.n_channels,):  # every public pose entry point comes through here
             raise ShapeError(f"a pose vector must have {self.n_channels} entries (one per channel), "
                              f"got shape {q.shape}")
         key = q.tobytes()
-        hit = self._fk_cache.get(key)
+        hit = self._fk_cache.pop(key, None)
         if hit is not None:
+            self._fk_cache[key] = hit  # the most recently used last
             return hit
         theta = np.deg2rad(q[self._rot_ids])
         M = self._M.copy()  # scratch buffers are copied: no state shared between calls
@@ -149,8 +153,8 @@ class Kinematics:
         Rg, pg = np.ascontiguousarray(Rg), np.ascontiguousarray(pg)
         for a in (Rg, pg, axes):  # memoised and handed out again: read-only, as documented
             a.flags.writeable = False
-        if len(self._fk_cache) >= 6:
-            self._fk_cache.pop(next(iter(self._fk_cache)))
+        if len(self._fk_cache) >= FK_MEMO:
+            self._fk_cache.pop(next(iter(self._fk_cache)), None)  # the least recently used
         self._fk_cache[key] = (Rg, pg, axes)
         return Rg, pg, axes
 

@@ -16,6 +16,8 @@ import pandas as pd
 from ..errors import ArkitTypeError, ArkitValueError, ShapeError
 
 _EPS = 1e-9
+#: poses whose whole surface is kept (least recently used dropped; 290 kB each for the CMU rig)
+SURFACE_MEMO = 12
 
 
 @dataclass(frozen=True)
@@ -222,7 +224,7 @@ class Surface:
         """All sample points and their outward normals (N, 3) at the pose vector ``q`` (read-only).
 
         The fast path of :meth:`points` for a numeric pose vector: the result is
-        memoised for the last six poses and must not be modified.
+        memoised for the last ``SURFACE_MEMO`` poses used and must not be modified.
 
         Examples
         --------
@@ -263,16 +265,18 @@ class Surface:
         return self._forward(np.asarray(q, dtype=float))
 
     def _surface(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """All sample points and normals at ``q`` (memoised for the last six poses; read-only)."""
+        """All sample points and normals at ``q`` (memoised for the last poses used; read-only)."""
         key = q.tobytes()
-        hit = self._surface_cache.get(key)
-        if hit is None:
+        hit = self._surface_cache.pop(key, None)
+        if hit is not None:
+            self._surface_cache[key] = hit  # the most recently used last
+        else:
             Rg, pg, _ = self._forward(q)
             hit = self._points(Rg, pg, None, True)
             for a in hit:
                 a.flags.writeable = False
-            if len(self._surface_cache) >= 6:
-                self._surface_cache.pop(next(iter(self._surface_cache)))
+            if len(self._surface_cache) >= SURFACE_MEMO:
+                self._surface_cache.pop(next(iter(self._surface_cache)), None)  # the least recently used
             self._surface_cache[key] = hit
         return hit
 

@@ -171,3 +171,26 @@ def test_a_pose_vector_of_the_wrong_length_is_refused(method):
         getattr(body, method)(np.zeros(3))
     with pytest.raises(ShapeError, match=f"{body.n_channels} entries"):
         body.surface_of(np.zeros(body.n_channels + 1), np.arange(3))
+
+
+def test_pose_memos_keep_the_poses_used_last():
+    """The forward-kinematics and surface memos drop the pose used longest ago: a pose asked for
+    again between many others stays memoised (the same read-only arrays come back)."""
+    from arkit.tracking.kinematics import FK_MEMO
+    from arkit.tracking.surface import SURFACE_MEMO
+
+    body = Body.human()
+    q = body.vector(body.rest_pose())
+    first_fk, first_surface = body.kinematics(q), body.surface(q)
+    for i in range(3 * max(FK_MEMO, SURFACE_MEMO)):
+        other = q.copy()
+        other[5] += 1.0 + i
+        body.surface(other)
+        assert body.kinematics(q)[0] is first_fk[0] and body.surface(q)[0] is first_surface[0]
+    assert len(body._fk_cache) <= FK_MEMO and len(body._surface_cache) <= SURFACE_MEMO
+    for i in range(FK_MEMO + SURFACE_MEMO):  # not used any more: dropped
+        other = q.copy()
+        other[6] += 1.0 + i
+        body.surface(other)
+    assert body.surface(q)[0] is not first_surface[0]
+    np.testing.assert_array_equal(body.surface(q)[0], first_surface[0])
