@@ -31,7 +31,7 @@ from ..var.fit import fit_var, max_var_order
 from . import baselines
 from .window import Window
 
-__all__ = ["inertial", "ARKalman", "VARKalman", "default_predictors", "small_sample_factor"]
+__all__ = ["inertial", "ARKalman", "ARRecursion", "VARKalman", "default_predictors", "small_sample_factor"]
 
 
 class inertial:  # noqa: N801 - used like a function
@@ -215,16 +215,81 @@ class ARKalman:
                     continue
                 mean[:, j], var[:, j] = _deterministic(window, col, self.on)
                 continue
-            (_, _, model), = gp.models[col]
+            _, _, model = gp.models[col][-1]  # the last gap is the window's (others: NaN in the history)
             if self.stabilise and explosive(model):
                 x = window.history[col].to_numpy(dtype=float)
                 order = _stable_order(x, self.method, self.max_order, self.on)
                 one = self._predict(data[[col]], order)
                 mean[:, j] = one.values[col].to_numpy()[-window.steps:]
                 var[:, j] = one.variance[col].to_numpy()[-window.steps:]
-                (_, _, model), = one.models[col]
+                _, _, model = one.models[col][-1]
             if self.calibrate:
                 var[:, j] *= small_sample_factor(n, model.order)
+        return mean, var
+
+
+class ARRecursion:
+    """:class:`ARKalman` (``on="angle"``) computed without the Kalman filter, for a complete history.
+
+    When the last ``p`` angles before the gap are observed, the Kalman filter's state at the gap
+    is known exactly, and its predictions (eqs. 16-17) are the AR recursion from those angles,
+    ``z_{n+h} = sum_i phi_i z_{n+h-i}`` (``z = y - mu``), with variance ``sigma2 sum_{j<h}
+    psi_j^2`` (``psi`` the model's MA weights). The same models are fitted (order by AIC, the
+    stable order of least AIC for an explosive fit, the small-sample factor), so the predictions
+    are :class:`ARKalman`'s to rounding, at a fraction of the cost: the stacked joint predictor runs
+    its univariate candidates twice per window. A history with a NaN, or shorter than
+    :data:`arkit.gaps.guard.MIN_HISTORY`, goes to :class:`ARKalman` itself.
+
+    Examples
+    --------
+    >>> import numpy as np, pandas as pd
+    >>> from arkit.evaluate import Window
+    >>> rng = np.random.default_rng(0)
+    >>> y = np.cumsum(rng.standard_normal(130))
+    >>> frame = pd.DataFrame({"arm": y, "leg": -y})
+    >>> w = Window(frame.iloc[:100], ["arm"], frame[["leg"]].iloc[100:], 30)
+    >>> [bool(np.allclose(a, b)) for a, b in zip(ARRecursion("lsq")(w), ARKalman("lsq")(w))]
+    [True, True]
+    """
+
+    def __init__(self, method: str = "burg", max_order: int | None = None, *, stabilise: bool = True,
+                 calibrate: bool = True):
+        self._kalman = ARKalman(method, "angle", max_order, stabilise=stabilise, calibrate=calibrate)
+
+    def __repr__(self) -> str:
+        return "ARRecursion" + repr(self._kalman)[len("ARKalman"):].replace(", on='angle'", "")
+
+    def __call__(self, window: Window):
+        from ..gaps.guard import MIN_HISTORY
+
+        k = self._kalman
+        H = window.history[list(window.hidden)].to_numpy(dtype=float)
+        if len(H) < MIN_HISTORY or not np.all(np.isfinite(H)):
+            return k(window)
+        steps, n = window.steps, len(H)
+        M = None if k.max_order is None else min(k.max_order, n - 1 if k.method != "lsq" else (n - 1) // 2)
+        mean, var = np.empty((steps, H.shape[1])), np.empty((steps, H.shape[1]))
+        for j, col in enumerate(window.hidden):
+            x = H[:, j]
+            if np.ptp(x) == 0.0:
+                mean[:, j], var[:, j] = _deterministic(window, col, "angle")
+                continue
+            with _fit_diagnostics_ignored():
+                model = fit_ar(x, method=k.method, max_order=M).model
+                if k.stabilise and explosive(model):
+                    model = fit_ar(x, order=_stable_order(x, k.method, k.max_order, "angle"), method=k.method,
+                                   max_order=M).model
+            phi, p = np.asarray(model.coef, dtype=float), model.order
+            z = list(x[n - p:] - model.mean) if p else []
+            psi = [1.0]
+            for h in range(steps):
+                z.append(float(np.dot(phi, z[::-1][:p])) if p else 0.0)
+                if h:
+                    psi.append(float(np.dot(phi[:min(p, h)], psi[::-1][:min(p, h)])))
+            mean[:, j] = np.asarray(z[p:]) + model.mean
+            var[:, j] = model.sigma2 * np.cumsum(np.square(psi))
+            if k.calibrate:
+                var[:, j] *= small_sample_factor(n, p)
         return mean, var
 
 
@@ -403,9 +468,10 @@ def default_predictors() -> dict:
 
     The baselines; univariate AR-Kalman with each estimator, on the angles and on the
     angular velocities (ARIMA(p, 1, 0)); the VAR design, as a pure forecast and updating
-    with the visible channel during the gap; and the joint stack (AR-Kalman, the ridge ARX on
-    the visible channels and zero velocity, weighed by their errors on a pseudo-gap at the end
-    of the history: :class:`arkit.evaluate.stacking.Stacked`). Every model's variance is
+    with the visible channel during the gap; and the joint stack (AR-Kalman Burg, computed as
+    :class:`ARRecursion`; the ridge ARX on the visible channels in error-correction form and on
+    velocities only; zero velocity; weighed by their errors on a pseudo-gap at the end of the
+    history: :class:`arkit.evaluate.stacking.Stacked`). Every model's variance is
     calibrated on the history (:class:`arkit.evaluate.calibration.HistoryCalibrated`, one
     pseudo-gap), on top of the small-sample factor.
 
@@ -414,7 +480,7 @@ def default_predictors() -> dict:
     >>> list(default_predictors())[:4]
     ['zero velocity', 'constant velocity', 'damped velocity', 'AR levinson']
     >>> default_predictors()["joint stacked"]
-    Stacked(AR burg, ridge ARX, zero velocity; folds=1)
+    Stacked(AR burg, ridge ARX, ridge ARX on velocity, zero velocity; folds=1)
     """
     from .calibration import HistoryCalibrated
     from .joint import RidgeARX
@@ -436,5 +502,6 @@ def default_predictors() -> dict:
         "AR burg on velocity": cal(ARKalman("burg", on="velocity")),
         "VAR forecast": cal(VARKalman(update=False)),
         "VAR updating": cal(VARKalman(update=True)),
-        "joint stacked": Stacked({"AR burg": ARKalman("burg"), "ridge ARX": RidgeARX(), "zero velocity": hold}),
+        "joint stacked": Stacked({"AR burg": ARRecursion("burg"), "ridge ARX": RidgeARX(),
+                                  "ridge ARX on velocity": RidgeARX(level=False), "zero velocity": hold}),
     }

@@ -182,3 +182,52 @@ def test_only_the_estimators_diagnostics_are_silenced():
         ARKalman("burg")(short)
     with pytest.warns(ShortHistoryWarning):
         VARKalman()(short)
+
+
+@pytest.mark.parametrize("method", ["burg", "levinson", "lsq"])
+def test_ar_recursion_is_the_fitted_model_forecast_and_ar_kalman(method):
+    # exact theory: mu + the AR recursion from the last p angles, variance sigma2 sum psi^2 (times
+    # the small-sample factor); and the Kalman filter's prediction (another computation) to rounding
+    from arkit.evaluate.predictors import ARRecursion
+
+    y = ARModel([1.5, -0.7], 4.0, mean=20.0).simulate(160, seed=7)
+    frame = pd.DataFrame({"a": y, "b": np.r_[1.0, 2.0] @ np.ones((2, 160)) + np.arange(160) % 3})
+    w = _window(frame, ["a", "b"], 120, 15)
+    mean, var = ARRecursion(method)(w)
+    fit = fit_ar(y[:120], method=method)
+    z = list(y[:120] - fit.model.mean)
+    for _ in range(15):
+        z.append(sum(c * z[-1 - i] for i, c in enumerate(fit.coef)))
+    np.testing.assert_allclose(mean[:, 0], np.asarray(z[120:]) + fit.model.mean, rtol=1e-10)
+    np.testing.assert_allclose(var[:, 0], _psi_variance(fit.coef, fit.sigma2, 15) * small_sample_factor(120, fit.order),
+                               rtol=1e-10)
+    kal = ARKalman(method)(w)
+    np.testing.assert_allclose(mean, kal[0], rtol=1e-9)
+    np.testing.assert_allclose(var, kal[1], rtol=1e-9)
+
+
+def test_ar_recursion_stabilises_holds_constants_and_defers_to_the_kalman_filter():
+    from arkit.evaluate.predictors import ARRecursion
+
+    rng = np.random.default_rng(0)
+    x = np.empty(80)
+    x[0] = 1.0
+    for t in range(1, 80):  # explosive AR(1): least squares fits it; the stable order replaces it
+        x[t] = 1.06 * x[t - 1] + rng.standard_normal()
+    frame = pd.DataFrame({"a": np.r_[x, np.zeros(30)], "c": 3.0, "v": rng.standard_normal(110)})
+    w = _window(frame, ["a", "c"], 80, 30)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        for a, b in zip(ARRecursion("lsq")(w), ARKalman("lsq")(w)):
+            np.testing.assert_allclose(a, b, rtol=1e-9, atol=1e-12)
+        mean, var = ARRecursion("lsq")(w)
+        assert np.all(mean[:, 1] == 3.0) and np.all(var[:, 1] == 0.0)
+        short = _window(frame, ["a"], 12, 5)                    # below MIN_HISTORY: ARKalman's hold
+        for a, b in zip(ARRecursion("burg")(short), ARKalman("burg")(short)):
+            np.testing.assert_allclose(a, b)
+    gappy = frame.copy()
+    gappy.iloc[40, 0] = np.nan                                # a NaN in the history: the Kalman filter
+    w = _window(gappy, ["a"], 80, 10)
+    for a, b in zip(ARRecursion("burg")(w), ARKalman("burg")(w)):
+        np.testing.assert_allclose(a, b)
+    assert repr(pickle.loads(pickle.dumps(ARRecursion("lsq", max_order=5)))) == "ARRecursion(method='lsq', max_order=5)"
