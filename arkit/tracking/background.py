@@ -18,12 +18,14 @@ class BackgroundModel:
     """One static camera's background, where the body model is not, and the foreground against it.
 
     The background is seeded from the clip's median (:meth:`seed`): wherever the
-    model does not cover the first frame, and inside it where the median shows
-    something other than the first frame (the person moved away over the clip; a
-    person who stays put leaves those pixels unknown). It is then a running mean
-    of the pixels the model does not cover (its outline widened by ``margin``);
-    a pixel that differs from it by more than the noise (a person the model does
-    not cover, someone walking past) is learnt only ``slow`` times as fast.
+    model does not cover the first frame, and inside it where the median does not
+    show the person (he moved over the clip; a person who stays put leaves those
+    pixels unknown). It is then a running mean of the pixels the model does not
+    cover (its outline widened by ``margin``); a pixel that differs from it by more
+    than the noise (a person the model does not cover, someone walking past) is
+    learnt only ``slow`` times as fast. An unknown pixel is learnt from the recent
+    frames that the model left it free in, once enough of them agree
+    (:meth:`_learn_unknown`: what is behind a person who stood still and moved on).
 
     Parameters
     ----------
@@ -53,6 +55,8 @@ class BackgroundModel:
         self.margin = int(margin)
         self.slow = float(slow)
         self.median: np.ndarray | None = None  # the clip's median, once seeded
+        self._recent: list[tuple[np.ndarray, np.ndarray]] = []  # (frame, free) of the last frames
+        self._updates = 0
 
     def _free(self, labels: np.ndarray) -> np.ndarray:
         import cv2  # noqa: PLC0415
@@ -124,14 +128,50 @@ class BackgroundModel:
         free = self._free(labels)
         frame = np.asarray(frame, dtype=np.float32)
         thr = self.threshold(frame)
-        new = free & np.isnan(self.image)
-        if self.median is not None:  # an unknown pixel is learnt once it shows what the clip usually shows
-            new &= np.abs(frame - self.median) <= thr
         old = free & np.isfinite(self.image)
         diff = frame[old] - self.image[old]
         rate = np.where(np.abs(diff) <= thr, self.rate, self.slow).astype(np.float32)
-        self.image[new] = frame[new]
         self.image[old] += rate * diff
+        if self.median is None:  # not seeded: an unknown pixel is learnt as soon as it is free
+            new = free & np.isnan(self.image)
+            self.image[new] = frame[new]
+            return
+        # seeded: an unknown pixel is learnt from the recent frames in which the model left it free
+        self._recent = (self._recent + [(frame, free)])[-self.recent_frames:]
+        self._updates += 1
+        if self._updates % self.relearn_every == 0:
+            self._learn_unknown(thr)
+
+    #: share of agreeing frames for a pixel to be learnt (the seed's default too)
+    agree = 0.75
+    #: frames kept to learn the unknown pixels from, ...
+    recent_frames = 31
+    #: ... of which at least this many must have left a pixel free ...
+    min_free = 10
+    #: ... and this share of those agree (within the noise) with their median; every so many frames
+    relearn_every = 5
+
+    def _learn_unknown(self, thr: float) -> None:
+        """Learn the unknown pixels that the model left free in at least ``min_free`` of the recent
+        frames, where ``agree`` of those frames show the same (the median over the free frames).
+
+        The clip's median is no background where a person stood still; once he moves away,
+        the frames in which the model (on him) leaves his old place show what is behind him.
+        Pixels never left free stay unknown (nobody can say what is behind a person who never
+        moves), as do pixels whose free frames disagree (someone else walking through).
+        """
+        idx = np.flatnonzero(np.isnan(self.image))
+        if idx.size == 0 or len(self._recent) < self.min_free:
+            return
+        F = np.stack([free.ravel()[idx] for _, free in self._recent])
+        enough = F.sum(axis=0) >= self.min_free
+        if not enough.any():
+            return
+        idx, F = idx[enough], F[:, enough]
+        S = np.where(F, np.stack([frame.ravel()[idx] for frame, _ in self._recent]), np.nan)
+        med = np.nanmedian(S, axis=0)
+        agree = (np.abs(S - med) <= thr).sum(axis=0) >= self.agree * F.sum(axis=0)
+        self.image.ravel()[idx[agree]] = med[agree]
 
     def foreground(self, frame: np.ndarray, spread: int = 2) -> np.ndarray:
         """The foreground of ``frame``: 1 where it differs from the background by more than

@@ -186,24 +186,36 @@ class SilhouetteSteps:
     def _regain_silhouette(self, t, q, chain, visible, pyramids, memory, sup, cnt) -> bool:
         """Find a lost group (with the occluded groups above it) again on the frame's foreground silhouette.
 
-        Candidates on a grid over the group's joint range (:func:`~arkit.tracking.reacquire.grid`) are
+        A group of more than three DOFs (the root) is refined from its prediction alone, judged on
+        the points that it moves and no other tracked group does (the trunk and head). Otherwise
+        candidates on a grid over the group's joint range (:func:`~arkit.tracking.reacquire.grid`) are
         scored by :meth:`_silhouette_cost`; the best few are refined by Gauss-Newton on the silhouette
         residuals (:meth:`_fit_silhouette`, pull up to ``refit_reach`` times ``silhouette_cap``) and
         the winner must be clear (:func:`~arkit.tracking.reacquire.grid_search`: cost at most
         ``refit_accept``, better by ``refit_margin`` than any refined pose elsewhere). Then it must be
         supported: a photometric trial solve from it (:meth:`_trial`) with inlier support of at least
-        ``lose_support``, whose points are on the person (foreground share ``foreground_share``).
+        ``lose_support``, whose points are on the person (:meth:`_person_share` at least
+        ``foreground_share``). The silhouette alone is not enough: unknown background (behind a
+        person who stands still) and other people count as foreground.
         """
         opt, ids, body = self.opt, self.ids, self.body
         if not opt.static_cameras or self.state[chain[-1]] != LOST:
             return False
         segs, ks, only = self._chain(chain)
-        if len(ks) > 3:
-            return False
         on_seg = only[body.point_segment_index] & self.tr.point_moves
+        many = len(ks) > 3  # a root (or another group of many DOFs): refined from its prediction only
+        if many:
+            if len(chain) > 1:
+                return False
+            # judged on the points it moves that no other tracked group moves (the trunk and head)
+            others = np.setdiff1d(np.arange(len(ids)), ks)
+            on_seg = body.moved_points(ids[ks]) & self.tr.point_moves
+            if others.size:
+                on_seg &= ~body.moved_points(ids[others])
         labels = [segment_map(body, q, cam, (video.shape[2], video.shape[1]))
                   for cam, video in zip(self.tr.cameras, self.videos)]
-        rest = [(lab >= 0) & ~np.isin(lab, segs) for lab in labels]
+        judged = np.unique(body.point_segment_index[on_seg])
+        rest = [(lab >= 0) & ~np.isin(lab, judged) for lab in labels]
         cap = self.refit_reach * opt.silhouette_cap
         center = q[ids[ks]].copy()
         inf = np.full(len(ks), np.inf)
@@ -222,11 +234,12 @@ class SilhouetteSteps:
             q0 = pose(values)
             vis = [visible_points(body, q0, cam, video.shape[1:3], candidates=on_seg, min_facing=opt.min_facing)
                    for cam, video in zip(self.tr.cameras, self.videos)]
-            q1 = self._fit_silhouette(q0, list(ks), vis, ~only, cap=cap, steps=self.refit_steps)
+            q1 = self._fit_silhouette(q0, list(ks), vis, np.zeros(self.n_seg, dtype=bool), cap=cap,
+                                      steps=self.refit_steps)
             cost, n = self._silhouette_cost(q1, on_seg, rest, cap)
             return (1.0 - cost, q1) if n >= opt.min_points else (0.0, None)
 
-        candidates = np.vstack([center, grid(center, low, high, step, 90.0, most=32)])
+        candidates = center[None] if many else np.vstack([center, grid(center, low, high, step, 90.0, most=32)])
         found = grid_search(candidates, score, refine, accept=1.0 - self.refit_accept, margin=self.refit_margin,
                             apart=2 * step)
         names = [self.tr.dofs[k] for k in ks]

@@ -158,3 +158,18 @@ def test_person_silhouette_joins_a_speckled_limb_and_not_the_space_between_legs(
     assert out[6:34, 6:9].all()        # the limb is whole (an opening first would erase every stripe)
     assert not out[12:34, 25:31].any() # the space between the legs stays open
     assert out[38, 2] == 0.0
+
+
+def test_background_behind_a_person_who_stood_still_is_learnt_once_he_leaves():
+    clip = np.full((41, 6, 12), 60.0)
+    clip[:22, :, 6:8] = 150.0        # he stands in columns 6-7 for 22 frames, then walks off the image
+    labels = np.full((6, 12), -1)
+    labels[:, 6:8] = 0               # the model on him
+    bg = BackgroundModel((6, 12), margin=0)
+    bg.seed(clip, labels)
+    assert np.isnan(bg.image[0, 6])  # the clip's median is him: unknown
+    for t in range(1, 41):
+        bg.update(clip[t], labels if t < 22 else np.full((6, 12), -1))
+        if t < 22 + BackgroundModel.min_free - 1:
+            assert np.isnan(bg.image[0, 6]), t  # not learnt from his own pixels, nor too early
+    assert bg.image[0, 6] == 60.0 and bg.image[3, 7] == 60.0
