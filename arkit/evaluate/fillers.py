@@ -12,7 +12,8 @@ None for fillers without one. Each is a small picklable class, like the causal p
 * :class:`VARSmoother` is ``arkit.predict_gaps_var(causal=False)``: arkit's offline default,
   the model-based candidate fills of :mod:`arkit.gaps.offline` (integrated VAR of velocities with
   and without visible donors, stationary AR of the angles) stacked by their score on
-  pseudo-gaps inside the data; ``VARSmoother(candidates=("velocity",))`` keeps the velocity VARs only.
+  pseudo-gaps inside the data, one set of weights for the hidden limb's channels;
+  ``VARSmoother(candidates=("velocity",))`` keeps the velocity VARs only.
 """
 
 from __future__ import annotations

@@ -11,7 +11,10 @@ Two kinds of jump are no motion at all:
   remove it, because it is not a whole turn.
 
 :func:`detect_flips` finds frame-to-frame steps of at least ``threshold`` degrees between
-observed samples. :func:`to_rotation_vectors` turns a joint's Euler triples into rotation
+observed samples. :func:`branch_changes` tells a joint's branch changes from motion: a step that
+large between adjacent frames is no motion, but across a gap it may be (a fast arm swings more
+than 90 degrees in a second), so there it counts only where the other branch of the triple
+explains it better. :func:`to_rotation_vectors` turns a joint's Euler triples into rotation
 vectors relative to a reference rotation, made continuous over time, in which such a joint can be
 filled like any other channel; :func:`from_rotation_vectors` turns the filled vectors back into
 Euler triples on the branch the data use (middle angle within +-90 degrees) and the whole turn
@@ -26,8 +29,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-__all__ = ["detect_flips", "joint_triples", "to_rotation_vectors", "from_rotation_vectors", "FlipPlan",
-           "prepare_flips", "restore_flips"]
+__all__ = ["detect_flips", "other_branch", "branch_changes", "joint_triples", "to_rotation_vectors",
+           "from_rotation_vectors", "FlipPlan", "prepare_flips", "restore_flips"]
 
 
 def detect_flips(values: np.ndarray, threshold: float = 90.0) -> list[tuple[int, int, float]]:
@@ -48,6 +51,58 @@ def detect_flips(values: np.ndarray, threshold: float = 90.0) -> list[tuple[int,
         for i in np.flatnonzero(np.abs(steps) >= threshold):
             out.append((int(rows[i + 1]), j, float(steps[i])))
     return sorted(out)
+
+
+def other_branch(euler: np.ndarray) -> np.ndarray:
+    """The other Euler triple of the same rotations, ``(a + 180, 180 - b, c + 180)``, for
+    Tait-Bryan orders (three distinct axes), in degrees.
+
+    Examples
+    --------
+    >>> other_branch(np.array([[10.0, 100.0, 20.0]])).tolist()
+    [[190.0, 80.0, 200.0]]
+    """
+    euler = np.asarray(euler, dtype=float)
+    return np.column_stack([euler[:, 0] + 180.0, 180.0 - euler[:, 1], euler[:, 2] + 180.0])
+
+
+def branch_changes(euler: np.ndarray, threshold: float = 90.0) -> list[int]:
+    """Rows where a joint's Euler triple (n, 3), NaN rows allowed, changes branch.
+
+    Between two *adjacent* observed frames, a step of ``threshold`` degrees or more in any angle
+    is no motion (a branch change, or a whole turn not yet unwrapped). Across a gap a large step
+    may be real motion, so there it counts only where the other branch of the later triple
+    (:func:`other_branch`) lies nearer the earlier one than the later triple itself (angles
+    compared modulo 360).
+
+    Returns
+    -------
+    list of int
+        The observed row after each change.
+
+    Examples
+    --------
+    A 120-degree swing over a 10-frame gap is motion; the same rotation written on the other
+    branch after the gap is a change:
+
+    >>> e = np.array([[0.0, 10.0, 0.0]] + [[np.nan] * 3] * 10 + [[120.0, 30.0, 0.0]])
+    >>> branch_changes(e)
+    []
+    >>> e[-1] = other_branch(np.array([[20.0, 30.0, 10.0]]))[0]
+    >>> branch_changes(e)
+    [11]
+    """
+    euler = np.asarray(euler, dtype=float)
+    rows = np.flatnonzero(np.isfinite(euler).all(axis=1))
+    far = lambda a, b: np.abs((a - b + 180.0) % 360.0 - 180.0).max(axis=-1)  # noqa: E731
+    out = []
+    for r0, r1 in zip(rows[:-1], rows[1:]):
+        step = np.abs(euler[r1] - euler[r0]).max()
+        if step < threshold:
+            continue
+        if r1 == r0 + 1 or far(other_branch(euler[r1][None])[0], euler[r0]) < far(euler[r1], euler[r0]):
+            out.append(int(r1))
+    return out
 
 
 def joint_triples(columns) -> dict[str, tuple[list, str]]:
@@ -154,8 +209,8 @@ class FlipPlan:
 
 
 def prepare_flips(arr: np.ndarray, names: list, threshold: float = 90.0, triples: bool = True) -> FlipPlan:
-    """Unwrap whole turns of every angle channel and turn the three-angle joints whose angles
-    still jump by ``threshold`` or more (and are hidden together) into rotation vectors.
+    """Unwrap whole turns of every angle channel and turn the three-angle joints that change
+    branch (:func:`branch_changes`; hidden together) into rotation vectors.
 
     Parameters
     ----------
@@ -188,10 +243,10 @@ def prepare_flips(arr: np.ndarray, names: list, threshold: float = 90.0, triples
             report["whole_turns"][names[j]] = turns
     for joint, (cols, order) in (joint_triples(names) if triples else {}).items():
         idx = [names.index(c) for c in cols]
-        jumps = detect_flips(work[:, idx], threshold)
+        changes = branch_changes(work[:, idx], threshold)
         together = all(np.array_equal(observed[:, idx[0]], observed[:, i]) for i in idx[1:])
-        if jumps and together and not observed[:, idx[0]].all():
-            report["branch_changes"][joint] = len({row for row, _, _ in jumps})
+        if changes and together and not observed[:, idx[0]].all():
+            report["branch_changes"][joint] = len(changes)
             ok = np.flatnonzero(observed[:, idx[0]])
             reference = work[ok[len(ok) // 2], idx]
             plan.rotation[joint] = (idx, order, reference)

@@ -124,3 +124,26 @@ def test_old_model_keys_on_a_channel_without_gaps_raise_a_key_error():
             gp.models["leg"]["donors"]
         with pytest.raises(KeyError):
             gp.models["leg"]["order"]
+
+
+def test_a_fast_swing_across_a_gap_is_motion_not_a_branch_change():
+    # the arm swings 150 deg in Z over a 30-frame gap, on one Euler branch throughout (middle
+    # angle far from +-90): that is motion, and the channels are filled as angles, not rotations
+    from arkit.gaps.flips import branch_changes, other_branch
+
+    t = np.arange(300.0)
+    z = 75 * np.tanh((t - 150) / 6)  # the swing happens inside the gap
+    euler = np.c_[z, 20 + 5 * np.sin(t / 9), 10 * np.cos(t / 11)]
+    frame = pd.DataFrame(euler, columns=["r_shoulder/Zrotation", "r_shoulder/Yrotation", "r_shoulder/Xrotation"])
+    frame["l_knee/Xrotation"] = 30 * np.sin(t / 13)
+    hidden = frame.copy()
+    hidden.iloc[135:165, :3] = np.nan
+    assert branch_changes(hidden.iloc[:, :3].to_numpy()) == []
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        gp = predict_gaps_var(hidden, causal=False)
+    assert gp.values.attrs["flips"]["filled_as_rotation"] == []
+    # the same rotations written on the other branch after the gap: a branch change, detected
+    flipped = hidden.iloc[:, :3].to_numpy().copy()
+    flipped[165:] = other_branch(flipped[165:])
+    assert branch_changes(flipped) == [165]
