@@ -9,8 +9,12 @@ and after the gap and the visible channels in it:
 * ``"velocity + d donors"``: the same with the ``d`` visible channels whose velocities correlate
   best with the channel's (:func:`rank_donors`), so the fill bends like them, as a donor pattern
   fill does;
-* ``"AR"``: the stationary AR of the channel's angles (Burg, order by AIC, the paper's model),
-  which returns to the motion's own cycle where an integrated model drifts;
+* ``"AR"``: the stationary AR of the channel's angles (Burg, order by AIC, the paper's model,
+  on the longest observed run: exactly ``predict_gaps(causal=False)``), which returns to the
+  motion's own cycle where an integrated model drifts;
+* ``"AR all runs"``: the same family fitted by least squares on every observed run (order by
+  AICc), so that both sides of a gap count; refitted around pseudo-gaps it keeps most of its data,
+  where the longest-run fit is left with the longest stretch between two pseudo-gaps;
 * ``"spline"`` (not in the default :data:`DEFAULT_CANDIDATES`): the cubic spline through the
   channel's observed frames, the curvature-minimising bridge; it needs no model, and it blows up
   inside long gaps in a way the pseudo-gaps elsewhere do not see.
@@ -38,7 +42,8 @@ from .._validate import as_frame_2d, check_option, check_order, check_positive
 from ..errors import ArkitValueError, GapWarning, InsufficientDataError, UnknownNameError
 from . import flips as fl
 from .result import GapPrediction
-from .smoother import fit_stationary_ar, fit_velocity_var, levels_coef, runs, smooth_exact, smooth_integrated
+from .smoother import (fit_stationary_ar, fit_stationary_var, fit_velocity_var, levels_coef, runs, smooth_exact,
+                       smooth_integrated)
 from .stacking import PRIOR_GAPS, interval_scale, pooled_weights, pseudo_gaps, stack_weights
 
 # the names of arkit.gaps.smoother and arkit.gaps.stacking stay importable from here (they lived here)
@@ -165,6 +170,13 @@ def _candidates(Y: np.ndarray, target: int, ranked: list[int], max_order: int, m
         mean, var = smooth_exact(y[:, None], B, np.array([[sigma2]]), m)
         out["AR"] = (mean[:, 0], var[:, 0], {"ar_order": B.shape[0]})
     except (InsufficientDataError, ArkitValueError):  # no run to fit, or a model the data contradict
+        pass
+    try:  # the same family on every observed run (the plain one sees only the longest)
+        B, sigma, m = fit_stationary_var(y[:, None], max_order + 1)
+        if B.shape[0]:
+            mean, var = smooth_exact(y[:, None], B, sigma, m)
+            out["AR all runs"] = (mean[:, 0], var[:, 0], {"ar_order": B.shape[0]})
+    except (InsufficientDataError, ArkitValueError):
         pass
     seen = np.flatnonzero(np.isfinite(y))
     if seen.size >= 4:
@@ -303,7 +315,8 @@ def _stack(Y, group: list, names, alpha: float, prior: float) -> dict:
                    default=None)
         info = c.full[used][2] if used else {}
         fit = OfflineFit(dict(w), scores.get(c.target, {}), info.get("donors", []), info.get("velocity_order"),
-                         c.full["AR"][2]["ar_order"] if "AR" in w else None, len(c.cv), scale, members)
+                         next((c.full[n][2]["ar_order"] for n in ("AR", "AR all runs") if n in w), None), len(c.cv),
+                         scale, members)
         out[c.target] = (mean, scale**2 * var, fit)
     return out
 

@@ -33,7 +33,8 @@ from ..errors import InsufficientDataError, UnstableModelWarning
 from ..kalman._recursions import backward, forward
 from ..statespace import companion
 
-__all__ = ["runs", "fit_velocity_var", "levels_coef", "smooth_integrated", "smooth_exact", "fit_stationary_ar"]
+__all__ = ["runs", "fit_velocity_var", "fit_stationary_var", "levels_coef", "smooth_integrated", "smooth_exact",
+           "fit_stationary_ar"]
 
 
 def runs(complete: np.ndarray) -> list[tuple[int, int]]:
@@ -71,17 +72,68 @@ def fit_velocity_var(Y: np.ndarray, max_order: int = 6) -> tuple[np.ndarray, np.
     ``log det Sigma + 2 k q / (n - q - 1)`` with ``q = k p + 1`` coefficients per equation, every
     order fitted on the same ``n`` targets; orders whose model is explosive are passed over.
 
+    Parameters
+    ----------
+    Y : (n, k)
+        The channels, NaN where hidden.
+    max_order : int
+
     Returns
     -------
     A : (p, k, k), Sigma : (k, k), mu : (k,)
         The coefficients, the innovation covariance (maximum likelihood) and the mean velocity.
+
+    Examples
+    --------
+    A random walk with drift 0.5 has no persistence in its velocities:
+
+    >>> y = np.cumsum(0.5 + np.random.default_rng(0).standard_normal(500))[:, None]
+    >>> A, sigma, mu = fit_velocity_var(y, 4)
+    >>> A.shape[0], round(float(mu[0]), 1), round(float(sigma[0, 0]), 1)
+    (0, 0.5, 1.0)
     """
     complete = np.isfinite(Y).all(axis=1)
-    v_runs = [np.diff(Y[a:b], axis=0) for a, b in runs(complete) if b - a >= 2]
+    return _fit_runs([np.diff(Y[a:b], axis=0) for a, b in runs(complete) if b - a >= 2], Y.shape[1],
+                     max_order, "velocities")
+
+
+def fit_stationary_var(Y: np.ndarray, max_order: int = 9) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Least-squares stationary VAR(p) of the levels of ``Y`` over every run of complete frames.
+
+    As :func:`fit_velocity_var`, on the angles themselves: ``Y_t - mu = B_1 (Y_{t-1} - mu) + ...``,
+    order by AICc, orders whose model is not stationary passed over. Unlike
+    :func:`fit_stationary_ar` (Burg on the longest observed run) it uses every observed run, so a
+    gap's two sides both count, and so do the frames between pseudo-gaps.
+
+    Parameters
+    ----------
+    Y : (n, k)
+        The channels, NaN where hidden.
+    max_order : int
+
+    Returns
+    -------
+    B : (p, k, k), Sigma : (k, k), mu : (k,)
+        The coefficients (as :func:`smooth_exact` takes them), the innovation covariance and the mean.
+
+    Examples
+    --------
+    >>> from arkit import ARModel
+    >>> y = ARModel([0.8], 1.0, 5.0).simulate(2000, seed=1)[:, None]
+    >>> y[900:950] = np.nan
+    >>> B, sigma, mu = fit_stationary_var(y, 4)
+    >>> bool(abs(B[:, 0, 0].sum() - 0.8) < 0.05), round(float(mu[0]))
+    (True, 5)
+    """
+    complete = np.isfinite(Y).all(axis=1)
+    return _fit_runs([Y[a:b] for a, b in runs(complete)], Y.shape[1], max_order, "frames")
+
+
+def _fit_runs(v_runs: list, k: int, max_order: int, what: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The least-squares VAR of the series ``v_runs`` (order by AICc, stable orders only)."""
     n_v = sum(len(v) for v in v_runs)
-    k = Y.shape[1]
     if n_v < k + 2:
-        raise InsufficientDataError(f"{n_v} velocities in complete frames; at least {k + 2} are needed "
+        raise InsufficientDataError(f"{n_v} {what} in complete frames; at least {k + 2} are needed "
                                     f"to fit {k} channel(s)")
     mu = np.concatenate(v_runs).mean(axis=0)
     v_runs = [v - mu for v in v_runs]
@@ -99,7 +151,7 @@ def fit_velocity_var(Y: np.ndarray, max_order: int = 6) -> tuple[np.ndarray, np.
         if best is None or aicc < best[0]:
             best = (aicc, p)
     if best is None:
-        raise InsufficientDataError("no stable velocity model could be fitted to the complete frames")
+        raise InsufficientDataError(f"no stable model of the {what} could be fitted to the complete frames")
     A, sigma, _ = _least_squares(v_runs, best[1], best[1], k)  # the chosen order on all its targets
     return A, sigma, mu
 

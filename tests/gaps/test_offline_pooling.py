@@ -91,7 +91,7 @@ def test_predict_gaps_var_offline_takes_candidates():
     gp = predict_gaps_var(frame, causal=False, candidates=("velocity",))
     assert set(gp.models["a"][0][2].weights) <= {"velocity", "velocity + 1 donor"}
     gp = predict_gaps_var(frame, causal=False, candidates=("AR",))
-    assert set(gp.models["a"][0][2].weights) == {"AR"}
+    assert set(gp.models["a"][0][2].weights) <= {"AR", "AR all runs"}
     with pytest.raises(ArkitValueError, match="causal=False"):
         predict_gaps_var(frame, candidates=("AR",))
 
@@ -147,3 +147,23 @@ def test_a_fast_swing_across_a_gap_is_motion_not_a_branch_change():
     flipped = hidden.iloc[:, :3].to_numpy().copy()
     flipped[165:] = other_branch(flipped[165:])
     assert branch_changes(flipped) == [165]
+
+
+def test_the_ar_fitted_on_every_run_is_least_squares_over_the_runs():
+    # reference: the explicit regression of y_t - mean on its p lags, every target whose lags lie
+    # in its own observed run (the two gaps cut the series into three runs)
+    from arkit.gaps.smoother import fit_stationary_var
+
+    y = ARModel([0.6, 0.2], 1.0, 3.0).simulate(1200, seed=5)
+    y[400:450] = np.nan
+    y[800:830] = np.nan
+    B, sigma, mu = fit_stationary_var(y[:, None], 6)
+    p = B.shape[0]
+    assert p >= 1 and np.isclose(mu[0], np.nanmean(y))
+    z = y - np.nanmean(y)
+    rows = np.array([t for t in range(p, 1200) if np.all(np.isfinite(z[t - p:t + 1]))])
+    X = np.column_stack([z[rows - i] for i in range(1, p + 1)])
+    coef, *_ = np.linalg.lstsq(X, z[rows], rcond=None)
+    np.testing.assert_allclose(B[:, 0, 0], coef, rtol=1e-8)
+    resid = z[rows] - X @ coef
+    assert np.isclose(sigma[0, 0], np.mean(resid**2), rtol=1e-6)
