@@ -7,7 +7,7 @@ and after the gap and the visible channels in it:
 * ``"velocity"``: the integrated VAR of the channel's velocities alone (order by AICc); with no
   persistence its fill is the straight line between the gap's ends;
 * ``"velocity + d donors"``: the same with the ``d`` visible channels whose velocities correlate
-  best with the channel's (:func:`rank_donors`), so the fill bends like them, as a donor pattern
+  best with the channel's (:func:`~arkit.gaps.stacking.rank_donors`), so the fill bends like them, as a donor pattern
   fill does;
 * ``"AR"``: the stationary AR of the channel's angles (Burg, order by AIC, the paper's model,
   on the longest observed run: exactly ``predict_gaps(causal=False)``), which returns to the
@@ -44,7 +44,8 @@ from . import flips as fl
 from .result import GapPrediction
 from .smoother import (fit_stationary_ar, fit_stationary_var, fit_velocity_var, levels_coef, runs, smooth_exact,
                        smooth_integrated)
-from .stacking import PRIOR_GAPS, interval_scale, pooled_weights, pseudo_gaps, stack_weights
+from .stacking import PRIOR_GAPS, interval_scale, pooled_weights, pseudo_gaps, rank_donors, stack_weights
+from .velocity_fill import fill_channel
 
 # the names of arkit.gaps.smoother and arkit.gaps.stacking stay importable from here (they lived here)
 __all__ = ["runs", "fit_velocity_var", "levels_coef", "smooth_integrated", "rank_donors", "pseudo_gaps",
@@ -113,43 +114,6 @@ class _Fits(list):
                 raise UnknownNameError(f"models[channel][{key!r}]: the channel has no gap, so no offline fit")
             return getattr(super().__getitem__(0)[2], self._OLD[key])
         return super().__getitem__(key)
-
-
-def rank_donors(Y: np.ndarray, target: int, candidates: list[int]) -> list[int]:
-    """Candidates ordered by the absolute correlation of their velocities with the target's,
-    over the frames where both are observed (ties keep the given order).
-
-    Parameters
-    ----------
-    Y : (n, k)
-        The channels, NaN where hidden.
-    target : int
-        The column to find donors for.
-    candidates : list of int
-        The columns that may donate.
-
-    Returns
-    -------
-    list of int
-        ``candidates``, best first.
-
-    Examples
-    --------
-    >>> t = np.arange(50.0)
-    >>> Y = np.column_stack([np.sin(t / 4), np.cos(t), np.sin(t / 4) * 3 + 1])
-    >>> rank_donors(Y, 0, [1, 2])
-    [2, 1]
-    """
-    dv = np.diff(Y, axis=0)
-    ok = np.isfinite(dv[:, target])
-    scores = []
-    for c in candidates:
-        both = ok & np.isfinite(dv[:, c])
-        x, y = dv[both, c], dv[both, target]
-        sx, sy = x.std(), y.std()
-        scores.append(abs(float(np.mean((x - x.mean()) * (y - y.mean())) / (sx * sy))) if both.sum() > 2 and sx * sy > 0 else 0.0)
-    order = np.argsort(-np.asarray(scores), kind="stable")
-    return [candidates[i] for i in order]
 
 
 def _candidates(Y: np.ndarray, target: int, ranked: list[int], max_order: int, max_donors: int):
@@ -240,7 +204,7 @@ def fill_channels(Y: np.ndarray, targets: list[int], donors: list[int], *, max_o
     targets : list of int
         The columns to fill, stacked together.
     donors : list of int
-        Columns observed wherever the targets are hidden (ranked per target by :func:`rank_donors`).
+        Columns observed wherever the targets are hidden (ranked per target by :func:`~arkit.gaps.stacking.rank_donors`).
     max_order, max_donors : int
         The largest velocity-VAR order and number of donors.
     n_pseudo : int
@@ -319,62 +283,6 @@ def _stack(Y, group: list, names, alpha: float, prior: float) -> dict:
                          scale, members)
         out[c.target] = (mean, scale**2 * var, fit)
     return out
-
-
-def fill_channel(Y: np.ndarray, target: int, donors: list[int], *, max_order: int = 8, max_donors: int = 2,
-                 n_pseudo: int = 8) -> tuple[np.ndarray, np.ndarray, dict]:
-    """Deprecated: the integrated-VAR fill of one channel as the first offline filler made it.
-
-    The model is the target with its ``d`` best donors (:func:`rank_donors`), ``d`` from 0 to
-    ``max_donors`` chosen by the least squared error on pseudo-gaps (``d = 1``, or 0 without
-    donors, where none fits). Use :func:`fill_channels` (stacked candidates, an
-    :class:`OfflineFit` per channel; ``candidates=("velocity",)`` for the velocity family alone).
-
-    Returns
-    -------
-    mean, var : (n,)
-        The target's values with its gaps filled, and the fill's variance (0 where observed).
-    info : dict
-        ``donors`` (positions used), ``order``, ``scores`` (pseudo-gap MSE per ``d``) and
-        ``pseudo_gaps`` (how many).
-
-    Examples
-    --------
-    >>> y = np.r_[np.arange(10.0), np.nan, np.nan, np.arange(12.0, 30.0)]
-    >>> with warnings.catch_warnings():
-    ...     warnings.simplefilter("ignore", DeprecationWarning)
-    ...     mean, var, info = fill_channel(y[:, None], 0, [])
-    >>> mean[10:12].round(6).tolist(), info["donors"]
-    ([10.0, 11.0], [])
-    """
-    warnings.warn("fill_channel is deprecated and will be removed in the next release: use "
-                  "fill_channels(Y, [target], donors) (stacked candidates, an OfflineFit per channel; "
-                  "candidates=('velocity',) for the velocity models alone)", DeprecationWarning, stacklevel=2)
-    observed = np.isfinite(Y[:, target])
-    length = max((b - a for a, b in runs(~observed)), default=0)
-    ranked = rank_donors(Y, target, donors)[:max_donors]
-    scores = {}
-    cv = pseudo_gaps(observed, length, max_order + 2, n_pseudo) if length and ranked else []
-    if cv:
-        hide = np.zeros(len(Y), bool)
-        for a, b in cv:
-            hide[a:b] = True
-        for d in range(len(ranked) + 1):
-            Ycv = Y[:, [target] + ranked[:d]].copy()
-            Ycv[hide, 0] = np.nan
-            try:
-                A, sigma, mu = fit_velocity_var(Ycv, max_order)
-            except InsufficientDataError:
-                continue
-            err = smooth_integrated(Ycv, A, sigma, mu)[0][hide, 0] - Y[hide, target]
-            if np.all(np.isfinite(err)):
-                scores[d] = float(np.mean(err**2))
-    d = min(scores, key=scores.get) if scores else min(1, len(ranked))
-    cols = [target] + ranked[:d]
-    A, sigma, mu = fit_velocity_var(Y[:, cols], max_order)
-    mean, var = smooth_integrated(Y[:, cols], A, sigma, mu)
-    return mean[:, 0], var[:, 0], {"donors": ranked[:d], "order": A.shape[0], "scores": scores,
-                                   "pseudo_gaps": len(cv)}
 
 
 def _stacked_variance(found: dict, weights: dict, rows) -> np.ndarray:

@@ -3,6 +3,7 @@
 Offline filling (:mod:`arkit.gaps.offline`) has several candidate fills per hidden channel and no
 truth to choose between them. The choice is made inside the visible data, never on the gap:
 
+* :func:`rank_donors` ranks the visible channels by how well their velocities follow the hidden one's;
 * :func:`pseudo_gaps` hides gaps as long as the real one in the channel's own observed frames;
 * every candidate is refitted without them and fills them; :func:`stack_weights` finds the convex
   combination of the candidates with the least squared error there (stacking in Breiman's sense:
@@ -21,13 +22,50 @@ import numpy as np
 from .._validate import two_sided_z
 from .smoother import runs
 
-__all__ = ["pseudo_gaps", "stack_weights", "pooled_weights", "interval_scale", "PRIOR_GAPS"]
+__all__ = ["rank_donors", "pseudo_gaps", "stack_weights", "pooled_weights", "interval_scale", "PRIOR_GAPS"]
 
 #: The strength of the equal-weight prior of :func:`pooled_weights`, in pseudo-gaps: with ``m``
 #: pseudo-gaps the weights are ``(m w + PRIOR_GAPS u) / (m + PRIOR_GAPS)``, ``u`` equal weights.
 #: One pseudo-gap's worth: with none the fill is the equal combination, with one it is half
 #: that; with 8 (the most :func:`pseudo_gaps` is asked for) the data carry 8/9 of the weight.
 PRIOR_GAPS = 1.0
+
+
+def rank_donors(Y: np.ndarray, target: int, candidates: list[int]) -> list[int]:
+    """Candidates ordered by the absolute correlation of their velocities with the target's,
+    over the frames where both are observed (ties keep the given order).
+
+    Parameters
+    ----------
+    Y : (n, k)
+        The channels, NaN where hidden.
+    target : int
+        The column to find donors for.
+    candidates : list of int
+        The columns that may donate.
+
+    Returns
+    -------
+    list of int
+        ``candidates``, best first.
+
+    Examples
+    --------
+    >>> t = np.arange(50.0)
+    >>> Y = np.column_stack([np.sin(t / 4), np.cos(t), np.sin(t / 4) * 3 + 1])
+    >>> rank_donors(Y, 0, [1, 2])
+    [2, 1]
+    """
+    dv = np.diff(Y, axis=0)
+    ok = np.isfinite(dv[:, target])
+    scores = []
+    for c in candidates:
+        both = ok & np.isfinite(dv[:, c])
+        x, y = dv[both, c], dv[both, target]
+        sx, sy = x.std(), y.std()
+        scores.append(abs(float(np.mean((x - x.mean()) * (y - y.mean())) / (sx * sy))) if both.sum() > 2 and sx * sy > 0 else 0.0)
+    order = np.argsort(-np.asarray(scores), kind="stable")
+    return [candidates[i] for i in order]
 
 
 def pseudo_gaps(observed: np.ndarray, length: int, guard: int, count: int) -> list[tuple[int, int]]:
