@@ -11,10 +11,9 @@ Two kinds of jump are no motion at all:
   remove it, because it is not a whole turn.
 
 :func:`detect_flips` finds frame-to-frame steps of at least ``threshold`` degrees between
-observed samples. :func:`branch_changes` tells a joint's branch changes from motion: a step that
-large between adjacent frames is no motion, but across a gap it may be (a fast arm swings more
-than 90 degrees in a second), so there it counts only where the other branch of the triple
-explains it better. :func:`to_rotation_vectors` turns a joint's Euler triples into rotation
+observed samples. :func:`branch_changes` finds a joint's branch changes where they can be told from motion:
+a step that large between adjacent frames is no motion, but across a gap it may be (a fast arm
+swings more than 90 degrees in a second), so steps across gaps are not counted. :func:`to_rotation_vectors` turns a joint's Euler triples into rotation
 vectors relative to a reference rotation, made continuous over time, in which such a joint can be
 filled like any other channel; :func:`from_rotation_vectors` turns the filled vectors back into
 Euler triples on the branch the data use (middle angle within +-90 degrees) and the whole turn
@@ -29,7 +28,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-__all__ = ["detect_flips", "other_branch", "branch_changes", "joint_triples", "to_rotation_vectors",
+__all__ = ["detect_flips", "branch_changes", "joint_triples", "to_rotation_vectors",
            "from_rotation_vectors", "FlipPlan", "prepare_flips", "restore_flips"]
 
 
@@ -53,27 +52,14 @@ def detect_flips(values: np.ndarray, threshold: float = 90.0) -> list[tuple[int,
     return sorted(out)
 
 
-def other_branch(euler: np.ndarray) -> np.ndarray:
-    """The other Euler triple of the same rotations, ``(a + 180, 180 - b, c + 180)``, for
-    Tait-Bryan orders (three distinct axes), in degrees.
-
-    Examples
-    --------
-    >>> other_branch(np.array([[10.0, 100.0, 20.0]])).tolist()
-    [[190.0, 80.0, 200.0]]
-    """
-    euler = np.asarray(euler, dtype=float)
-    return np.column_stack([euler[:, 0] + 180.0, 180.0 - euler[:, 1], euler[:, 2] + 180.0])
-
-
 def branch_changes(euler: np.ndarray, threshold: float = 90.0) -> list[int]:
-    """Rows where a joint's Euler triple (n, 3), NaN rows allowed, changes branch.
+    """Rows where a joint's Euler triple (n, 3), NaN rows allowed, changes branch in the data.
 
-    Between two *adjacent* observed frames, a step of ``threshold`` degrees or more in any angle
-    is no motion (a branch change, or a whole turn not yet unwrapped). Across a gap a large step
-    may be real motion, so there it counts only where the other branch of the later triple
-    (:func:`other_branch`) lies nearer the earlier one than the later triple itself (angles
-    compared modulo 360).
+    A step of ``threshold`` degrees or more in any angle between two *adjacent* observed frames is
+    no motion (a branch change, or a whole turn not yet unwrapped). Across a gap the same step may
+    be motion (a fast arm swings more than 90 degrees in a second), and near gimbal lock a real
+    swing and a hidden branch change leave the same two ends, so steps across gaps are not counted:
+    a joint is treated as one that changes branch only where its observed frames show it.
 
     Returns
     -------
@@ -82,27 +68,20 @@ def branch_changes(euler: np.ndarray, threshold: float = 90.0) -> list[int]:
 
     Examples
     --------
-    A 120-degree swing over a 10-frame gap is motion; the same rotation written on the other
-    branch after the gap is a change:
+    A 120-degree swing over a 10-frame gap is not counted; a 170-degree step between adjacent
+    frames is:
 
     >>> e = np.array([[0.0, 10.0, 0.0]] + [[np.nan] * 3] * 10 + [[120.0, 30.0, 0.0]])
     >>> branch_changes(e)
     []
-    >>> e[-1] = other_branch(np.array([[20.0, 30.0, 10.0]]))[0]
-    >>> branch_changes(e)
-    [11]
+    >>> branch_changes(np.array([[0.0, 80.0, 0.0], [175.0, 95.0, 178.0]]))
+    [1]
     """
     euler = np.asarray(euler, dtype=float)
     rows = np.flatnonzero(np.isfinite(euler).all(axis=1))
-    far = lambda a, b: np.abs((a - b + 180.0) % 360.0 - 180.0).max(axis=-1)  # noqa: E731
-    out = []
-    for r0, r1 in zip(rows[:-1], rows[1:]):
-        step = np.abs(euler[r1] - euler[r0]).max()
-        if step < threshold:
-            continue
-        if r1 == r0 + 1 or far(other_branch(euler[r1][None])[0], euler[r0]) < far(euler[r1], euler[r0]):
-            out.append(int(r1))
-    return out
+    steps = np.abs(np.diff(euler[rows], axis=0)).max(axis=1) if rows.size > 1 else np.zeros(0)
+    adjacent = np.diff(rows) == 1
+    return [int(r) for r in rows[1:][(steps >= threshold) & adjacent]]
 
 
 def joint_triples(columns) -> dict[str, tuple[list, str]]:

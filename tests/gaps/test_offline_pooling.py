@@ -129,7 +129,7 @@ def test_old_model_keys_on_a_channel_without_gaps_raise_a_key_error():
 def test_a_fast_swing_across_a_gap_is_motion_not_a_branch_change():
     # the arm swings 150 deg in Z over a 30-frame gap, on one Euler branch throughout (middle
     # angle far from +-90): that is motion, and the channels are filled as angles, not rotations
-    from arkit.gaps.flips import branch_changes, other_branch
+    from arkit.gaps.flips import branch_changes
 
     t = np.arange(300.0)
     z = 75 * np.tanh((t - 150) / 6)  # the swing happens inside the gap
@@ -143,10 +143,10 @@ def test_a_fast_swing_across_a_gap_is_motion_not_a_branch_change():
         warnings.simplefilter("ignore")
         gp = predict_gaps_var(hidden, causal=False)
     assert gp.values.attrs["flips"]["filled_as_rotation"] == []
-    # the same rotations written on the other branch after the gap: a branch change, detected
-    flipped = hidden.iloc[:, :3].to_numpy().copy()
-    flipped[165:] = other_branch(flipped[165:])
-    assert branch_changes(flipped) == [165]
+    # a step of 90 deg or more between adjacent observed frames is counted
+    jumped = hidden.iloc[:, :3].to_numpy().copy()
+    jumped[200:] += [180.0, 0.0, 180.0]
+    assert branch_changes(jumped) == [200]
 
 
 def test_the_ar_fitted_on_every_run_is_least_squares_over_the_runs():
