@@ -107,7 +107,7 @@ def test_donor_helps_when_it_shares_the_motion():
     truth = frame["arm"].iloc[150:170].to_numpy().copy()
     frame.iloc[150:170, 0] = np.nan
     gp = predict_gaps_var(frame, causal=False)
-    assert gp.models["arm"]["donors"] in (["leg"], [])
+    assert gp.models["arm"][0][2].donors in (["leg"], [])
     assert np.sqrt(np.mean((gp.values["arm"].iloc[150:170] - truth) ** 2)) < 1.0
 
 
