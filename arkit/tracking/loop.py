@@ -106,6 +106,9 @@ class FrameLoop(CaptureSteps, BackgroundSteps, SilhouetteSteps, SupportSteps, Re
         self._moves: dict[bytes, np.ndarray] = {}
         self._frame_views: dict[bytes, list[ViewTerms]] = {}  # this frame's views, by DOFs and segments
         self._on_bg = np.zeros(n_seg)
+        self._sighted: dict[int, tuple] = {}  # group -> (frame, chain, values): first seen on the foreground
+        self._frame_labels: list[np.ndarray] = []
+        self._agreement: dict[int, np.ndarray | None] = {}  # per camera, agreement with the clip's median
         self.forecast = Forecaster(tracker.predictor, tracker.dofs, rate, opt.min_history, limits)
         self.banks = [KeyframeBank(n_pts, body.point_segment_index, n_seg, capacity=opt.keyframes,
                                    min_points=opt.min_points) for _ in tracker.cameras]
@@ -176,7 +179,7 @@ class FrameLoop(CaptureSteps, BackgroundSteps, SilhouetteSteps, SupportSteps, Re
             for k in self.groups[g][1]:
                 guess[ids[k]] = self._forecast_value(k, t)[0]
         pyramids = self._pyramids_at(t)
-        labels = self._labels(guess)
+        labels = self._frame_labels = self._labels(guess)
         visible = self._visible(guess, labels)
         observable = self._observable_groups(visible)
         memory, previous = self._templates_at(guess)
@@ -330,6 +333,18 @@ class FrameLoop(CaptureSteps, BackgroundSteps, SilhouetteSteps, SupportSteps, Re
                 values = self.previous[v][:, 0].copy()
                 values[doubtful[body.point_segment_index]] = np.nan
                 self.banks[v].add(segment_orientations(body, q, tr.cameras[v]), values)
+        for frame, chain, values in self._sighted.values():  # a limb first seen in this frame:
+            if frame != t:                                   # its template is the pose found
+                continue
+            _, ks, only = self._chain(chain)
+            q_seen = q.copy()
+            q_seen[self.ids[ks]] = values
+            normals = body.surface(q_seen)[1]
+            self.prev_normals = self.prev_normals.copy()  # the body's memo is read-only
+            for v, (pyr, vis) in enumerate(zip(pyramids, self._visible(q_seen))):
+                idx = np.flatnonzero(vis & only[body.point_segment_index])
+                self.previous[v][idx] = self._sample_levels(q_seen, pyr, idx)
+                self.prev_normals[idx] = normals[idx]
 
     def _update_light(self, q, visible, hidden) -> None:
         """Refine the shading model from the tracked points' brightness changes (:mod:`.light`)."""
@@ -347,7 +362,8 @@ class FrameLoop(CaptureSteps, BackgroundSteps, SilhouetteSteps, SupportSteps, Re
     def _views(self, active_ids, visible, keep_segments, pyramids, memory):
         body = self.body
         key = np.asarray(active_ids).tobytes()
-        frame_key = key + np.asarray(keep_segments).tobytes() + self._coarse.tobytes()
+        frame_key = key + np.asarray(keep_segments).tobytes() + self._coarse.tobytes() \
+            + b"".join(np.packbits(vis).tobytes() for vis in visible)
         if frame_key in self._frame_views:  # the same solve set-up earlier in this frame
             return self._frame_views[frame_key]
         if key not in self._moves:
