@@ -137,7 +137,7 @@ class CaptureSteps:
             q0 = guess.copy()
             q0[ids] = np.where(self.occluded[self.group_of], q0[ids], value)
             q1, result, _, _ = self._solve(q0, tracked, visible, hidden, pyramids, memory, iterations=brief,
-                                           update_noise=False)
+                                           update_noise=False, support=False)
             self._noise = noise
             costs.append(self._segment_cost(result))
             solved.append(q1)

@@ -382,8 +382,9 @@ class FrameLoop(CaptureSteps, BackgroundSteps, SilhouetteSteps, SupportSteps, Re
         return views
 
     def _solve(self, q0, dofs, visible, hidden, pyramids, memory, final_only=False, segments=None,
-               iterations=None, update_noise=True):
-        """Gauss-Newton over ``dofs`` (indices into the tracked DOFs); support per segment."""
+               iterations=None, update_noise=True, support=True):
+        """Gauss-Newton over ``dofs`` (indices into the tracked DOFs); support per segment (NaN
+        without ``support``)."""
         opt = self.opt
         if not dofs:
             return q0.copy(), None, np.full(self.n_seg, np.nan), np.zeros(self.n_seg)
@@ -405,6 +406,8 @@ class FrameLoop(CaptureSteps, BackgroundSteps, SilhouetteSteps, SupportSteps, Re
                 self._noise = result.scale
             self._tau = max(opt.inlier * self._noise, opt.min_inlier)
             self._noise = 0.9 * self._noise + 0.1 * min(result.scale, 1.5 * self._noise)
+        if not support:
+            return result.q, result, np.full(self.n_seg, np.nan), np.zeros(self.n_seg)
         sup, cnt = self._support(result, views)
         return result.q, result, sup, cnt
 
