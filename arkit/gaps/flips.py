@@ -11,7 +11,9 @@ Two kinds of jump are no motion at all:
   remove it, because it is not a whole turn.
 
 :func:`detect_flips` finds frame-to-frame steps of at least ``threshold`` degrees between
-observed samples. :func:`to_rotation_vectors` turns a joint's Euler triples into rotation
+observed samples. :func:`branch_changes` finds a joint's branch changes where they can be told from motion:
+a step that large between adjacent frames is no motion, but across a gap it may be (a fast arm
+swings more than 90 degrees in a second), so steps across gaps are not counted. :func:`to_rotation_vectors` turns a joint's Euler triples into rotation
 vectors relative to a reference rotation, made continuous over time, in which such a joint can be
 filled like any other channel; :func:`from_rotation_vectors` turns the filled vectors back into
 Euler triples on the branch the data use (middle angle within +-90 degrees) and the whole turn
@@ -26,8 +28,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-__all__ = ["detect_flips", "joint_triples", "to_rotation_vectors", "from_rotation_vectors", "FlipPlan",
-           "prepare_flips", "restore_flips"]
+__all__ = ["detect_flips", "branch_changes", "joint_triples", "to_rotation_vectors",
+           "from_rotation_vectors", "FlipPlan", "prepare_flips", "restore_flips"]
 
 
 def detect_flips(values: np.ndarray, threshold: float = 90.0) -> list[tuple[int, int, float]]:
@@ -48,6 +50,38 @@ def detect_flips(values: np.ndarray, threshold: float = 90.0) -> list[tuple[int,
         for i in np.flatnonzero(np.abs(steps) >= threshold):
             out.append((int(rows[i + 1]), j, float(steps[i])))
     return sorted(out)
+
+
+def branch_changes(euler: np.ndarray, threshold: float = 90.0) -> list[int]:
+    """Rows where a joint's Euler triple (n, 3), NaN rows allowed, changes branch in the data.
+
+    A step of ``threshold`` degrees or more in any angle between two *adjacent* observed frames is
+    no motion (a branch change, or a whole turn not yet unwrapped). Across a gap the same step may
+    be motion (a fast arm swings more than 90 degrees in a second), and near gimbal lock a real
+    swing and a hidden branch change leave the same two ends, so steps across gaps are not counted:
+    a joint is treated as one that changes branch only where its observed frames show it.
+
+    Returns
+    -------
+    list of int
+        The observed row after each change.
+
+    Examples
+    --------
+    A 120-degree swing over a 10-frame gap is not counted; a 170-degree step between adjacent
+    frames is:
+
+    >>> e = np.array([[0.0, 10.0, 0.0]] + [[np.nan] * 3] * 10 + [[120.0, 30.0, 0.0]])
+    >>> branch_changes(e)
+    []
+    >>> branch_changes(np.array([[0.0, 80.0, 0.0], [175.0, 95.0, 178.0]]))
+    [1]
+    """
+    euler = np.asarray(euler, dtype=float)
+    rows = np.flatnonzero(np.isfinite(euler).all(axis=1))
+    steps = np.abs(np.diff(euler[rows], axis=0)).max(axis=1) if rows.size > 1 else np.zeros(0)
+    adjacent = np.diff(rows) == 1
+    return [int(r) for r in rows[1:][(steps >= threshold) & adjacent]]
 
 
 def joint_triples(columns) -> dict[str, tuple[list, str]]:
@@ -154,8 +188,8 @@ class FlipPlan:
 
 
 def prepare_flips(arr: np.ndarray, names: list, threshold: float = 90.0, triples: bool = True) -> FlipPlan:
-    """Unwrap whole turns of every angle channel and turn the three-angle joints whose angles
-    still jump by ``threshold`` or more (and are hidden together) into rotation vectors.
+    """Unwrap whole turns of every angle channel and turn the three-angle joints that change
+    branch (:func:`branch_changes`; hidden together) into rotation vectors.
 
     Parameters
     ----------
@@ -188,10 +222,10 @@ def prepare_flips(arr: np.ndarray, names: list, threshold: float = 90.0, triples
             report["whole_turns"][names[j]] = turns
     for joint, (cols, order) in (joint_triples(names) if triples else {}).items():
         idx = [names.index(c) for c in cols]
-        jumps = detect_flips(work[:, idx], threshold)
+        changes = branch_changes(work[:, idx], threshold)
         together = all(np.array_equal(observed[:, idx[0]], observed[:, i]) for i in idx[1:])
-        if jumps and together and not observed[:, idx[0]].all():
-            report["branch_changes"][joint] = len({row for row, _, _ in jumps})
+        if changes and together and not observed[:, idx[0]].all():
+            report["branch_changes"][joint] = len(changes)
             ok = np.flatnonzero(observed[:, idx[0]])
             reference = work[ok[len(ok) // 2], idx]
             plan.rotation[joint] = (idx, order, reference)
