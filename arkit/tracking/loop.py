@@ -106,6 +106,9 @@ class FrameLoop(CaptureSteps, BackgroundSteps, SilhouetteSteps, SupportSteps, Re
         self._moves: dict[bytes, np.ndarray] = {}
         self._frame_views: dict[bytes, list[ViewTerms]] = {}  # this frame's views, by DOFs and segments
         self._on_bg = np.zeros(n_seg)
+        self._sighted: dict[int, tuple] = {}  # group -> (frame, chain, values): first seen on the foreground
+        self._frame_labels: list[np.ndarray] = []
+        self._agreement: dict[int, np.ndarray | None] = {}  # per camera, agreement with the clip's median
         self.forecast = Forecaster(tracker.predictor, tracker.dofs, rate, opt.min_history, limits)
         self.banks = [KeyframeBank(n_pts, body.point_segment_index, n_seg, capacity=opt.keyframes,
                                    min_points=opt.min_points) for _ in tracker.cameras]
@@ -158,6 +161,7 @@ class FrameLoop(CaptureSteps, BackgroundSteps, SilhouetteSteps, SupportSteps, Re
                 self.status[0, ks] = UNOBSERVABLE
         self._remember(0, q, pyramids, visible)
         self._learn_background(0, self._labels(q))
+        self._check_on_person(0, q)
         self.angles[0] = q[self.ids]
 
     # -- one frame -------------------------------------------------------------------------
@@ -176,7 +180,7 @@ class FrameLoop(CaptureSteps, BackgroundSteps, SilhouetteSteps, SupportSteps, Re
             for k in self.groups[g][1]:
                 guess[ids[k]] = self._forecast_value(k, t)[0]
         pyramids = self._pyramids_at(t)
-        labels = self._labels(guess)
+        labels = self._frame_labels = self._labels(guess)
         visible = self._visible(guess, labels)
         observable = self._observable_groups(visible)
         memory, previous = self._templates_at(guess)
@@ -223,7 +227,8 @@ class FrameLoop(CaptureSteps, BackgroundSteps, SilhouetteSteps, SupportSteps, Re
             regained = False
             if g not in lost and observable[g] and budget > 0:
                 budget -= 1
-                regained = self._regain(t, q, chain, visible, pyramids, memory, sup, cnt)
+                regained = self._regain_silhouette(t, q, chain, visible, pyramids, memory, sup, cnt) \
+                    or self._regain(t, q, chain, visible, pyramids, memory, sup, cnt)
                 self.failed[g] = 0 if regained else self.failed[g] + 1
                 if not regained and searches > 0 and (self.state[g] == LOST or self.failed[g] >= opt.search_after) \
                         and (self.failed[g] - 1) % opt.search_after == 0:
@@ -247,6 +252,7 @@ class FrameLoop(CaptureSteps, BackgroundSteps, SilhouetteSteps, SupportSteps, Re
             if not self.occluded[g]:
                 for k in ks:
                     self.forecast.drop(k)
+        self._check_on_person(t, q, memory)  # a fit off the person's silhouette is not tracked in this frame
         self.support[t] = sup
         if log.isEnabledFor(logging.DEBUG):
             log.debug("frame %d scale %.1f support %s status %s", t, result.scale if result else -1,
@@ -330,6 +336,18 @@ class FrameLoop(CaptureSteps, BackgroundSteps, SilhouetteSteps, SupportSteps, Re
                 values = self.previous[v][:, 0].copy()
                 values[doubtful[body.point_segment_index]] = np.nan
                 self.banks[v].add(segment_orientations(body, q, tr.cameras[v]), values)
+        for frame, chain, values in self._sighted.values():  # a limb first seen in this frame:
+            if frame != t:                                   # its template is the pose found
+                continue
+            _, ks, only = self._chain(chain)
+            q_seen = q.copy()
+            q_seen[self.ids[ks]] = values
+            normals = body.surface(q_seen)[1]
+            self.prev_normals = self.prev_normals.copy()  # the body's memo is read-only
+            for v, (pyr, vis) in enumerate(zip(pyramids, self._visible(q_seen))):
+                idx = np.flatnonzero(vis & only[body.point_segment_index])
+                self.previous[v][idx] = self._sample_levels(q_seen, pyr, idx)
+                self.prev_normals[idx] = normals[idx]
 
     def _update_light(self, q, visible, hidden) -> None:
         """Refine the shading model from the tracked points' brightness changes (:mod:`.light`)."""
@@ -347,7 +365,8 @@ class FrameLoop(CaptureSteps, BackgroundSteps, SilhouetteSteps, SupportSteps, Re
     def _views(self, active_ids, visible, keep_segments, pyramids, memory):
         body = self.body
         key = np.asarray(active_ids).tobytes()
-        frame_key = key + np.asarray(keep_segments).tobytes() + self._coarse.tobytes()
+        frame_key = key + np.asarray(keep_segments).tobytes() + self._coarse.tobytes() \
+            + b"".join(np.packbits(vis).tobytes() for vis in visible)
         if frame_key in self._frame_views:  # the same solve set-up earlier in this frame
             return self._frame_views[frame_key]
         if key not in self._moves:
@@ -366,8 +385,9 @@ class FrameLoop(CaptureSteps, BackgroundSteps, SilhouetteSteps, SupportSteps, Re
         return views
 
     def _solve(self, q0, dofs, visible, hidden, pyramids, memory, final_only=False, segments=None,
-               iterations=None, update_noise=True):
-        """Gauss-Newton over ``dofs`` (indices into the tracked DOFs); support per segment."""
+               iterations=None, update_noise=True, support=True):
+        """Gauss-Newton over ``dofs`` (indices into the tracked DOFs); support per segment (NaN
+        without ``support``)."""
         opt = self.opt
         if not dofs:
             return q0.copy(), None, np.full(self.n_seg, np.nan), np.zeros(self.n_seg)
@@ -389,6 +409,8 @@ class FrameLoop(CaptureSteps, BackgroundSteps, SilhouetteSteps, SupportSteps, Re
                 self._noise = result.scale
             self._tau = max(opt.inlier * self._noise, opt.min_inlier)
             self._noise = 0.9 * self._noise + 0.1 * min(result.scale, 1.5 * self._noise)
+        if not support:
+            return result.q, result, np.full(self.n_seg, np.nan), np.zeros(self.n_seg)
         sup, cnt = self._support(result, views)
         return result.q, result, sup, cnt
 

@@ -91,7 +91,7 @@ def test_predict_gaps_var_offline_takes_candidates():
     gp = predict_gaps_var(frame, causal=False, candidates=("velocity",))
     assert set(gp.models["a"][0][2].weights) <= {"velocity", "velocity + 1 donor"}
     gp = predict_gaps_var(frame, causal=False, candidates=("AR",))
-    assert set(gp.models["a"][0][2].weights) == {"AR"}
+    assert set(gp.models["a"][0][2].weights) <= {"AR", "AR all runs"}
     with pytest.raises(ArkitValueError, match="causal=False"):
         predict_gaps_var(frame, candidates=("AR",))
 
@@ -124,3 +124,46 @@ def test_old_model_keys_on_a_channel_without_gaps_raise_a_key_error():
             gp.models["leg"]["donors"]
         with pytest.raises(KeyError):
             gp.models["leg"]["order"]
+
+
+def test_a_fast_swing_across_a_gap_is_motion_not_a_branch_change():
+    # the arm swings 150 deg in Z over a 30-frame gap, on one Euler branch throughout (middle
+    # angle far from +-90): that is motion, and the channels are filled as angles, not rotations
+    from arkit.gaps.flips import branch_changes
+
+    t = np.arange(300.0)
+    z = 75 * np.tanh((t - 150) / 6)  # the swing happens inside the gap
+    euler = np.c_[z, 20 + 5 * np.sin(t / 9), 10 * np.cos(t / 11)]
+    frame = pd.DataFrame(euler, columns=["r_shoulder/Zrotation", "r_shoulder/Yrotation", "r_shoulder/Xrotation"])
+    frame["l_knee/Xrotation"] = 30 * np.sin(t / 13)
+    hidden = frame.copy()
+    hidden.iloc[135:165, :3] = np.nan
+    assert branch_changes(hidden.iloc[:, :3].to_numpy()) == []
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        gp = predict_gaps_var(hidden, causal=False)
+    assert gp.values.attrs["flips"]["filled_as_rotation"] == []
+    # a step of 90 deg or more between adjacent observed frames is counted
+    jumped = hidden.iloc[:, :3].to_numpy().copy()
+    jumped[200:] += [180.0, 0.0, 180.0]
+    assert branch_changes(jumped) == [200]
+
+
+def test_the_ar_fitted_on_every_run_is_least_squares_over_the_runs():
+    # reference: the explicit regression of y_t - mean on its p lags, every target whose lags lie
+    # in its own observed run (the two gaps cut the series into three runs)
+    from arkit.gaps.smoother import fit_stationary_var
+
+    y = ARModel([0.6, 0.2], 1.0, 3.0).simulate(1200, seed=5)
+    y[400:450] = np.nan
+    y[800:830] = np.nan
+    B, sigma, mu = fit_stationary_var(y[:, None], 6)
+    p = B.shape[0]
+    assert p >= 1 and np.isclose(mu[0], np.nanmean(y))
+    z = y - np.nanmean(y)
+    rows = np.array([t for t in range(p, 1200) if np.all(np.isfinite(z[t - p:t + 1]))])
+    X = np.column_stack([z[rows - i] for i in range(1, p + 1)])
+    coef, *_ = np.linalg.lstsq(X, z[rows], rcond=None)
+    np.testing.assert_allclose(B[:, 0, 0], coef, rtol=1e-8)
+    resid = z[rows] - X @ coef
+    assert np.isclose(sigma[0, 0], np.mean(resid**2), rtol=1e-6)
