@@ -56,6 +56,7 @@ class BackgroundModel:
         self.slow = float(slow)
         self.median: np.ndarray | None = None  # the clip's median, once seeded
         self._recent: list[tuple[np.ndarray, np.ndarray]] = []  # (frame, free) of the last frames
+        self._still = np.zeros(shape, dtype=bool)  # unknown because a still person may be the median there
         self._updates = 0
 
     def _free(self, labels: np.ndarray) -> np.ndarray:
@@ -119,7 +120,9 @@ class BackgroundModel:
         seen = np.bincount(part.ravel()[body], minlength=n)
         same = np.bincount(part.ravel()[body & usual.ravel()], minlength=n)
         in_median = same > 0.5 * seen
-        unknown = ~stable | (covered & usual & in_median[part])
+        still = covered & usual & in_median[part]  # perhaps a person who stands still: he is the median
+        unknown = ~stable | still
+        self._still = still & stable
         self.image[unknown] = np.nan
         self.median = median
 
@@ -157,6 +160,8 @@ class BackgroundModel:
 
         The clip's median is no background where a person stood still; once he moves away,
         the frames in which the model (on him) leaves his old place show what is behind him.
+        There (the seed's pixels under the model that looked as the median), a value that is
+        the median again is him, not learnt (a model a little beside him leaves him free).
         Pixels never left free stay unknown (nobody can say what is behind a person who never
         moves), as do pixels whose free frames disagree (someone else walking through).
         """
@@ -171,6 +176,10 @@ class BackgroundModel:
         S = np.where(F, np.stack([frame.ravel()[idx] for frame, _ in self._recent]), np.nan)
         med = np.nanmedian(S, axis=0)
         agree = (np.abs(S - med) <= thr).sum(axis=0) >= self.agree * F.sum(axis=0)
+        # where a person who stood still may be the clip's median, what shows the median is still
+        # him (the model beside him leaves him free): only something else is what is behind him
+        if self.median is not None:
+            agree &= ~(self._still.ravel()[idx] & (np.abs(med - self.median.ravel()[idx]) <= thr))
         self.image.ravel()[idx[agree]] = med[agree]
 
     def foreground(self, frame: np.ndarray, spread: int = 2) -> np.ndarray:

@@ -173,3 +173,17 @@ def test_background_behind_a_person_who_stood_still_is_learnt_once_he_leaves():
         if t < 22 + BackgroundModel.min_free - 1:
             assert np.isnan(bg.image[0, 6]), t  # not learnt from his own pixels, nor too early
     assert bg.image[0, 6] == 60.0 and bg.image[3, 7] == 60.0
+
+
+def test_a_still_person_the_model_slips_off_is_not_learnt_as_background():
+    clip = np.full((41, 6, 12), 60.0)
+    clip[:, :, 6:8] = 150.0          # he never moves
+    labels = np.full((6, 12), -1)
+    labels[:, 6:8] = 0
+    bg = BackgroundModel((6, 12), margin=0)
+    bg.seed(clip, labels)
+    beside = np.full((6, 12), -1)
+    beside[:, 9:11] = 0              # the model slipped two columns off him
+    for t in range(1, 41):
+        bg.update(clip[t], beside)
+    assert np.isnan(bg.image[0, 6]) and np.isnan(bg.image[2, 7])  # still unknown, not him
