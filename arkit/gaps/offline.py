@@ -38,8 +38,8 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
-from .._validate import as_frame_2d, check_option, check_order, check_positive
-from ..errors import ArkitValueError, GapWarning, InsufficientDataError, UnknownNameError
+from .._validate import as_frame_2d, check_option, check_order, check_positive, check_probability
+from ..errors import ArkitTypeError, ArkitValueError, GapWarning, InsufficientDataError, ShapeError, UnknownNameError
 from . import flips as fl
 from .result import GapPrediction
 from .smoother import (fit_stationary_ar, fit_stationary_var, fit_velocity_var, levels_coef, runs, smooth_exact,
@@ -237,9 +237,11 @@ def fill_channels(Y: np.ndarray, targets: list[int], donors: list[int], *, max_o
     >>> bool(np.all(v0[150:165] > 0) and np.all(v0[:150] == 0))
     True
     """
-    targets = list(targets)
-    if not targets:
-        raise ArkitValueError("targets is empty: name at least one column to fill")
+    Y, targets, donors = _check_columns(Y, targets, donors)
+    max_order, max_donors = check_order(max_order, "max_order"), check_order(max_donors, "max_donors")
+    n_pseudo = check_order(n_pseudo, "n_pseudo")
+    candidates, alpha = check_candidates(candidates), check_probability(alpha, "alpha")
+    prior = check_positive(prior, "prior")
     chans = [_prepare(Y, j, donors, max_order, max_donors, n_pseudo, candidates) for j in targets]
     names = [n for n in chans[0].trial if all(n in c.trial for c in chans)] if all(c.trial for c in chans) else []
     if names:
@@ -250,6 +252,33 @@ def fill_channels(Y: np.ndarray, targets: list[int], donors: list[int], *, max_o
     for group in groups:
         out.update(_stack(Y, group, names or None, alpha, prior))
     return [out[j] for j in targets]
+
+
+def _check_columns(Y, targets, donors) -> tuple[np.ndarray, list[int], list[int]]:
+    """``fill_channels``' data and column choices, validated: a 2-D float array, distinct targets
+    and donors (no target among the donors), each an integer position of a column of ``Y``."""
+    try:
+        Y = np.asarray(Y, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise ArkitTypeError(f"Y must be a 2-D array of numbers: {exc}") from None
+    if Y.ndim != 2:
+        raise ShapeError(f"Y must be 2-D (frames x channels), got {Y.ndim}-D")
+    cols = {}
+    for name, given in (("targets", targets), ("donors", donors)):
+        if isinstance(given, (str, bytes)) or not np.iterable(given):
+            raise ArkitTypeError(f"{name} must be a list of column positions, got {given!r}")
+        cols[name] = [check_order(j, name) for j in given]
+        bad = [j for j in cols[name] if j >= Y.shape[1]]
+        if bad:
+            raise ArkitValueError(f"{name} {bad} out of range: Y has {Y.shape[1]} columns")
+        if len(set(cols[name])) < len(cols[name]):
+            raise ArkitValueError(f"{name} {cols[name]} repeats a column")
+    if not cols["targets"]:
+        raise ArkitValueError("targets is empty: name at least one column to fill")
+    if set(cols["targets"]) & set(cols["donors"]):
+        raise ArkitValueError(f"columns {sorted(set(cols['targets']) & set(cols['donors']))} are both targets "
+                              "and donors: a donor must be observed where the targets are hidden")
+    return Y, cols["targets"], cols["donors"]
 
 
 def _stack(Y, group: list, names, alpha: float, prior: float) -> dict:
@@ -334,6 +363,8 @@ def check_candidates(candidates) -> tuple[str, ...]:
     """
     if isinstance(candidates, str):
         candidates = (candidates,)
+    if not np.iterable(candidates):
+        raise ArkitTypeError(f"candidates must be a sequence of names of {list(CANDIDATES)}, got {candidates!r}")
     found = tuple(dict.fromkeys(check_option(c, "candidates", {n.lower(): n for n in CANDIDATES})
                                 for c in candidates))
     if not found:
@@ -383,10 +414,11 @@ def fill_offline(frame, *, max_order: int = 8, max_donors: int = 1, flips: str =
     work = prep.work
     values, var, mask = work.copy(), np.zeros_like(work), np.zeros(work.shape, dtype=bool)
     models = {name: _Fits() for name in names}
-    groups: dict[bytes, list[int]] = {}
-    for j in range(k):  # the channels hidden on the same frames are stacked together
+    groups: dict[tuple[bool, bytes], list[int]] = {}
+    for j in range(k):  # the channels hidden on the same frames, of one kind, are stacked together
         if not observed[:, j].all():
-            groups.setdefault(np.packbits(~observed[:, j]).tobytes(), []).append(j)
+            kind = fl._is_position(names[j])  # positions and angles differ in units: stacked apart
+            groups.setdefault((kind, np.packbits(~observed[:, j]).tobytes()), []).append(j)
     for group in groups.values():
         miss = ~observed[:, group[0]]
         donors = [c for c in range(k) if c not in group and observed[miss, c].all()]

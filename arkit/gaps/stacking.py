@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._validate import two_sided_z
+from .._validate import check_positive, two_sided_z
 from .smoother import runs
 
 __all__ = ["rank_donors", "pseudo_gaps", "stack_weights", "pooled_weights", "interval_scale", "PRIOR_GAPS"]
@@ -166,6 +166,7 @@ def pooled_weights(fills: np.ndarray, truth: np.ndarray, n_gaps: int, prior: flo
     >>> pooled_weights(fills, truth, 0).tolist()
     [0.5, 0.5]
     """
+    prior = check_positive(prior, "prior")
     c = fills.shape[1]
     equal = np.full(c, 1.0 / c)
     if n_gaps <= 0 or len(truth) == 0:
