@@ -88,11 +88,15 @@ class BackgroundModel:
         A pixel's median is kept where at least ``agree`` of the samples are within the
         noise of it (the pixel shows the same thing most of the time: a limb that swings
         over it half the time makes it unknown). Where the model covers the current frame,
-        it is kept if the median does not show the person: if most of the model's pixels
-        (in that connected part of the model) differ from the median (the person moved over the clip, so the median is the
-        background there, also where the model overhangs the person), or at a pixel
-        where the median shows something else. Otherwise (a person who stayed in his
-        place is in the median) the model's pixels that look as the median are unknown.
+        it is kept if the median does not show the person there. That is asked of each
+        segment of the model (a rigid part moves as one): if most of the segment's pixels
+        differ from the median, the segment moved over the clip and the median under it is
+        the background; otherwise (a limb, or a whole person, who stayed in place is in the
+        median) its pixels that look as the median are unknown. The model's widened outline
+        takes the verdict of its connected part of the model (where the model overhangs a
+        person who moved, the median there is the background). Asking it of the whole
+        connected model instead let one swinging leg of a person walking on the spot make
+        the median under his still trunk "background", i.e. his own trunk.
 
         Examples
         --------
@@ -114,13 +118,14 @@ class BackgroundModel:
 
         covered = ~self._free(labels)
         usual = np.abs(frame - median) <= thr  # pixels that look as the median
-        # per connected part of the model: does the median show the person there?
-        n, part = cv2.connectedComponents(covered.astype(np.uint8))
+        # does the median show the person? Per segment on the body, per connected part of the
+        # model on its widened outline
         body = (labels >= 0).ravel()
-        seen = np.bincount(part.ravel()[body], minlength=n)
-        same = np.bincount(part.ravel()[body & usual.ravel()], minlength=n)
-        in_median = same > 0.5 * seen
-        still = covered & usual & in_median[part]  # perhaps a person who stands still: he is the median
+        n, part = cv2.connectedComponents(covered.astype(np.uint8))
+        in_median = _mostly(part.ravel()[body], usual.ravel()[body], n)[part]
+        seg = labels.ravel()[body].astype(np.intp)
+        in_median.ravel()[body] = _mostly(seg, usual.ravel()[body], int(seg.max(initial=-1)) + 1)[seg]
+        still = covered & usual & in_median  # perhaps a person who stands still: he is the median
         unknown = ~stable | still
         self._still = still & stable
         self.image[unknown] = np.nan
@@ -391,6 +396,11 @@ class BackgroundSteps:
 
     def _looks_like_background(self, segs, on_bg) -> bool:
         return bool(any(on_bg[s] > 0.5 * self.opt.background_share for s in segs))
+
+
+def _mostly(groups: np.ndarray, flag: np.ndarray, n: int) -> np.ndarray:
+    """Per group ``0..n-1``: whether more than half of its entries have ``flag``."""
+    return np.bincount(groups[flag], minlength=n) > 0.5 * np.bincount(groups, minlength=n)
 
 
 def remove_specks(mask: np.ndarray) -> np.ndarray:

@@ -187,3 +187,18 @@ def test_a_still_person_the_model_slips_off_is_not_learnt_as_background():
     for t in range(1, 41):
         bg.update(clip[t], beside)
     assert np.isnan(bg.image[0, 6]) and np.isnan(bg.image[2, 7])  # still unknown, not him
+
+
+def test_background_seed_asks_each_segment_whether_it_is_in_the_median():
+    # a person walking on the spot: the trunk (segment 0, columns 6-7) never moves, the leg joined
+    # to it (segment 1, columns 8-12) swings away after frame 0; the model is one connected blob
+    clip = np.full((9, 6, 16), 60.0)
+    clip[:, :, 6:8] = 150.0           # the trunk, in every frame: the clip's median there
+    clip[0, :, 8:13] = 200.0          # the leg, in frame 0 only
+    labels = np.full((6, 16), -1)
+    labels[:, 6:8] = 0
+    labels[:, 8:13] = 1
+    bg = BackgroundModel((6, 16), margin=0)
+    bg.seed(clip, labels)
+    assert np.isnan(bg.image[0, 6]) and np.isnan(bg.image[3, 7])  # the trunk is no background
+    assert bg.image[0, 10] == 60.0                                # behind the leg that moved it is
