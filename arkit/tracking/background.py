@@ -56,6 +56,7 @@ class BackgroundModel:
         self.slow = float(slow)
         self.median: np.ndarray | None = None  # the clip's median, once seeded
         self._recent: list[tuple[np.ndarray, np.ndarray]] = []  # (frame, free) of the last frames
+        self._still = np.zeros(shape, dtype=bool)  # unknown because a still person may be the median there
         self._updates = 0
 
     def _free(self, labels: np.ndarray) -> np.ndarray:
@@ -87,11 +88,15 @@ class BackgroundModel:
         A pixel's median is kept where at least ``agree`` of the samples are within the
         noise of it (the pixel shows the same thing most of the time: a limb that swings
         over it half the time makes it unknown). Where the model covers the current frame,
-        it is kept if the median does not show the person: if most of the model's pixels
-        (in that connected part of the model) differ from the median (the person moved over the clip, so the median is the
-        background there, also where the model overhangs the person), or at a pixel
-        where the median shows something else. Otherwise (a person who stayed in his
-        place is in the median) the model's pixels that look as the median are unknown.
+        it is kept if the median does not show the person there. That is asked of each
+        segment of the model (a rigid part moves as one): if most of the segment's pixels
+        differ from the median, the segment moved over the clip and the median under it is
+        the background; otherwise (a limb, or a whole person, who stayed in place is in the
+        median) its pixels that look as the median are unknown. The model's widened outline
+        takes the verdict of its connected part of the model (where the model overhangs a
+        person who moved, the median there is the background). Asking it of the whole
+        connected model instead let one swinging leg of a person walking on the spot make
+        the median under his still trunk "background", i.e. his own trunk.
 
         Examples
         --------
@@ -113,13 +118,16 @@ class BackgroundModel:
 
         covered = ~self._free(labels)
         usual = np.abs(frame - median) <= thr  # pixels that look as the median
-        # per connected part of the model: does the median show the person there?
-        n, part = cv2.connectedComponents(covered.astype(np.uint8))
+        # does the median show the person? Per segment on the body, per connected part of the
+        # model on its widened outline
         body = (labels >= 0).ravel()
-        seen = np.bincount(part.ravel()[body], minlength=n)
-        same = np.bincount(part.ravel()[body & usual.ravel()], minlength=n)
-        in_median = same > 0.5 * seen
-        unknown = ~stable | (covered & usual & in_median[part])
+        n, part = cv2.connectedComponents(covered.astype(np.uint8))
+        in_median = _mostly(part.ravel()[body], usual.ravel()[body], n)[part]
+        seg = labels.ravel()[body].astype(np.intp)
+        in_median.ravel()[body] = _mostly(seg, usual.ravel()[body], int(seg.max(initial=-1)) + 1)[seg]
+        still = covered & usual & in_median  # perhaps a person who stands still: he is the median
+        unknown = ~stable | still
+        self._still = still & stable
         self.image[unknown] = np.nan
         self.median = median
 
@@ -157,6 +165,8 @@ class BackgroundModel:
 
         The clip's median is no background where a person stood still; once he moves away,
         the frames in which the model (on him) leaves his old place show what is behind him.
+        There (the seed's pixels under the model that looked as the median), a value that is
+        the median again is him, not learnt (a model a little beside him leaves him free).
         Pixels never left free stay unknown (nobody can say what is behind a person who never
         moves), as do pixels whose free frames disagree (someone else walking through).
         """
@@ -171,6 +181,10 @@ class BackgroundModel:
         S = np.where(F, np.stack([frame.ravel()[idx] for frame, _ in self._recent]), np.nan)
         med = np.nanmedian(S, axis=0)
         agree = (np.abs(S - med) <= thr).sum(axis=0) >= self.agree * F.sum(axis=0)
+        # where a person who stood still may be the clip's median, what shows the median is still
+        # him (the model beside him leaves him free): only something else is what is behind him
+        if self.median is not None:
+            agree &= ~(self._still.ravel()[idx] & (np.abs(med - self.median.ravel()[idx]) <= thr))
         self.image.ravel()[idx[agree]] = med[agree]
 
     def foreground(self, frame: np.ndarray, spread: int = 2) -> np.ndarray:
@@ -382,6 +396,11 @@ class BackgroundSteps:
 
     def _looks_like_background(self, segs, on_bg) -> bool:
         return bool(any(on_bg[s] > 0.5 * self.opt.background_share for s in segs))
+
+
+def _mostly(groups: np.ndarray, flag: np.ndarray, n: int) -> np.ndarray:
+    """Per group ``0..n-1``: whether more than half of its entries have ``flag``."""
+    return np.bincount(groups[flag], minlength=n) > 0.5 * np.bincount(groups, minlength=n)
 
 
 def remove_specks(mask: np.ndarray) -> np.ndarray:
