@@ -23,6 +23,9 @@ from collections.abc import Callable
 
 import numpy as np
 
+from .._validate import check_positive
+from ..errors import NonFiniteError
+
 __all__ = ["first_sight_foreground", "hit_rates", "median_agreement", "pattern_search", "residual_foreground"]
 
 #: the agreement with the clip's median above which a pixel is stable (:meth:`BackgroundModel.seed`'s)
@@ -144,7 +147,8 @@ def pattern_search(score: Callable[[np.ndarray], float], start: np.ndarray, step
     """Maximise ``score`` from ``start`` by compass steps: try +-``step`` on each value in turn, keep
     the best, halve the step when none improves, down to ``min_step``; values stay in ``[low, high]``.
 
-    Returns the best values and their score.
+    Returns the best values and their score. ``step`` and ``min_step`` must be positive and the
+    bounds finite (an arkit error otherwise), so the search always ends.
 
     Examples
     --------
@@ -153,6 +157,10 @@ def pattern_search(score: Callable[[np.ndarray], float], start: np.ndarray, step
     >>> round(float(best[0]), 1), round(float(s), 1)
     (7.5, -0.2)
     """
+    step, min_step = check_positive(step, "step", strict=True), check_positive(min_step, "min_step", strict=True)
+    low, high = np.asarray(low, float), np.asarray(high, float)
+    if not (np.all(np.isfinite(low)) and np.all(np.isfinite(high))):
+        raise NonFiniteError("pattern_search needs finite bounds low and high (the search must end)")
     best = np.clip(np.asarray(start, float), low, high)
     best_score = score(best)
     while step >= min_step:

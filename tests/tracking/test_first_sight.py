@@ -71,3 +71,14 @@ def test_a_leg_hidden_at_the_first_frame_is_tracked_once_it_comes_into_view(walk
     print(f"\nfar hip, knee RMSE over the last 20 frames {np.round(rmse, 2)}")
     assert (rmse <= 5.0).all()
     assert (result.status[far].to_numpy()[-20:] == "tracked").mean() >= 0.8
+
+
+@pytest.mark.parametrize("step, min_step, high", [(8.0, 0.0, 90.0), (0.0, 1.0, 90.0), (8.0, -1.0, 90.0),
+                                                  (8.0, 1.0, np.inf)])
+def test_pattern_search_refuses_settings_under_which_it_would_not_end(step, min_step, high):
+    from arkit.errors import ArkitValueError, NonFiniteError
+    from arkit.tracking.first_sight import pattern_search
+
+    with pytest.raises((ArkitValueError, NonFiniteError), match="step|bounds"):
+        pattern_search(lambda x: -abs(x[0] - 7.3), np.array([0.0]), step, np.array([-90.0]), np.array([high]),
+                       min_step=min_step)
