@@ -25,7 +25,8 @@ from collections.abc import Mapping
 
 import numpy as np
 
-from ..errors import ArkitTypeError, ArkitValueError, InsufficientDataError, ShapeError
+from .._validate import check_order
+from ..errors import NonFiniteError, ArkitTypeError, ArkitValueError, InsufficientDataError, ShapeError
 
 __all__ = ["HorizonWeighted", "simplex_grid"]
 
@@ -81,8 +82,10 @@ class HorizonWeighted:
             raise ArkitTypeError("members must be a non-empty mapping name -> predictor")
         if not all(callable(m) for m in members.values()):
             raise ArkitTypeError("every member must be a callable (seed, steps) -> prediction")
-        if folds < 2 or horizon < 1:
-            raise ArkitValueError(f"folds must be >= 2 and horizon >= 1, got {folds} and {horizon}")
+        from .cmu_mocap import TARGET_FRAMES  # noqa: PLC0415 (the protocol module imports the predictors)
+        if folds < 2 or not 1 <= horizon <= TARGET_FRAMES:
+            raise ArkitValueError(f"folds must be >= 2 and horizon in 1..{TARGET_FRAMES} (the protocol's target "
+                                  f"frames), got {folds} and {horizon}")
         self.grid = simplex_grid(len(members), step)
         self.members, self.step, self.folds, self.horizon = dict(members), float(step), int(folds), int(horizon)
         self.weights: np.ndarray | None = None      # (horizon, members) once fitted
@@ -144,9 +147,14 @@ class HorizonWeighted:
     def __call__(self, seed: np.ndarray, steps: int) -> np.ndarray:
         if self.fitted is None:
             raise ArkitValueError("HorizonWeighted must be fitted first (fit(sequences))")
+        steps = check_order(steps, "steps")
         if not 1 <= steps <= self.horizon:
             raise ArkitValueError(f"steps must be in 1..{self.horizon}, got {steps}")
         seed = np.asarray(seed, dtype=float)
+        if seed.ndim != 2:
+            raise ShapeError(f"seed must be 2-D (frames, channels), got shape {seed.shape}")
+        if not np.isfinite(seed).all():
+            raise NonFiniteError("HorizonWeighted: the seed has NaN or inf values; give a complete seed")
         out = 0.0
         for w, (name, m) in zip(self.weights[:steps].T, self.fitted.items()):
             if np.any(w > 0):

@@ -25,7 +25,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from ..errors import ArkitTypeError, ArkitValueError, InsufficientDataError, ShapeError
+from .._validate import check_order
+from ..errors import NonFiniteError, ArkitTypeError, ArkitValueError, InsufficientDataError, ShapeError
 from .cmu_neighbours import _features, _nearest
 
 __all__ = ["ResidualNeighbours"]
@@ -168,8 +169,11 @@ class ResidualNeighbours:
         seed = np.asarray(seed, dtype=float)
         if seed.ndim != 2 or len(seed) < self.frames or seed.shape[1] != len(self.used):
             raise ShapeError(f"seed must be (at least {self.frames} frames, {len(self.used)}), got {seed.shape}")
+        steps = check_order(steps, "steps")
         if not 1 <= steps <= self.horizon:
             raise ArkitValueError(f"steps must be in 1..{self.horizon}, got {steps}")
+        if not np.isfinite(seed).all():
+            raise NonFiniteError("ResidualNeighbours: the seed has NaN or inf values; give a complete seed")
         out = np.array(self.fitted_base(seed.copy(), steps), dtype=float)
         q = _features(seed[:, self.channels], np.array([len(seed) - 1]), self.frames) / self.scale
         idx = _nearest(q, self.F, self.k)[0]

@@ -134,7 +134,8 @@ class BackgroundModel:
     def update(self, frame: np.ndarray, labels: np.ndarray) -> None:
         """Learn from ``frame`` where the segment map ``labels`` shows no body (-1)."""
         free = self._free(labels)
-        frame = np.asarray(frame, dtype=np.float32)
+        raw = np.asarray(frame)  # kept as given (a view of the video, not a float copy) for _learn_unknown
+        frame = raw.astype(np.float32, copy=False)
         thr = self.threshold(frame)
         old = free & np.isfinite(self.image)
         diff = frame[old] - self.image[old]
@@ -145,7 +146,7 @@ class BackgroundModel:
             self.image[new] = frame[new]
             return
         # seeded: an unknown pixel is learnt from the recent frames in which the model left it free
-        self._recent = (self._recent + [(frame, free)])[-self.recent_frames:]
+        self._recent = (self._recent + [(raw, free)])[-self.recent_frames:]
         self._updates += 1
         if self._updates % self.relearn_every == 0:
             self._learn_unknown(thr)

@@ -202,3 +202,13 @@ def test_background_seed_asks_each_segment_whether_it_is_in_the_median():
     bg.seed(clip, labels)
     assert np.isnan(bg.image[0, 6]) and np.isnan(bg.image[3, 7])  # the trunk is no background
     assert bg.image[0, 10] == 60.0                                # behind the leg that moved it is
+
+
+def test_the_recent_frames_are_kept_as_given_not_as_float_copies():
+    clip = np.full((9, 6, 12), 60, dtype=np.uint8)
+    labels = np.full((6, 12), -1)
+    bg = BackgroundModel((6, 12), margin=0)
+    bg.seed(clip, labels)
+    bg.update(clip[1], labels)
+    kept = bg._recent[-1][0]
+    assert kept.dtype == np.uint8 and np.shares_memory(kept, clip)  # 4x smaller than a float32 copy, no copy at all
