@@ -330,6 +330,12 @@ class RidgeARX:
         The visible velocities ``dx_t, ..., dx_{t-m}`` in the regressors (capped by ``order``): 0,
         the default, keeps only the current one; a sequence lets the blocked score choose.
 
+    .. versionchanged:: session 4
+       The defaults became ``level=True`` and ``visible_lags=0`` (before: the velocity model
+       alone, with the visible velocities at every lag up to ``order``), which changes the
+       forecasts of ``RidgeARX()`` and the blocks of :meth:`fit`'s ``C``; pass ``level=False,
+       visible_lags=order`` for the earlier model.
+
     Examples
     --------
     A hidden channel that follows a visible one:
@@ -417,6 +423,11 @@ class RidgeARX:
                              f"{np.shape(dy)} and {np.shape(dx)}")
         if level is not None and np.shape(level) != np.shape(dy):
             raise ShapeError(f"level must have the shape of dy, {np.shape(dy)}, got {np.shape(level)}")
+        dy, dx = np.asarray(dy, dtype=float), np.asarray(dx, dtype=float)
+        level = None if level is None else np.asarray(level, dtype=float)
+        for name, arr in (("dy", dy), ("dx", dx), ("level", level)):
+            if arr is not None and not np.isfinite(arr).all():
+                raise NonFiniteError(f"RidgeARX.fit: {name} has NaN or inf values; fit on complete rows")
         k, lev = dy.shape[1], level is not None
         lams = np.asarray(self.penalties)
         grid = np.r_[lams, lams]                         # zero prior, then the own-AR prior

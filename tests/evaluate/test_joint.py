@@ -288,3 +288,18 @@ def test_the_blocked_score_chooses_the_visible_lags():
         RidgeARX(visible_lags=(-1,))
     with pytest.raises(ShapeError, match="level"):
         RidgeARX().fit(dy, dx, np.ones(5))
+
+
+def test_ridgearx_fit_names_nan_in_its_arrays_and_takes_lists():
+    from arkit.errors import NonFiniteError
+    from arkit.evaluate.joint import RidgeARX
+
+    rng = np.random.default_rng(0)
+    dx = rng.standard_normal((200, 1))
+    dy = 0.8 * dx + 0.01 * rng.standard_normal((200, 1))
+    A, C, sigma = RidgeARX(order=1).fit(dy.tolist(), dx.tolist())  # nested lists are arrays
+    assert np.all(np.isfinite(sigma))
+    for name, args in (("dy", (np.where(np.arange(200)[:, None] == 5, np.nan, dy), dx, None)),
+                       ("level", (dy, dx, np.where(np.arange(200)[:, None] == 7, np.nan, np.cumsum(dy, 0))))):
+        with pytest.raises(NonFiniteError, match=name):
+            RidgeARX(order=1).fit(*args)
