@@ -45,7 +45,7 @@ from .result import GapPrediction
 from .smoother import (fit_stationary_ar, fit_stationary_var, fit_velocity_var, levels_coef, runs, smooth_exact,
                        smooth_integrated)
 from .stacking import PRIOR_GAPS, interval_scale, pooled_weights, pseudo_gaps, rank_donors, stack_weights
-from .velocity_fill import fill_channel
+from . import velocity_fill
 
 # the names of arkit.gaps.smoother and arkit.gaps.stacking stay importable from here (they lived here)
 __all__ = ["runs", "fit_velocity_var", "levels_coef", "smooth_integrated", "rank_donors", "pseudo_gaps",
@@ -350,6 +350,36 @@ def _combine(found: dict, weights: dict) -> tuple[np.ndarray, np.ndarray]:
     with np.errstate(invalid="ignore", divide="ignore"):
         mean = np.where(total > 0, np.nansum(w * np.nan_to_num(means), axis=1) / total, np.nan)
     return mean, _stacked_variance(found, weights, slice(None))
+
+
+def fill_channel(Y: np.ndarray, target: int, donors: list[int], *, max_order: int = 8, max_donors: int | None = None,
+                 n_pseudo: int = 8, candidates=None, alpha: float | None = None):
+    """Deprecated: one channel's offline fill, in either form of the releases before.
+
+    Called with ``candidates=`` or ``alpha=`` (the release before), it is
+    ``fill_channels(Y, [target], donors, ...)[0]``: ``(mean, var, OfflineFit)``, ``max_donors`` 1 by
+    default. Otherwise it is the first offline filler, the velocity VARs alone
+    (:func:`arkit.gaps.velocity_fill.fill_channel`, ``max_donors`` 2 by default): ``(mean, var,
+    info)`` with ``info`` a dict. Use :func:`fill_channels`.
+
+    Examples
+    --------
+    >>> y = np.r_[np.arange(10.0), np.nan, np.nan, np.arange(12.0, 30.0)]
+    >>> with warnings.catch_warnings():
+    ...     warnings.simplefilter("ignore", DeprecationWarning)
+    ...     mean, var, info = fill_channel(y[:, None], 0, [])
+    >>> mean[10:12].round(6).tolist(), info["donors"]
+    ([10.0, 11.0], [])
+    """
+    if candidates is None and alpha is None:
+        return velocity_fill.fill_channel(Y, target, donors, max_order=max_order, n_pseudo=n_pseudo,
+                                          max_donors=2 if max_donors is None else max_donors)
+    warnings.warn("fill_channel is deprecated and will be removed in the next release: use "
+                  "fill_channels(Y, [target], donors)[0]", DeprecationWarning, stacklevel=2)
+    return fill_channels(Y, [target], donors, max_order=max_order, n_pseudo=n_pseudo,
+                         max_donors=1 if max_donors is None else max_donors,
+                         candidates=DEFAULT_CANDIDATES if candidates is None else candidates,
+                         alpha=0.05 if alpha is None else alpha)[0]
 
 
 def check_candidates(candidates) -> tuple[str, ...]:

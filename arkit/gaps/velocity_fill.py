@@ -17,8 +17,8 @@ from .stacking import pseudo_gaps, rank_donors
 __all__ = ["fill_channel"]
 
 
-def fill_channel(Y: np.ndarray, target: int, donors: list[int], *, max_order: int = 8, max_donors: int | None = None,
-                 n_pseudo: int = 8, candidates=None, alpha: float | None = None) -> tuple[np.ndarray, np.ndarray, dict]:
+def fill_channel(Y: np.ndarray, target: int, donors: list[int], *, max_order: int = 8, max_donors: int = 2,
+                 n_pseudo: int = 8) -> tuple[np.ndarray, np.ndarray, dict]:
     """Deprecated: the integrated-VAR fill of one channel as the first offline filler made it.
 
     The model is the target with its ``d`` best donors (:func:`~arkit.gaps.stacking.rank_donors`),
@@ -26,10 +26,6 @@ def fill_channel(Y: np.ndarray, target: int, donors: list[int], *, max_order: in
     0 without donors, where none fits). Use :func:`~arkit.gaps.offline.fill_channels` (stacked
     candidates, an :class:`~arkit.gaps.offline.OfflineFit` per channel; ``candidates=("velocity",)``
     for the velocity family alone).
-
-    Called with ``candidates=`` or ``alpha=`` (the form of the release before), it is
-    ``fill_channels(Y, [target], donors, ...)[0]``: the stacked fill, ``max_donors`` 1 by default,
-    and an :class:`~arkit.gaps.offline.OfflineFit` in place of ``info``.
 
     Returns
     -------
@@ -51,14 +47,6 @@ def fill_channel(Y: np.ndarray, target: int, donors: list[int], *, max_order: in
     warnings.warn("fill_channel is deprecated and will be removed in the next release: use "
                   "fill_channels(Y, [target], donors) (stacked candidates, an OfflineFit per channel; "
                   "candidates=('velocity',) for the velocity models alone)", DeprecationWarning, stacklevel=2)
-    if candidates is not None or alpha is not None:  # the stacked form of the release before
-        from .offline import DEFAULT_CANDIDATES, fill_channels
-
-        return fill_channels(Y, [target], donors, max_order=max_order, n_pseudo=n_pseudo,
-                             max_donors=1 if max_donors is None else max_donors,
-                             candidates=DEFAULT_CANDIDATES if candidates is None else candidates,
-                             alpha=0.05 if alpha is None else alpha)[0]
-    max_donors = 2 if max_donors is None else max_donors
     observed = np.isfinite(Y[:, target])
     length = max((b - a for a, b in runs(~observed)), default=0)
     ranked = rank_donors(Y, target, donors)[:max_donors]

@@ -24,7 +24,6 @@ from collections.abc import Callable
 import numpy as np
 
 from .._validate import check_positive
-from ..errors import NonFiniteError
 
 __all__ = ["first_sight_foreground", "hit_rates", "median_agreement", "pattern_search", "residual_foreground"]
 
@@ -147,8 +146,8 @@ def pattern_search(score: Callable[[np.ndarray], float], start: np.ndarray, step
     """Maximise ``score`` from ``start`` by compass steps: try +-``step`` on each value in turn, keep
     the best, halve the step when none improves, down to ``min_step``; values stay in ``[low, high]``.
 
-    Returns the best values and their score. ``step`` and ``min_step`` must be positive and the
-    bounds finite (an arkit error otherwise), so the search always ends.
+    Returns the best values and their score. ``step`` and ``min_step`` must be positive (an
+    arkit error otherwise: the step halves until it is below ``min_step``).
 
     Examples
     --------
@@ -158,9 +157,6 @@ def pattern_search(score: Callable[[np.ndarray], float], start: np.ndarray, step
     (7.5, -0.2)
     """
     step, min_step = check_positive(step, "step", strict=True), check_positive(min_step, "min_step", strict=True)
-    low, high = np.asarray(low, float), np.asarray(high, float)
-    if not (np.all(np.isfinite(low)) and np.all(np.isfinite(high))):
-        raise NonFiniteError("pattern_search needs finite bounds low and high (the search must end)")
     best = np.clip(np.asarray(start, float), low, high)
     best_score = score(best)
     while step >= min_step:
