@@ -342,6 +342,29 @@ def check_option(value, name: str, choices: dict[str, str] | Iterable[str]) -> s
     return mapping[key]
 
 
+def check_seed(seed, steps, *, horizon: int, frames: int = 1, width: int | None = None,
+               name: str = "the predictor") -> tuple[np.ndarray, int]:
+    """A forecaster's call, validated: ``seed`` a finite (frames, width) array with at least
+    ``frames`` rows (and ``width`` columns, if given), ``steps`` an integer in ``1..horizon``.
+
+    Examples
+    --------
+    >>> seed, steps = check_seed([[0.0, 1.0], [0.5, 1.5]], 3, horizon=25, width=2)
+    >>> seed.shape, steps
+    ((2, 2), 3)
+    """
+    seed = np.asarray(seed, dtype=float)
+    if seed.ndim != 2 or len(seed) < frames or (width is not None and seed.shape[1] != width):
+        raise ShapeError(f"{name}: the seed must be 2-D, at least {frames} frames x "
+                         f"{'any number of' if width is None else width} channels, got shape {seed.shape}")
+    steps = check_order(steps, "steps")
+    if not 1 <= steps <= horizon:
+        raise ArkitValueError(f"steps must be in 1..{horizon}, got {steps}")
+    if not np.isfinite(seed).all():
+        raise NonFiniteError(f"{name}: the seed has NaN or inf values; give a complete seed")
+    return seed, steps
+
+
 def check_flag(value, name: str) -> bool:
     """A boolean switch: True or False (numpy bools too), never a string such as "no"."""
     if not isinstance(value, (bool, np.bool_)):

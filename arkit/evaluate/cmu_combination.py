@@ -25,8 +25,8 @@ from collections.abc import Mapping
 
 import numpy as np
 
-from .._validate import check_order
-from ..errors import NonFiniteError, ArkitTypeError, ArkitValueError, InsufficientDataError, ShapeError
+from .._validate import check_seed
+from ..errors import ArkitTypeError, ArkitValueError, InsufficientDataError, ShapeError
 
 __all__ = ["HorizonWeighted", "simplex_grid"]
 
@@ -147,14 +147,7 @@ class HorizonWeighted:
     def __call__(self, seed: np.ndarray, steps: int) -> np.ndarray:
         if self.fitted is None:
             raise ArkitValueError("HorizonWeighted must be fitted first (fit(sequences))")
-        steps = check_order(steps, "steps")
-        if not 1 <= steps <= self.horizon:
-            raise ArkitValueError(f"steps must be in 1..{self.horizon}, got {steps}")
-        seed = np.asarray(seed, dtype=float)
-        if seed.ndim != 2:
-            raise ShapeError(f"seed must be 2-D (frames, channels), got shape {seed.shape}")
-        if not np.isfinite(seed).all():
-            raise NonFiniteError("HorizonWeighted: the seed has NaN or inf values; give a complete seed")
+        seed, steps = check_seed(seed, steps, horizon=self.horizon, name="HorizonWeighted")
         out = 0.0
         for w, (name, m) in zip(self.weights[:steps].T, self.fitted.items()):
             if np.any(w > 0):

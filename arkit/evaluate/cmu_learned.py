@@ -22,8 +22,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from .._validate import check_order
-from ..errors import NonFiniteError, ArkitValueError, InsufficientDataError, ShapeError
+from .._validate import check_seed
+from ..errors import ArkitValueError, InsufficientDataError, ShapeError
 
 __all__ = ["PerJointDirect", "joint_design"]
 
@@ -181,15 +181,8 @@ class PerJointDirect:
     def __call__(self, seed: np.ndarray, steps: int) -> np.ndarray:
         if not self.joints:
             raise ArkitValueError("PerJointDirect must be fitted first (fit(sequences))")
-        seed = np.asarray(seed, dtype=float)
-        need = max(L for _, L, _, _ in self.joints)
-        if seed.ndim != 2 or len(seed) < need or seed.shape[1] != len(self.used):
-            raise ShapeError(f"seed must be (at least {need} frames, {len(self.used)}), got {seed.shape}")
-        steps = check_order(steps, "steps")
-        if not 1 <= steps <= self.horizon:
-            raise ArkitValueError(f"steps must be in 1..{self.horizon}, got {steps}")
-        if not np.isfinite(seed).all():
-            raise NonFiniteError("PerJointDirect: the seed has NaN or inf values; give a complete seed")
+        seed, steps = check_seed(seed, steps, horizon=self.horizon, frames=max(L for _, L, _, _ in self.joints),
+                                 width=len(self.used), name="PerJointDirect")
         out = np.repeat(seed[-1:], steps, axis=0)
         last = np.array([len(seed) - 1])
         for ch, L, _, coef in self.joints:

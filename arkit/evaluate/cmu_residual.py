@@ -25,8 +25,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from .._validate import check_order
-from ..errors import NonFiniteError, ArkitTypeError, ArkitValueError, InsufficientDataError, ShapeError
+from .._validate import check_seed
+from ..errors import ArkitTypeError, ArkitValueError, InsufficientDataError, ShapeError
 from .cmu_neighbours import _features, _nearest
 
 __all__ = ["ResidualNeighbours"]
@@ -166,14 +166,8 @@ class ResidualNeighbours:
     def __call__(self, seed: np.ndarray, steps: int) -> np.ndarray:
         if self.k is None:
             raise ArkitValueError("ResidualNeighbours must be fitted first (fit(sequences))")
-        seed = np.asarray(seed, dtype=float)
-        if seed.ndim != 2 or len(seed) < self.frames or seed.shape[1] != len(self.used):
-            raise ShapeError(f"seed must be (at least {self.frames} frames, {len(self.used)}), got {seed.shape}")
-        steps = check_order(steps, "steps")
-        if not 1 <= steps <= self.horizon:
-            raise ArkitValueError(f"steps must be in 1..{self.horizon}, got {steps}")
-        if not np.isfinite(seed).all():
-            raise NonFiniteError("ResidualNeighbours: the seed has NaN or inf values; give a complete seed")
+        seed, steps = check_seed(seed, steps, horizon=self.horizon, frames=self.frames, width=len(self.used),
+                                 name="ResidualNeighbours")
         out = np.array(self.fitted_base(seed.copy(), steps), dtype=float)
         q = _features(seed[:, self.channels], np.array([len(seed) - 1]), self.frames) / self.scale
         idx = _nearest(q, self.F, self.k)[0]

@@ -354,28 +354,29 @@ def _combine(found: dict, weights: dict) -> tuple[np.ndarray, np.ndarray]:
 
 def fill_channel(Y: np.ndarray, target: int, donors: list[int], *, max_order: int = 8, max_donors: int | None = None,
                  n_pseudo: int = 8, candidates=None, alpha: float | None = None):
-    """Deprecated: one channel's offline fill, in either form of the releases before.
+    """Deprecated: one channel's offline fill, in either form of the releases before. Use :func:`fill_channels`.
 
     Called with ``candidates=`` or ``alpha=`` (the release before), it is
     ``fill_channels(Y, [target], donors, ...)[0]``: ``(mean, var, OfflineFit)``, ``max_donors`` 1 by
     default. Otherwise it is the first offline filler, the velocity VARs alone
-    (:func:`arkit.gaps.velocity_fill.fill_channel`, ``max_donors`` 2 by default): ``(mean, var,
-    info)`` with ``info`` a dict. Use :func:`fill_channels`.
+    (:func:`arkit.gaps.velocity_fill.fill_velocity`, ``max_donors`` 2 by default): ``(mean, var,
+    info)`` with ``info`` a dict.
 
     Examples
     --------
     >>> y = np.r_[np.arange(10.0), np.nan, np.nan, np.arange(12.0, 30.0)]
     >>> with warnings.catch_warnings():
     ...     warnings.simplefilter("ignore", DeprecationWarning)
-    ...     mean, var, info = fill_channel(y[:, None], 0, [])
-    >>> mean[10:12].round(6).tolist(), info["donors"]
-    ([10.0, 11.0], [])
+    ...     mean, var, fit = fill_channel(y[:, None], 0, [], candidates=("AR",))
+    >>> type(fit).__name__, bool(np.all(var[10:12] > 0))
+    ('OfflineFit', True)
     """
-    if candidates is None and alpha is None:
-        return velocity_fill.fill_channel(Y, target, donors, max_order=max_order, n_pseudo=n_pseudo,
-                                          max_donors=2 if max_donors is None else max_donors)
     warnings.warn("fill_channel is deprecated and will be removed in the next release: use "
-                  "fill_channels(Y, [target], donors)[0]", DeprecationWarning, stacklevel=2)
+                  "fill_channels(Y, [target], donors)[0] (stacked candidates, an OfflineFit per channel; "
+                  "candidates=('velocity',) for the velocity models alone)", DeprecationWarning, stacklevel=2)
+    if candidates is None and alpha is None:
+        return velocity_fill.fill_velocity(Y, target, donors, max_order=max_order, n_pseudo=n_pseudo,
+                                           max_donors=2 if max_donors is None else max_donors)
     return fill_channels(Y, [target], donors, max_order=max_order, n_pseudo=n_pseudo,
                          max_donors=1 if max_donors is None else max_donors,
                          candidates=DEFAULT_CANDIDATES if candidates is None else candidates,

@@ -1,12 +1,11 @@
-"""The first offline filler: velocity VARs with donors chosen by pseudo-gaps (deprecated).
+"""The first offline filler: velocity VARs with donors chosen by pseudo-gaps.
 
-:func:`fill_channel` is kept, with its first behaviour, for one release; the offline filler of
-today is :func:`arkit.gaps.offline.fill_channels` (several candidate families, stacked).
+:func:`fill_velocity` is the work of the deprecated :func:`arkit.gaps.offline.fill_channel` in its
+first form, kept for one release; the offline filler of today is
+:func:`arkit.gaps.offline.fill_channels` (several candidate families, stacked).
 """
 
 from __future__ import annotations
-
-import warnings
 
 import numpy as np
 
@@ -14,12 +13,12 @@ from ..errors import InsufficientDataError
 from .smoother import fit_velocity_var, runs, smooth_integrated
 from .stacking import pseudo_gaps, rank_donors
 
-__all__ = ["fill_channel"]
+__all__ = ["fill_velocity"]
 
 
-def fill_channel(Y: np.ndarray, target: int, donors: list[int], *, max_order: int = 8, max_donors: int = 2,
-                 n_pseudo: int = 8) -> tuple[np.ndarray, np.ndarray, dict]:
-    """Deprecated: the integrated-VAR fill of one channel as the first offline filler made it.
+def fill_velocity(Y: np.ndarray, target: int, donors: list[int], *, max_order: int = 8, max_donors: int = 2,
+                  n_pseudo: int = 8) -> tuple[np.ndarray, np.ndarray, dict]:
+    """The integrated-VAR fill of one channel as the first offline filler made it.
 
     The model is the target with its ``d`` best donors (:func:`~arkit.gaps.stacking.rank_donors`),
     ``d`` from 0 to ``max_donors`` chosen by the least squared error on pseudo-gaps (``d = 1``, or
@@ -38,15 +37,10 @@ def fill_channel(Y: np.ndarray, target: int, donors: list[int], *, max_order: in
     Examples
     --------
     >>> y = np.r_[np.arange(10.0), np.nan, np.nan, np.arange(12.0, 30.0)]
-    >>> with warnings.catch_warnings():
-    ...     warnings.simplefilter("ignore", DeprecationWarning)
-    ...     mean, var, info = fill_channel(y[:, None], 0, [])
+    >>> mean, var, info = fill_velocity(y[:, None], 0, [])
     >>> mean[10:12].round(6).tolist(), info["donors"]
     ([10.0, 11.0], [])
     """
-    warnings.warn("fill_channel is deprecated and will be removed in the next release: use "
-                  "fill_channels(Y, [target], donors) (stacked candidates, an OfflineFit per channel; "
-                  "candidates=('velocity',) for the velocity models alone)", DeprecationWarning, stacklevel=2)
     observed = np.isfinite(Y[:, target])
     length = max((b - a for a, b in runs(~observed)), default=0)
     ranked = rank_donors(Y, target, donors)[:max_donors]
